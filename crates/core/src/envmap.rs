@@ -1,0 +1,293 @@
+//! An environment map: a projection and a chain of mip levels.
+//!
+//! Level 0 is the full-resolution image; level `k` of a map whose faces are `N` texels wide has
+//! `max(1, N >> k)` texels across (and the same aspect). A cube map stores its six faces stacked
+//! top to bottom in one `N` x `6N` image, in face order +X, -X, +Y, -Y, +Z, -Z.
+
+use crate::{Image, Projection};
+use glam::Vec4;
+use rayon::prelude::*;
+use std::fmt;
+
+/// The image does not have the shape its projection needs.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct ShapeError {
+    /// The projection asked for.
+    pub projection: Projection,
+    /// Width of the image offered.
+    pub width: u32,
+    /// Height of the image offered.
+    pub height: u32,
+}
+
+impl fmt::Display for ShapeError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        let need = match self.projection {
+            Projection::LatLong => "a 2:1 image",
+            Projection::Cube => "six square faces stacked into an N x 6N image",
+            _ => "a square image",
+        };
+        write!(
+            f,
+            "a {} map needs {}, got {}x{}",
+            self.projection, need, self.width, self.height
+        )
+    }
+}
+
+impl std::error::Error for ShapeError {}
+
+/// An environment map: a projection and its mip levels.
+#[derive(Clone, Debug, PartialEq)]
+pub struct EnvMap {
+    projection: Projection,
+    levels: Vec<Image>,
+}
+
+impl EnvMap {
+    /// An environment map with one level. Fails when the image's shape does not fit the
+    /// projection (lat-long 2:1, cube `N` x `6N`, the others square, nothing empty).
+    pub fn new(projection: Projection, base: Image) -> Result<Self, ShapeError> {
+        let (w, h) = (base.width(), base.height());
+        let ok = w > 0
+            && h > 0
+            && match projection {
+                Projection::LatLong => w == 2 * h,
+                Projection::Cube => h == 6 * w,
+                _ => w == h,
+            };
+        if !ok {
+            return Err(ShapeError {
+                projection,
+                width: w,
+                height: h,
+            });
+        }
+        Ok(EnvMap {
+            projection,
+            levels: vec![base],
+        })
+    }
+
+    /// A cube map from six square faces of equal size, in face order.
+    pub fn from_faces(faces: &[Image; 6]) -> Result<Self, ShapeError> {
+        let n = faces[0].width();
+        if faces.iter().any(|f| f.width() != n || f.height() != n) {
+            let bad = faces
+                .iter()
+                .find(|f| f.width() != n || f.height() != n)
+                .unwrap_or(&faces[0]);
+            return Err(ShapeError {
+                projection: Projection::Cube,
+                width: bad.width(),
+                height: bad.height(),
+            });
+        }
+        let mut base = Image::new(n, 6 * n, Vec4::ZERO);
+        for (k, f) in faces.iter().enumerate() {
+            base.paste(f, 0, k as u32 * n);
+        }
+        EnvMap::new(Projection::Cube, base)
+    }
+
+    /// The projection.
+    pub fn projection(&self) -> Projection {
+        self.projection
+    }
+
+    /// Level 0.
+    pub fn base(&self) -> &Image {
+        &self.levels[0]
+    }
+
+    /// All levels, level 0 first.
+    pub fn levels(&self) -> &[Image] {
+        &self.levels
+    }
+
+    /// Consumes the map, returning level 0.
+    pub fn into_base(mut self) -> Image {
+        self.levels.swap_remove(0)
+    }
+
+    /// Width and height of one face at `level` (the whole image for non-cube maps).
+    pub fn face_size(&self, level: usize) -> (u32, u32) {
+        let img = &self.levels[level];
+        match self.projection {
+            Projection::Cube => (img.width(), img.width()),
+            _ => (img.width(), img.height()),
+        }
+    }
+
+    /// Face `face` of `level` as its own image (the whole image for non-cube maps).
+    pub fn face(&self, level: usize, face: u8) -> Image {
+        let img = &self.levels[level];
+        match self.projection {
+            Projection::Cube => {
+                let n = img.width();
+                img.crop(0, face as u32 * n, n, n)
+            }
+            _ => img.clone(),
+        }
+    }
+
+    /// Texel `(i, j)` of `face` at `level`, all in range.
+    #[inline]
+    pub fn texel(&self, level: usize, face: u8, i: u32, j: u32) -> Vec4 {
+        let img = &self.levels[level];
+        let row = if self.projection == Projection::Cube {
+            face as u32 * img.width() + j
+        } else {
+            j
+        };
+        img.get(i, row)
+    }
+
+    /// Replaces the levels above 0 by a full mip chain down to one texel, each level the box
+    /// average of the one above (disc maps average colour over the disc only, weighted by alpha).
+    pub fn build_mips(&mut self) {
+        self.levels.truncate(1);
+        loop {
+            let (w, h) = self.face_size(self.levels.len() - 1);
+            if w == 1 && h == 1 {
+                break;
+            }
+            let next = downsample(self.projection, self.levels.last().unwrap());
+            self.levels.push(next);
+        }
+    }
+
+    /// The same map with a full mip chain.
+    pub fn with_mips(mut self) -> Self {
+        self.build_mips();
+        self
+    }
+
+    /// Replaces the levels; each must have the shape of the level before it halved.
+    /// Returns `None` when a level's size is wrong.
+    pub fn with_levels(projection: Projection, levels: Vec<Image>) -> Option<Self> {
+        let mut it = levels.into_iter();
+        let mut map = EnvMap::new(projection, it.next()?).ok()?;
+        for img in it {
+            let (w, h) = map.face_size(map.levels.len() - 1);
+            let (ew, eh) = ((w >> 1).max(1), (h >> 1).max(1));
+            let ok = match projection {
+                Projection::Cube => img.width() == ew && img.height() == 6 * ew,
+                _ => img.width() == ew && img.height() == eh,
+            };
+            if !ok {
+                return None;
+            }
+            map.levels.push(img);
+        }
+        Some(map)
+    }
+}
+
+/// Box weights of the source texels covering output texel `o` when `n_src` texels shrink to
+/// `n_dst`: pairs of (source index, weight), weights summing to 1.
+fn box_taps(o: u32, n_src: u32, n_dst: u32) -> Vec<(u32, f32)> {
+    let scale = n_src as f64 / n_dst as f64;
+    let x0 = o as f64 * scale;
+    let x1 = x0 + scale;
+    let mut taps = Vec::new();
+    let mut i = x0.floor() as u32;
+    while (i as f64) < x1 && i < n_src {
+        let lo = (i as f64).max(x0);
+        let hi = ((i + 1) as f64).min(x1);
+        if hi > lo {
+            taps.push((i, ((hi - lo) / scale) as f32));
+        }
+        i += 1;
+    }
+    taps
+}
+
+fn downsample_face(src: &Image, w: u32, h: u32, alpha_weighted: bool) -> Image {
+    let xt: Vec<_> = (0..w).map(|i| box_taps(i, src.width(), w)).collect();
+    let yt: Vec<_> = (0..h).map(|j| box_taps(j, src.height(), h)).collect();
+    Image::from_fn(w, h, |i, j| {
+        let mut sum = Vec4::ZERO;
+        for &(sj, wy) in &yt[j as usize] {
+            for &(si, wx) in &xt[i as usize] {
+                let t = src.get(si, sj);
+                let wgt = wx * wy;
+                if alpha_weighted {
+                    sum += Vec4::new(t.x * t.w, t.y * t.w, t.z * t.w, t.w) * wgt;
+                } else {
+                    sum += t * wgt;
+                }
+            }
+        }
+        if alpha_weighted {
+            if sum.w > 0.0 {
+                Vec4::new(sum.x / sum.w, sum.y / sum.w, sum.z / sum.w, sum.w)
+            } else {
+                Vec4::ZERO
+            }
+        } else {
+            sum
+        }
+    })
+}
+
+fn downsample(projection: Projection, img: &Image) -> Image {
+    match projection {
+        Projection::Cube => {
+            let n = img.width();
+            let m = (n >> 1).max(1);
+            let faces: Vec<Image> = (0..6u32)
+                .into_par_iter()
+                .map(|f| downsample_face(&img.crop(0, f * n, n, n), m, m, false))
+                .collect();
+            let mut out = Image::new(m, 6 * m, Vec4::ZERO);
+            for (k, f) in faces.iter().enumerate() {
+                out.paste(f, 0, k as u32 * m);
+            }
+            out
+        }
+        p => {
+            let w = (img.width() >> 1).max(1);
+            let h = (img.height() >> 1).max(1);
+            downsample_face(img, w, h, p.is_disc())
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn shapes_are_checked() {
+        let sq = Image::new(8, 8, Vec4::ONE);
+        assert!(EnvMap::new(Projection::LatLong, sq.clone()).is_err());
+        assert!(EnvMap::new(Projection::Sphere, sq.clone()).is_ok());
+        assert!(EnvMap::new(Projection::Cube, sq).is_err());
+        assert!(EnvMap::new(Projection::Cube, Image::new(8, 48, Vec4::ONE)).is_ok());
+        let e = EnvMap::new(Projection::LatLong, Image::new(1000, 700, Vec4::ONE)).unwrap_err();
+        assert_eq!(e.to_string(), "a latlong map needs a 2:1 image, got 1000x700");
+    }
+
+    #[test]
+    fn mips_halve_and_average() {
+        let img = Image::from_fn(6, 3, |i, _| Vec4::splat(i as f32));
+        let map = EnvMap::new(Projection::LatLong, img).unwrap().with_mips();
+        let sizes: Vec<_> = (0..map.levels().len()).map(|k| map.face_size(k)).collect();
+        assert_eq!(sizes, vec![(6, 3), (3, 1), (1, 1)]);
+        // level 1 column 0 averages columns 0 and 1 of level 0
+        assert!((map.levels()[1].get(0, 0).x - 0.5).abs() < 1e-6);
+        // the last level is the mean of everything
+        assert!((map.levels()[2].get(0, 0).x - 2.5).abs() < 1e-5);
+    }
+
+    #[test]
+    fn cube_mips_keep_faces_apart() {
+        let faces: [Image; 6] = std::array::from_fn(|k| Image::new(4, 4, Vec4::splat(k as f32)));
+        let map = EnvMap::from_faces(&faces).unwrap().with_mips();
+        assert_eq!(map.levels().len(), 3);
+        for k in 0..6u8 {
+            assert_eq!(map.texel(2, k, 0, 0), Vec4::splat(k as f32));
+        }
+    }
+}

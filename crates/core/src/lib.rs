@@ -1,0 +1,32 @@
+//! mirrorball-core: the mathematics of environment mapping.
+//!
+//! - [`Projection`]: lat-long, cube, sphere map, angular probe and octahedral equal-area, each
+//!   with direction to coordinate, coordinate to direction, validity and texel solid angle.
+//! - [`Image`] and [`EnvMap`]: linear-light RGBA texels and mip chains.
+//! - sampling ([`Filter`]): nearest, bilinear and trilinear, seamless across every edge;
+//! - [`resample()`]: any projection to any other at any size, area-integrating when shrinking,
+//!   with rotation and mirroring;
+//! - [`reflect`]: reflection vectors and the lookups of the lecture notes (sphere-map `(s, t)`,
+//!   cube face and `(s, t)`, camera position from a view matrix).
+//!
+//! Conventions: world space is right-handed with +Y up; a camera with no rotation looks down
+//! -Z with +X to its right. Images are stored top row first and texel centres sit at
+//! half-integers. Pixel values are linear-light `f32`.
+
+#![forbid(unsafe_code)]
+#![deny(missing_docs)]
+
+pub mod angular;
+pub mod cube;
+mod envmap;
+mod image;
+pub mod latlong;
+pub mod octahedral;
+mod projection;
+mod sample;
+pub mod sphere;
+
+pub use envmap::{EnvMap, ShapeError};
+pub use image::Image;
+pub use projection::{Projection, TexCoord, UnknownProjection};
+pub use sample::Filter;

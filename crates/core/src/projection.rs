@@ -1,0 +1,205 @@
+//! The projections an environment map can be stored in.
+//!
+//! Every projection maps a unit direction to a texture coordinate and back. Coordinates are
+//! image coordinates: `u` grows to the right, `v` grows down the stored image (row `j` has texel
+//! centre `v = (j + 0.5) / H`), and cube maps add a face index. Disc projections (sphere and
+//! angular maps) are defined inside the unit disc only; texels outside it are black with alpha 0.
+
+use crate::{angular, cube, latlong, octahedral, sphere};
+use glam::DVec3;
+use std::fmt;
+use std::str::FromStr;
+
+/// A projection of the sphere of directions onto an image.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum Projection {
+    /// Equirectangular, 2:1 (see [`crate::latlong`]).
+    LatLong,
+    /// Six square faces, stored as one `N` x `6N` image (see [`crate::cube`]).
+    Cube,
+    /// GL_SPHERE_MAP mirror ball, square (see [`crate::sphere`]).
+    Sphere,
+    /// Debevec angular light probe, square (see [`crate::angular`]).
+    Angular,
+    /// Octahedral equal-area, square (see [`crate::octahedral`]).
+    Octahedral,
+}
+
+/// A texture coordinate: face (0 for everything but cube maps) and image coordinates with `v`
+/// growing downwards.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct TexCoord {
+    /// Cube face 0..5 (+X, -X, +Y, -Y, +Z, -Z); 0 for other projections.
+    pub face: u8,
+    /// Horizontal image coordinate in `[0, 1]`.
+    pub u: f64,
+    /// Vertical image coordinate in `[0, 1]`, growing downwards.
+    pub v: f64,
+}
+
+impl TexCoord {
+    /// A coordinate on face 0.
+    pub fn new(u: f64, v: f64) -> Self {
+        TexCoord { face: 0, u, v }
+    }
+}
+
+impl Projection {
+    /// Every projection, in a fixed order.
+    pub const ALL: [Projection; 5] = [
+        Projection::LatLong,
+        Projection::Cube,
+        Projection::Sphere,
+        Projection::Angular,
+        Projection::Octahedral,
+    ];
+
+    /// The projection's name as the command line spells it.
+    pub fn name(self) -> &'static str {
+        match self {
+            Projection::LatLong => "latlong",
+            Projection::Cube => "cube",
+            Projection::Sphere => "sphere",
+            Projection::Angular => "angular",
+            Projection::Octahedral => "octahedral",
+        }
+    }
+
+    /// True for projections defined inside a disc only.
+    pub fn is_disc(self) -> bool {
+        matches!(self, Projection::Sphere | Projection::Angular)
+    }
+
+    /// The stored image size for a map of `size`: the face edge for cube maps (`N` x `6N`),
+    /// the height for lat-long (`2 size` x `size`), the edge for the square maps.
+    pub fn image_size(self, size: u32) -> (u32, u32) {
+        match self {
+            Projection::LatLong => (2 * size, size),
+            Projection::Cube => (size, 6 * size),
+            _ => (size, size),
+        }
+    }
+
+    /// The texture coordinate of a direction (normalised here). `None` where the projection is
+    /// singular (-Z for the disc maps) or the direction is zero or not finite.
+    #[inline]
+    pub fn dir_to_coord(self, d: DVec3) -> Option<TexCoord> {
+        let d = d.try_normalize()?;
+        Some(match self {
+            Projection::LatLong => {
+                let (u, v) = latlong::dir_to_uv(d);
+                TexCoord::new(u, v)
+            }
+            Projection::Cube => {
+                let (face, s, t) = cube::dir_to_face_st(d);
+                TexCoord { face, u: s, v: t }
+            }
+            Projection::Sphere => {
+                let (s, t) = sphere::dir_to_st(d)?;
+                TexCoord::new(s, 1.0 - t)
+            }
+            Projection::Angular => {
+                let (s, t) = angular::dir_to_st(d)?;
+                TexCoord::new(s, 1.0 - t)
+            }
+            Projection::Octahedral => {
+                let (u, v) = octahedral::dir_to_uv(d);
+                TexCoord::new(u, v)
+            }
+        })
+    }
+
+    /// The unit direction at a texture coordinate; `None` outside a disc map's disc.
+    #[inline]
+    pub fn coord_to_dir(self, c: TexCoord) -> Option<DVec3> {
+        match self {
+            Projection::LatLong => Some(latlong::uv_to_dir(c.u, c.v)),
+            Projection::Cube => Some(cube::face_st_to_dir(c.face, c.u, c.v)),
+            Projection::Sphere => sphere::st_to_dir(c.u, 1.0 - c.v),
+            Projection::Angular => angular::st_to_dir(c.u, 1.0 - c.v),
+            Projection::Octahedral => Some(octahedral::uv_to_dir(c.u, c.v)),
+        }
+    }
+
+    /// True when the coordinate lies where the projection is defined (inside the disc for disc
+    /// maps, everywhere for the others).
+    #[inline]
+    pub fn is_valid(self, c: TexCoord) -> bool {
+        if self.is_disc() {
+            let x = 2.0 * c.u - 1.0;
+            let y = 2.0 * c.v - 1.0;
+            x * x + y * y <= 1.0
+        } else {
+            true
+        }
+    }
+
+    /// Solid angle per unit area of `(u, v)` on one face: multiply by `du dv` for the solid angle
+    /// of a small patch. Zero outside a disc map's disc.
+    #[inline]
+    pub fn density(self, c: TexCoord) -> f64 {
+        if !self.is_valid(c) {
+            return 0.0;
+        }
+        match self {
+            Projection::LatLong => latlong::density(c.u, c.v),
+            Projection::Cube => cube::density(c.u, c.v),
+            Projection::Sphere => sphere::DENSITY,
+            Projection::Angular => angular::density(c.u, 1.0 - c.v),
+            Projection::Octahedral => octahedral::DENSITY,
+        }
+    }
+
+    /// The solid angle of texel `(i, j)` of `face` in a map whose faces are `w` x `h` texels:
+    /// exact for lat-long and cube maps, density at the texel centre times its area otherwise.
+    pub fn texel_solid_angle(self, face: u8, i: u32, j: u32, w: u32, h: u32) -> f64 {
+        match self {
+            Projection::LatLong => latlong::texel_solid_angle(j, w, h),
+            Projection::Cube => cube::texel_solid_angle(i, j, w),
+            _ => {
+                let c = TexCoord {
+                    face,
+                    u: (i as f64 + 0.5) / w as f64,
+                    v: (j as f64 + 0.5) / h as f64,
+                };
+                self.density(c) / (w as f64 * h as f64)
+            }
+        }
+    }
+}
+
+impl fmt::Display for Projection {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+/// Error for a projection name that is not known.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct UnknownProjection(pub String);
+
+impl fmt::Display for UnknownProjection {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(
+            f,
+            "unknown projection '{}' (expected latlong, cube, sphere, angular or octahedral)",
+            self.0
+        )
+    }
+}
+
+impl std::error::Error for UnknownProjection {}
+
+impl FromStr for Projection {
+    type Err = UnknownProjection;
+    fn from_str(s: &str) -> Result<Self, Self::Err> {
+        Ok(match s.to_ascii_lowercase().as_str() {
+            "latlong" | "equirect" | "equirectangular" => Projection::LatLong,
+            "cube" | "cubemap" => Projection::Cube,
+            "sphere" | "spheremap" | "mirrorball" => Projection::Sphere,
+            "angular" | "probe" => Projection::Angular,
+            "octahedral" | "octa" => Projection::Octahedral,
+            _ => return Err(UnknownProjection(s.to_string())),
+        })
+    }
+}
