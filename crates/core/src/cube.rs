@@ -121,7 +121,10 @@ mod tests {
     fn seed_example_selects_pos_x() {
         let (f, s, t) = dir_to_face_st(DVec3::new(5.0, -1.0, 2.0));
         assert_eq!(f, 0);
-        assert!((s - 0.3).abs() < 1e-12 && (t - 0.6).abs() < 1e-12, "{s} {t}");
+        assert!(
+            (s - 0.3).abs() < 1e-12 && (t - 0.6).abs() < 1e-12,
+            "{s} {t}"
+        );
     }
 
     #[test]

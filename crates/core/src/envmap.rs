@@ -266,7 +266,10 @@ mod tests {
         assert!(EnvMap::new(Projection::Cube, sq).is_err());
         assert!(EnvMap::new(Projection::Cube, Image::new(8, 48, Vec4::ONE)).is_ok());
         let e = EnvMap::new(Projection::LatLong, Image::new(1000, 700, Vec4::ONE)).unwrap_err();
-        assert_eq!(e.to_string(), "a latlong map needs a 2:1 image, got 1000x700");
+        assert_eq!(
+            e.to_string(),
+            "a latlong map needs a 2:1 image, got 1000x700"
+        );
     }
 
     #[test]

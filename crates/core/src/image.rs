@@ -111,7 +111,10 @@ impl Image {
     /// Copies the `w` x `h` rectangle whose top-left texel is `(x, y)`.
     /// Panics when the rectangle does not fit.
     pub fn crop(&self, x: u32, y: u32, w: u32, h: u32) -> Image {
-        assert!(x + w <= self.width && y + h <= self.height, "crop out of range");
+        assert!(
+            x + w <= self.width && y + h <= self.height,
+            "crop out of range"
+        );
         let mut data = Vec::with_capacity(w as usize * h as usize);
         for j in y..y + h {
             let row = self.row(j);

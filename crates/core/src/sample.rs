@@ -81,6 +81,17 @@ impl EnvMap {
                 if inside {
                     return Some(self.texel(level, face, i as u32, j as u32));
                 }
+                let out_i = i < 0 || i >= w;
+                let out_j = j < 0 || j >= w;
+                if out_i && out_j && (i == -1 || i == w) && (j == -1 || j == w) {
+                    // past a corner, where only three texels meet: the average of those three
+                    let ic = i.clamp(0, w - 1);
+                    let jc = j.clamp(0, w - 1);
+                    let a = self.texel(level, face, ic as u32, jc as u32);
+                    let b = self.fetch(level, face, i, jc)?;
+                    let c = self.fetch(level, face, ic, j)?;
+                    return Some((a + b + c) / 3.0);
+                }
                 let n = w as f64;
                 let a = 2.0 * (i as f64 + 0.5) / n - 1.0;
                 let b = 2.0 * (j as f64 + 0.5) / n - 1.0;
@@ -217,7 +228,11 @@ impl EnvMap {
     /// Samples coordinate `c` at a fractional mip level `lod` (clamped to the levels present).
     pub fn sample_coord_lod(&self, c: TexCoord, filter: Filter, lod: f32) -> Vec4 {
         let top = (self.levels().len() - 1) as f32;
-        let lod = if lod.is_finite() { lod.clamp(0.0, top) } else { 0.0 };
+        let lod = if lod.is_finite() {
+            lod.clamp(0.0, top)
+        } else {
+            0.0
+        };
         let l0 = lod.floor() as usize;
         let f = lod - l0 as f32;
         let a = self.sample_coord(c, l0, filter);

@@ -1,0 +1,184 @@
+//! Built-in procedural environments, so every command works with no files at all.
+//!
+//! - `sky`: a blue sky graded to a hazy horizon, a sun (HDR, about 2 degrees wide, 40 times the
+//!   sky's brightness) up and to the front right, a checkered ground fading into haze, and four
+//!   coloured landmarks on the horizon (red ahead at -Z, green to the right at +X, blue behind
+//!   at +Z, yellow to the left at -X) so reflections are legible and orientation is obvious;
+//! - `smooth`: a smooth, band-limited function of direction (for accuracy tests and checks);
+//! - `grid`: colour by direction with lines every 15 degrees of latitude and longitude, for
+//!   checking orientation and seams.
+
+use crate::resample::fill_map;
+use crate::{EnvMap, Projection, TexCoord};
+use glam::{DVec3, Vec4};
+use std::f64::consts::PI;
+use std::fmt;
+use std::str::FromStr;
+
+/// A built-in environment defined analytically for every direction.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum Procedural {
+    /// Sky, sun, ground and coloured landmarks.
+    Sky,
+    /// A smooth function of direction.
+    Smooth,
+    /// Direction colours with a 15-degree grid.
+    Grid,
+}
+
+/// The sun direction of [`Procedural::Sky`].
+pub fn sun_direction() -> DVec3 {
+    DVec3::new(0.45, 0.5, -0.74).normalize()
+}
+
+fn smoothstep(e0: f64, e1: f64, x: f64) -> f64 {
+    let t = ((x - e0) / (e1 - e0)).clamp(0.0, 1.0);
+    t * t * (3.0 - 2.0 * t)
+}
+
+fn sky(d: DVec3) -> DVec3 {
+    let horizon = DVec3::new(0.85, 0.9, 1.0);
+    let zenith = DVec3::new(0.18, 0.36, 0.85);
+    let azimuth = d.x.atan2(-d.z); // 0 ahead (-Z), +pi/2 at +X
+    let elevation = d.y.clamp(-1.0, 1.0).asin();
+    let mut c = if d.y >= 0.0 {
+        let t = d.y.powf(0.5);
+        horizon.lerp(zenith, t)
+    } else {
+        // ground plane one unit below the viewer, in 1 x 1 checks, fading into haze far away
+        let p = d * (-1.0 / d.y.min(-1e-9));
+        let check = ((p.x.floor() + p.z.floor()) as i64).rem_euclid(2) == 0;
+        let ground = if check {
+            DVec3::new(0.30, 0.22, 0.14)
+        } else {
+            DVec3::new(0.12, 0.10, 0.08)
+        };
+        let haze = smoothstep(0.0, 0.25, -d.y);
+        DVec3::new(0.35, 0.35, 0.38).lerp(ground, haze)
+    };
+    // landmarks: 16 degrees wide, up to 14 degrees above the horizon
+    let marks = [
+        (0.0, DVec3::new(0.9, 0.08, 0.05)),
+        (PI / 2.0, DVec3::new(0.1, 0.75, 0.1)),
+        (PI, DVec3::new(0.1, 0.2, 0.95)),
+        (-PI / 2.0, DVec3::new(0.95, 0.8, 0.05)),
+    ];
+    for (a, col) in marks {
+        let mut da = (azimuth - a).abs();
+        if da > PI {
+            da = 2.0 * PI - da;
+        }
+        if da < 8f64.to_radians()
+            && elevation > -0.5f64.to_radians()
+            && elevation < 14f64.to_radians()
+        {
+            c = col;
+        }
+    }
+    // sun: a 2-degree disc with a soft edge, plus a glow
+    let cos_sun = d.dot(sun_direction());
+    let angle = cos_sun.clamp(-1.0, 1.0).acos();
+    let disc = 1.0 - smoothstep(0.9f64.to_radians(), 1.1f64.to_radians(), angle);
+    let glow = (cos_sun.max(0.0)).powi(64) * 0.6;
+    c + DVec3::new(1.0, 0.95, 0.85) * (disc * 40.0 + glow)
+}
+
+fn smooth(d: DVec3) -> DVec3 {
+    DVec3::new(
+        0.5 + 0.3 * d.x + 0.1 * d.y * d.z,
+        0.5 + 0.25 * d.y + 0.15 * d.x * d.x,
+        0.5 - 0.2 * d.z + 0.1 * (2.0 * d.x).sin() * d.y,
+    )
+}
+
+fn grid(d: DVec3) -> DVec3 {
+    let base = d * 0.4 + DVec3::splat(0.5);
+    let lon = d.x.atan2(-d.z).to_degrees();
+    let lat = d.y.clamp(-1.0, 1.0).asin().to_degrees();
+    let near = |x: f64| {
+        let r = x.rem_euclid(15.0);
+        r.min(15.0 - r)
+    };
+    let line = near(lon) * lat.to_radians().cos() < 0.6 || near(lat) < 0.6;
+    if line {
+        DVec3::splat(1.0)
+    } else {
+        base
+    }
+}
+
+impl Procedural {
+    /// Every built-in, in a fixed order.
+    pub const ALL: [Procedural; 3] = [Procedural::Sky, Procedural::Smooth, Procedural::Grid];
+
+    /// The name after `builtin:`.
+    pub fn name(self) -> &'static str {
+        match self {
+            Procedural::Sky => "sky",
+            Procedural::Smooth => "smooth",
+            Procedural::Grid => "grid",
+        }
+    }
+
+    /// Radiance (linear RGB, alpha 1) in world direction `d` (unit).
+    pub fn eval(self, d: DVec3) -> Vec4 {
+        let c = match self {
+            Procedural::Sky => sky(d),
+            Procedural::Smooth => smooth(d),
+            Procedural::Grid => grid(d),
+        };
+        c.as_vec3().extend(1.0)
+    }
+
+    /// The environment rendered into projection `to` at `size`, each texel the average of
+    /// `samples` x `samples` solid-angle-weighted samples over the texel (1 samples its exact
+    /// centre). Texels outside a disc map's disc are black with alpha 0.
+    pub fn render(self, to: Projection, size: u32, samples: u32) -> EnvMap {
+        let k = samples.max(1);
+        fill_map(to, size, &|_| {}, |face, i, j, w, h| {
+            let mut sum = Vec4::ZERO;
+            let mut wsum = 0.0f64;
+            let centre = TexCoord {
+                face,
+                u: (i as f64 + 0.5) / w as f64,
+                v: (j as f64 + 0.5) / h as f64,
+            };
+            if to.coord_to_dir(centre).is_none() {
+                return Vec4::ZERO;
+            }
+            for b in 0..k {
+                for a in 0..k {
+                    let c = TexCoord {
+                        face,
+                        u: (i as f64 + (a as f64 + 0.5) / k as f64) / w as f64,
+                        v: (j as f64 + (b as f64 + 0.5) / k as f64) / h as f64,
+                    };
+                    if let Some(d) = to.coord_to_dir(c) {
+                        let wgt = to.density(c).max(1e-12);
+                        sum += self.eval(d) * wgt as f32;
+                        wsum += wgt;
+                    }
+                }
+            }
+            sum / wsum as f32
+        })
+    }
+}
+
+impl fmt::Display for Procedural {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(f, "builtin:{}", self.name())
+    }
+}
+
+impl FromStr for Procedural {
+    type Err = String;
+    /// Parses `sky`, `smooth`, `grid`, with or without the `builtin:` prefix.
+    fn from_str(s: &str) -> Result<Self, Self::Err> {
+        let name = s.strip_prefix("builtin:").unwrap_or(s);
+        Procedural::ALL
+            .into_iter()
+            .find(|p| p.name() == name)
+            .ok_or_else(|| format!("unknown built-in environment '{s}' (expected builtin:sky, builtin:smooth or builtin:grid)"))
+    }
+}

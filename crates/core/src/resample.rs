@@ -1,0 +1,185 @@
+//! Resampling an environment map into any projection at any size.
+//!
+//! Every output texel is computed on its own from its exact centre direction, so the result is
+//! the same whatever the number of threads.
+//!
+//! - Enlarging (an output texel covers less solid angle than a source texel): the source is
+//!   interpolated at the output texel's centre.
+//! - Shrinking: the source is integrated over the output texel's solid angle. The output texel is
+//!   split into `k` x `k` cells sampled at their centres, each weighted by the solid angle it
+//!   covers, and each reading the source from the mip level whose texels are about as large as a
+//!   cell. An 8192 x 4096 lat-long becoming a 32-texel cube gives each texel the area average of
+//!   what it covers, with no aliasing.
+//!
+//! The footprint ratio `L = sqrt(solid angle of the output texel / solid angle of the source
+//! texel under it)` decides: `L <= 1` interpolates; otherwise the level is
+//! `max(0, ceil(log2(L / 4)))` (clamped to the levels present) and `k = ceil(L / 2^level)`
+//! (between 2 and 4, or up to 16 when the source has too few levels).
+
+use crate::{EnvMap, Filter, Image, Orientation, Projection, TexCoord};
+use glam::{DVec3, Vec4};
+use rayon::prelude::*;
+
+/// Options of [`resample`].
+#[derive(Clone, Copy, Debug, PartialEq, Default)]
+pub struct ResampleOptions {
+    /// Filter used to read the source (default bilinear). With `Nearest` every output texel
+    /// reads the single source texel under its centre (no area integration).
+    pub filter: Filter,
+    /// Rotation and mirroring applied to the environment (default none).
+    pub orientation: Orientation,
+}
+
+/// Solid angle of the source texel under coordinate `c` at level 0, as the footprint measure.
+/// A lat-long texel near a pole is much narrower than it is tall; it counts as the square of
+/// its height, so the poles are filtered no wider than the rows are apart.
+fn source_texel_solid_angle(src: &EnvMap, c: TexCoord) -> f64 {
+    let (w, h) = src.face_size(0);
+    let p = src.projection();
+    match p {
+        Projection::LatLong => {
+            let side = std::f64::consts::PI / h as f64;
+            side * side
+        }
+        _ => {
+            let d = p.density(c).max(p.density(TexCoord::new(0.5, 0.5)) * 1e-3);
+            d / (w as f64 * h as f64)
+        }
+    }
+}
+
+/// Calls `texel(face, i, j, w, h)` for every texel of a `to` map of `size`, rows in parallel,
+/// reporting finished rows to `progress`.
+pub(crate) fn fill_map(
+    to: Projection,
+    size: u32,
+    progress: &(dyn Fn(u64) + Sync),
+    texel: impl Fn(u8, u32, u32, u32, u32) -> Vec4 + Sync,
+) -> EnvMap {
+    let (width, height) = to.image_size(size);
+    let (fw, fh) = match to {
+        Projection::Cube => (size, size),
+        _ => (width, height),
+    };
+    let mut data = vec![Vec4::ZERO; width as usize * height as usize];
+    data.par_chunks_mut(width as usize)
+        .enumerate()
+        .for_each(|(row, out)| {
+            let row = row as u32;
+            let (face, j) = (row / fh, row % fh);
+            for (i, t) in out.iter_mut().enumerate() {
+                *t = texel(face as u8, i as u32, j, fw, fh);
+            }
+            progress(1);
+        });
+    let img = Image::from_texels(width, height, data).expect("size matches");
+    EnvMap::new(to, img).expect("shape matches the projection")
+}
+
+/// Resamples `src` into projection `to` at `size` (the face edge for cube maps, the height for
+/// lat-long, the edge for square maps). `src` should carry a mip chain
+/// ([`EnvMap::build_mips`]) when it is much larger than the output; with fewer levels the area
+/// integration takes more samples from the levels present. `progress` is called with the number
+/// of output rows finished (the total is `to.image_size(size).1`).
+pub fn resample(
+    src: &EnvMap,
+    to: Projection,
+    size: u32,
+    opts: &ResampleOptions,
+    progress: &(dyn Fn(u64) + Sync),
+) -> EnvMap {
+    let from = src.projection();
+    let top = src.levels().len() - 1;
+    let orient = opts.orientation;
+    let identity = orient.is_identity();
+    let source_coord = |d: DVec3| -> Option<TexCoord> {
+        let s = if identity { d } else { orient.source_dir(d) };
+        from.dir_to_coord(s)
+    };
+    fill_map(to, size, progress, |face, i, j, w, h| {
+        let centre = TexCoord {
+            face,
+            u: (i as f64 + 0.5) / w as f64,
+            v: (j as f64 + 0.5) / h as f64,
+        };
+        let Some(d) = to.coord_to_dir(centre) else {
+            return Vec4::ZERO;
+        };
+        let Some(sc) = source_coord(d) else {
+            return src.sample_coord(TexCoord::new(1.0, 0.5), 0, opts.filter);
+        };
+        let mut value;
+        let l = if opts.filter == Filter::Nearest {
+            1.0
+        } else {
+            let out_sa = to.density(centre) / (w as f64 * h as f64);
+            (out_sa / source_texel_solid_angle(src, sc)).sqrt()
+        };
+        if l <= 1.0 {
+            value = src.sample_coord(sc, 0, opts.filter);
+        } else {
+            let level = ((l / 4.0).log2().ceil().max(0.0) as usize).min(top);
+            let k = ((l / (1u64 << level) as f64).ceil() as u32).clamp(2, 16);
+            let mut sum = Vec4::ZERO;
+            let mut wsum = 0.0f64;
+            for b in 0..k {
+                for a in 0..k {
+                    let c = TexCoord {
+                        face,
+                        u: (i as f64 + (a as f64 + 0.5) / k as f64) / w as f64,
+                        v: (j as f64 + (b as f64 + 0.5) / k as f64) / h as f64,
+                    };
+                    let Some(dd) = to.coord_to_dir(c) else {
+                        continue;
+                    };
+                    let Some(scc) = source_coord(dd) else {
+                        continue;
+                    };
+                    let wgt = to.density(c);
+                    sum += src.sample_coord(scc, level, Filter::Bilinear) * wgt as f32;
+                    wsum += wgt;
+                }
+            }
+            value = if wsum > 0.0 {
+                sum / wsum as f32
+            } else {
+                src.sample_coord(sc, 0, opts.filter)
+            };
+        }
+        if to.is_disc() {
+            value.w = if value.w > 0.0 { value.w } else { 1.0 };
+        }
+        value
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn constant_map(p: Projection, size: u32) -> EnvMap {
+        let (w, h) = p.image_size(size);
+        EnvMap::new(p, Image::new(w, h, Vec4::new(0.25, 0.5, 1.0, 1.0))).unwrap()
+    }
+
+    #[test]
+    fn constant_stays_constant_everywhere() {
+        for from in Projection::ALL {
+            let src = constant_map(from, 16).with_mips();
+            for to in Projection::ALL {
+                for size in [4, 32] {
+                    let out = resample(&src, to, size, &ResampleOptions::default(), &|_| {});
+                    for (k, t) in out.base().texels().iter().enumerate() {
+                        if t.w == 0.0 {
+                            continue; // outside a disc
+                        }
+                        assert!(
+                            (*t - Vec4::new(0.25, 0.5, 1.0, 1.0)).abs().max_element() < 1e-5,
+                            "{from} -> {to} {size}: texel {k} = {t}"
+                        );
+                    }
+                }
+            }
+        }
+    }
+}

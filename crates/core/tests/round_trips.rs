@@ -1,0 +1,109 @@
+//! Randomised round trips for every projection: direction -> coordinate -> direction, and
+//! coordinate -> direction -> coordinate at texel centres.
+
+use glam::DVec3;
+use mirrorball_core::{Projection, TexCoord};
+
+/// A small deterministic generator (SplitMix64).
+struct Rng(u64);
+impl Rng {
+    fn next(&mut self) -> f64 {
+        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
+        let mut z = self.0;
+        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+        ((z ^ (z >> 31)) >> 11) as f64 / (1u64 << 53) as f64
+    }
+    fn dir(&mut self) -> DVec3 {
+        let z = 2.0 * self.next() - 1.0;
+        let phi = 2.0 * std::f64::consts::PI * self.next();
+        let r = (1.0 - z * z).sqrt();
+        DVec3::new(r * phi.cos(), r * phi.sin(), z)
+    }
+}
+
+#[test]
+fn direction_coordinate_direction() {
+    let mut rng = Rng(7);
+    for p in Projection::ALL {
+        let mut worst = 0.0f64;
+        for _ in 0..200_000 {
+            let d = rng.dir();
+            // the disc maps are singular at exactly -Z and lose precision right next to it
+            if p.is_disc() && d.z < -0.999_999 {
+                continue;
+            }
+            let c = p.dir_to_coord(d).unwrap();
+            assert!(p.is_valid(c), "{p}: {d} -> {c:?} outside");
+            let back = p.coord_to_dir(c).unwrap();
+            let angle = d.angle_between(back);
+            worst = worst.max(angle);
+        }
+        assert!(worst < 1e-5, "{p}: worst round trip error {worst:e} rad");
+    }
+}
+
+#[test]
+fn texel_centre_coordinate_direction_coordinate() {
+    for p in Projection::ALL {
+        for size in [1u32, 2, 5, 64] {
+            let (w, h) = match p {
+                Projection::Cube => (size, size),
+                _ => {
+                    let (w, h) = p.image_size(size);
+                    (w, h)
+                }
+            };
+            let faces = if p == Projection::Cube { 6 } else { 1 };
+            for face in 0..faces {
+                for j in 0..h {
+                    for i in 0..w {
+                        let c = TexCoord {
+                            face,
+                            u: (i as f64 + 0.5) / w as f64,
+                            v: (j as f64 + 0.5) / h as f64,
+                        };
+                        let Some(d) = p.coord_to_dir(c) else {
+                            assert!(p.is_disc(), "{p}: texel centre undefined");
+                            continue;
+                        };
+                        assert!((d.length() - 1.0).abs() < 1e-12);
+                        let back = p.dir_to_coord(d).unwrap();
+                        // lat-long's poles have every u; compare directions there
+                        let same = back.face == c.face
+                            && (back.u - c.u).abs() < 1e-9
+                            && (back.v - c.v).abs() < 1e-9;
+                        assert!(same, "{p} size {size}: {c:?} -> {d} -> {back:?}");
+                    }
+                }
+            }
+        }
+    }
+}
+
+#[test]
+fn solid_angles_cover_the_sphere() {
+    for p in Projection::ALL {
+        let size = 64;
+        let (w, h) = match p {
+            Projection::Cube => (size, size),
+            _ => p.image_size(size),
+        };
+        let faces = if p == Projection::Cube { 6 } else { 1 };
+        let mut total = 0.0;
+        for face in 0..faces {
+            for j in 0..h {
+                for i in 0..w {
+                    total += p.texel_solid_angle(face, i, j, w, h);
+                }
+            }
+        }
+        let err = (total / (4.0 * std::f64::consts::PI) - 1.0).abs();
+        // disc maps lose the texels their rim cuts in half
+        let tol = if p.is_disc() { 0.02 } else { 1e-3 };
+        assert!(
+            err < tol,
+            "{p}: texel solid angles sum to {total} ({err:e} off 4 pi)"
+        );
+    }
+}
