@@ -9,7 +9,7 @@
 //!   checking orientation and seams.
 
 use crate::resample::fill_map;
-use crate::{EnvMap, Projection, TexCoord};
+use crate::{EnvMap, Orientation, Projection, TexCoord};
 use glam::{DVec3, Vec4};
 use std::f64::consts::PI;
 use std::fmt;
@@ -132,8 +132,15 @@ impl Procedural {
 
     /// The environment rendered into projection `to` at `size`, each texel the average of
     /// `samples` x `samples` solid-angle-weighted samples over the texel (1 samples its exact
-    /// centre). Texels outside a disc map's disc are black with alpha 0.
-    pub fn render(self, to: Projection, size: u32, samples: u32) -> EnvMap {
+    /// centre), the environment turned by `orientation`. Texels outside a disc map's disc are
+    /// black with alpha 0.
+    pub fn render(
+        self,
+        to: Projection,
+        size: u32,
+        samples: u32,
+        orientation: &Orientation,
+    ) -> EnvMap {
         let k = samples.max(1);
         fill_map(to, size, &|_| {}, |face, i, j, w, h| {
             let mut sum = Vec4::ZERO;
@@ -155,7 +162,7 @@ impl Procedural {
                     };
                     if let Some(d) = to.coord_to_dir(c) {
                         let wgt = to.density(c).max(1e-12);
-                        sum += self.eval(d) * wgt as f32;
+                        sum += self.eval(orientation.source_dir(d)) * wgt as f32;
                         wsum += wgt;
                     }
                 }

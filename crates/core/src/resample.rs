@@ -12,7 +12,8 @@
 //!   what it covers, with no aliasing.
 //!
 //! The footprint ratio `L = sqrt(solid angle of the output texel / solid angle of the source
-//! texel under it)` decides: `L <= 1` interpolates; otherwise the level is
+//! texel under it)` decides: `L <= sqrt(2)` interpolates (a bilinear tap already spans two
+//! source texels, as a GPU's mip selection rounds to the nearest level); otherwise the level is
 //! `max(0, ceil(log2(L / 4)))` (clamped to the levels present) and `k = ceil(L / 2^level)`
 //! (between 2 and 4, or up to 16 when the source has too few levels).
 
@@ -115,7 +116,7 @@ pub fn resample(
             let out_sa = to.density(centre) / (w as f64 * h as f64);
             (out_sa / source_texel_solid_angle(src, sc)).sqrt()
         };
-        if l <= 1.0 {
+        if l <= std::f64::consts::SQRT_2 {
             value = src.sample_coord(sc, 0, opts.filter);
         } else {
             let level = ((l / 4.0).log2().ceil().max(0.0) as usize).min(top);

@@ -155,6 +155,27 @@ impl EnvMap {
         let fx = (x - x0) as f32;
         let fy = (y - y0) as f32;
         let (i0, j0) = (x0 as i64, y0 as i64);
+        if i0 >= 0
+            && j0 >= 0
+            && i0 + 1 < w as i64
+            && j0 + 1 < h as i64
+            && !self.projection().is_disc()
+        {
+            // every tap inside the face: read the four texels directly
+            let img = &self.levels()[level];
+            let row0 = if self.projection() == Projection::Cube {
+                (c.face as usize * h as usize + j0 as usize) * w as usize
+            } else {
+                j0 as usize * w as usize
+            };
+            let t = img.texels();
+            let k = row0 + i0 as usize;
+            let (a, b) = (t[k], t[k + 1]);
+            let (c0, d) = (t[k + w as usize], t[k + w as usize + 1]);
+            let top = a + (b - a) * fx;
+            let bottom = c0 + (d - c0) * fx;
+            return top + (bottom - top) * fy;
+        }
         let taps = [
             (i0, j0, (1.0 - fx) * (1.0 - fy)),
             (i0 + 1, j0, fx * (1.0 - fy)),

@@ -293,7 +293,7 @@ fn rotation_moves_the_environment() {
 #[test]
 fn output_does_not_depend_on_thread_count() {
     let src = Procedural::Sky
-        .render(Projection::LatLong, 256, 2)
+        .render(Projection::LatLong, 256, 2, &Orientation::default())
         .with_mips();
     let run = |threads: usize| {
         let pool = rayon::ThreadPoolBuilder::new()
