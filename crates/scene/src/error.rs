@@ -1,0 +1,123 @@
+//! The one error type of the crate.
+//!
+//! Every message names the file (or the built-in mesh, or the scene entry) and what is wrong
+//! with it, e.g. `teapot.obj: the mesh has no faces` or
+//! `scene.toml: unknown field 'colour' in [object.material], expected one of ...`.
+
+use std::path::{Path, PathBuf};
+
+/// Anything that can go wrong while building, loading or checking a scene.
+#[derive(Debug, thiserror::Error)]
+pub enum SceneError {
+    /// A file could not be read.
+    #[error("{}: {source}", path.display())]
+    Io {
+        /// The file.
+        path: PathBuf,
+        /// The operating system's error.
+        source: std::io::Error,
+    },
+
+    /// A mesh without a single triangle.
+    #[error("{name}: the mesh has no faces")]
+    NoFaces {
+        /// The mesh's file or built-in name.
+        name: String,
+    },
+
+    /// A triangle refers to a vertex that does not exist.
+    #[error(
+        "{name}: triangle {triangle} refers to vertex {index}, but the mesh has {vertices} vertices"
+    )]
+    IndexOutOfRange {
+        /// The mesh's file or built-in name.
+        name: String,
+        /// The triangle's number, from 0.
+        triangle: usize,
+        /// The offending vertex index.
+        index: u32,
+        /// How many vertices the mesh has.
+        vertices: usize,
+    },
+
+    /// A vertex attribute holds NaN or an infinity.
+    #[error("{name}: vertex {vertex} has a non-finite {attribute} {value}")]
+    NonFinite {
+        /// The mesh's file or built-in name.
+        name: String,
+        /// The vertex's number, from 0.
+        vertex: usize,
+        /// `position`, `normal` or `uv`.
+        attribute: &'static str,
+        /// The value, as text.
+        value: String,
+    },
+
+    /// A per-vertex attribute array whose length does not match the positions.
+    #[error("{name}: the mesh has {got} {attribute}s for {expected} vertices")]
+    AttributeLength {
+        /// The mesh's file or built-in name.
+        name: String,
+        /// `normal` or `uv`.
+        attribute: &'static str,
+        /// The attribute array's length.
+        got: usize,
+        /// The number of positions.
+        expected: usize,
+    },
+
+    /// A mesh, model or scene file whose contents are wrong (bad syntax, broken references,
+    /// unknown keys, unsupported features).
+    #[error("{}: {message}", path.display())]
+    Format {
+        /// The file.
+        path: PathBuf,
+        /// What is wrong, in words.
+        message: String,
+    },
+
+    /// A texture that could not be loaded.
+    #[error("texture {}: {message}", path.display())]
+    Texture {
+        /// The texture file (or `model.glb#image3` for an image inside a model).
+        path: PathBuf,
+        /// What is wrong, in words.
+        message: String,
+    },
+
+    /// A built-in mesh name that is not known, or whose parameter is out of range.
+    #[error("built-in mesh '{name}': {message}")]
+    Builtin {
+        /// The name as given.
+        name: String,
+        /// What is wrong, in words.
+        message: String,
+    },
+
+    /// A value in a scene that makes no sense (a camera whose eye is its target, a zero scale).
+    #[error("{context}: {message}")]
+    Invalid {
+        /// Where: the scene file and the entry.
+        context: String,
+        /// What is wrong, in words.
+        message: String,
+    },
+}
+
+impl SceneError {
+    /// A [`SceneError::Format`] for `path`.
+    pub(crate) fn format(path: &Path, message: impl Into<String>) -> Self {
+        SceneError::Format {
+            path: path.to_path_buf(),
+            message: message.into(),
+        }
+    }
+
+    /// A [`SceneError::Io`] for `path`.
+    pub(crate) fn io(path: &Path, source: std::io::Error) -> Self {
+        SceneError::Io {
+            path: path.to_path_buf(),
+            source,
+        }
+    }
+}

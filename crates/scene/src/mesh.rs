@@ -1,0 +1,326 @@
+//! Indexed triangle meshes.
+//!
+//! A [`Mesh`] holds per-vertex positions, unit normals and (optionally) texture coordinates,
+//! and triangles as triples of vertex indices. Triangles wind counter-clockwise seen from the
+//! side their normals point to (the front face of OpenGL, glTF and wgpu's defaults).
+//!
+//! Texture coordinates follow glTF: `v = 0` is the top row of the image. Loaders of formats
+//! with the opposite convention (OBJ) flip `v` on reading.
+
+use crate::{Aabb, SceneError};
+use glam::{Mat3, Mat4, Vec2, Vec3};
+
+/// An indexed triangle mesh.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Mesh {
+    /// Vertex positions.
+    pub positions: Vec<Vec3>,
+    /// Unit vertex normals, one per position.
+    pub normals: Vec<Vec3>,
+    /// Texture coordinates, one per position, or empty when the mesh has none.
+    pub uvs: Vec<Vec2>,
+    /// Triangles, as indices into the vertex arrays, counter-clockwise seen from the front.
+    pub indices: Vec<[u32; 3]>,
+}
+
+impl Mesh {
+    /// A mesh of `positions` and `indices` with area-weighted smooth normals and no texture
+    /// coordinates.
+    pub fn from_triangles(positions: Vec<Vec3>, indices: Vec<[u32; 3]>) -> Self {
+        let mut m = Mesh {
+            positions,
+            normals: Vec::new(),
+            uvs: Vec::new(),
+            indices,
+        };
+        m.compute_smooth_normals();
+        m
+    }
+
+    /// Number of vertices.
+    pub fn vertex_count(&self) -> usize {
+        self.positions.len()
+    }
+
+    /// Number of triangles.
+    pub fn triangle_count(&self) -> usize {
+        self.indices.len()
+    }
+
+    /// True when the mesh has texture coordinates.
+    pub fn has_uvs(&self) -> bool {
+        !self.uvs.is_empty()
+    }
+
+    /// Checks that the mesh can be rendered: it has faces, every index is in range, every
+    /// position, normal and texture coordinate is finite, and there is one normal (and one
+    /// uv, when there are any) per position. `name` (a file or built-in name) starts every
+    /// message: `teapot.obj: the mesh has no faces`.
+    pub fn validate(&self, name: &str) -> Result<(), SceneError> {
+        let n = self.positions.len();
+        if self.indices.is_empty() {
+            return Err(SceneError::NoFaces { name: name.into() });
+        }
+        if self.normals.len() != n {
+            return Err(SceneError::AttributeLength {
+                name: name.into(),
+                attribute: "normal",
+                got: self.normals.len(),
+                expected: n,
+            });
+        }
+        if !self.uvs.is_empty() && self.uvs.len() != n {
+            return Err(SceneError::AttributeLength {
+                name: name.into(),
+                attribute: "uv",
+                got: self.uvs.len(),
+                expected: n,
+            });
+        }
+        for (triangle, t) in self.indices.iter().enumerate() {
+            if let Some(&index) = t.iter().find(|&&i| i as usize >= n) {
+                return Err(SceneError::IndexOutOfRange {
+                    name: name.into(),
+                    triangle,
+                    index,
+                    vertices: n,
+                });
+            }
+        }
+        let non_finite =
+            |vertex: usize, attribute: &'static str, value: String| SceneError::NonFinite {
+                name: name.into(),
+                vertex,
+                attribute,
+                value,
+            };
+        if let Some(v) = self.positions.iter().position(|p| !p.is_finite()) {
+            return Err(non_finite(v, "position", format!("{}", self.positions[v])));
+        }
+        if let Some(v) = self.normals.iter().position(|p| !p.is_finite()) {
+            return Err(non_finite(v, "normal", format!("{}", self.normals[v])));
+        }
+        if let Some(v) = self.uvs.iter().position(|p| !p.is_finite()) {
+            return Err(non_finite(v, "uv", format!("{}", self.uvs[v])));
+        }
+        Ok(())
+    }
+
+    /// Replaces the normals by smooth, area-weighted vertex normals: each vertex gets the
+    /// normalised sum of the (unnormalised) cross products of the triangles around it, so a
+    /// triangle counts in proportion to its area. A vertex that no triangle with area touches
+    /// gets +Y. Indices out of range are skipped (and reported by [`Mesh::validate`]).
+    pub fn compute_smooth_normals(&mut self) {
+        let n = self.positions.len();
+        let mut acc = vec![Vec3::ZERO; n];
+        for t in &self.indices {
+            let [a, b, c] = t.map(|i| i as usize);
+            if a >= n || b >= n || c >= n {
+                continue;
+            }
+            let (pa, pb, pc) = (self.positions[a], self.positions[b], self.positions[c]);
+            let w = (pb - pa).cross(pc - pa);
+            if !w.is_finite() {
+                continue;
+            }
+            acc[a] += w;
+            acc[b] += w;
+            acc[c] += w;
+        }
+        self.normals = acc
+            .into_iter()
+            .map(|s| s.try_normalize().unwrap_or(Vec3::Y))
+            .collect();
+    }
+
+    /// The unit geometric normal of triangle `t` (counter-clockwise front), or zero for a
+    /// degenerate triangle.
+    pub fn face_normal(&self, t: usize) -> Vec3 {
+        let [a, b, c] = self.indices[t].map(|i| self.positions[i as usize]);
+        (b - a).cross(c - a).normalize_or_zero()
+    }
+
+    /// The mesh moved by `world_from_object`: positions by the matrix, normals by its inverse
+    /// transpose (renormalised). A transform that mirrors (negative determinant) also reverses
+    /// each triangle's winding, so that triangles stay counter-clockwise seen from the side the
+    /// normals point to.
+    pub fn transformed(&self, world_from_object: &Mat4) -> Mesh {
+        let normal_matrix = Mat3::from_mat4(*world_from_object).inverse().transpose();
+        let mirrored = world_from_object.determinant() < 0.0;
+        Mesh {
+            positions: self
+                .positions
+                .iter()
+                .map(|&p| world_from_object.transform_point3(p))
+                .collect(),
+            normals: self
+                .normals
+                .iter()
+                .map(|&n| (normal_matrix * n).try_normalize().unwrap_or(n))
+                .collect(),
+            uvs: self.uvs.clone(),
+            indices: if mirrored {
+                self.indices.iter().map(|&[a, b, c]| [a, c, b]).collect()
+            } else {
+                self.indices.clone()
+            },
+        }
+    }
+
+    /// The bounding box of the vertices (empty for a mesh without vertices).
+    pub fn bounds(&self) -> Aabb {
+        Aabb::from_points(&self.positions)
+    }
+
+    /// Appends `other`'s vertices and triangles. When only one of the two has texture
+    /// coordinates, the other's vertices get `(0, 0)`.
+    pub fn append(&mut self, other: &Mesh) {
+        let base = self.positions.len() as u32;
+        let with_uvs = !self.uvs.is_empty() || !other.uvs.is_empty();
+        if with_uvs && self.uvs.is_empty() {
+            self.uvs = vec![Vec2::ZERO; self.positions.len()];
+        }
+        self.positions.extend_from_slice(&other.positions);
+        self.normals.extend_from_slice(&other.normals);
+        if with_uvs {
+            if other.uvs.is_empty() {
+                self.uvs.resize(self.positions.len(), Vec2::ZERO);
+            } else {
+                self.uvs.extend_from_slice(&other.uvs);
+            }
+        }
+        self.indices
+            .extend(other.indices.iter().map(|t| t.map(|i| i + base)));
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn quad() -> Mesh {
+        Mesh::from_triangles(
+            vec![
+                Vec3::new(0.0, 0.0, 0.0),
+                Vec3::new(1.0, 0.0, 0.0),
+                Vec3::new(1.0, 1.0, 0.0),
+                Vec3::new(0.0, 1.0, 0.0),
+            ],
+            vec![[0, 1, 2], [0, 2, 3]],
+        )
+    }
+
+    #[test]
+    fn smooth_normals_of_a_flat_quad_face_plus_z() {
+        let m = quad();
+        for n in &m.normals {
+            assert!((*n - Vec3::Z).length() < 1e-6, "{n}");
+        }
+        m.validate("quad").unwrap();
+    }
+
+    #[test]
+    fn smooth_normals_are_area_weighted() {
+        // Two triangles sharing vertex 0: a big one facing +Z and a small one facing +X.
+        let mut m = Mesh {
+            positions: vec![
+                Vec3::ZERO,
+                Vec3::new(10.0, 0.0, 0.0),
+                Vec3::new(0.0, 10.0, 0.0),
+                Vec3::new(0.0, 0.0, -1.0),
+                Vec3::new(0.0, 1.0, 0.0),
+            ],
+            indices: vec![[0, 1, 2], [0, 3, 4]],
+            ..Default::default()
+        };
+        m.compute_smooth_normals();
+        let n0 = m.normals[0];
+        // Weights: 100 for +Z, 1 for +X.
+        let expect = Vec3::new(1.0, 0.0, 100.0).normalize();
+        assert!((n0 - expect).length() < 1e-5, "{n0} vs {expect}");
+    }
+
+    #[test]
+    fn validate_reports_each_problem() {
+        let empty = Mesh::default();
+        assert_eq!(
+            empty.validate("teapot.obj").unwrap_err().to_string(),
+            "teapot.obj: the mesh has no faces"
+        );
+
+        let mut m = quad();
+        m.indices[1] = [0, 2, 7];
+        let e = m.validate("q.obj").unwrap_err().to_string();
+        assert_eq!(
+            e,
+            "q.obj: triangle 1 refers to vertex 7, but the mesh has 4 vertices"
+        );
+
+        let mut m = quad();
+        m.positions[2].y = f32::NAN;
+        let e = m.validate("q.obj").unwrap_err().to_string();
+        assert!(
+            e.starts_with("q.obj: vertex 2 has a non-finite position"),
+            "{e}"
+        );
+
+        let mut m = quad();
+        m.positions[3].x = f32::INFINITY;
+        assert!(m.validate("q").is_err());
+
+        let mut m = quad();
+        m.normals.pop();
+        assert_eq!(
+            m.validate("q.obj").unwrap_err().to_string(),
+            "q.obj: the mesh has 3 normals for 4 vertices"
+        );
+
+        let mut m = quad();
+        m.uvs = vec![Vec2::ZERO; 2];
+        assert_eq!(
+            m.validate("q.obj").unwrap_err().to_string(),
+            "q.obj: the mesh has 2 uvs for 4 vertices"
+        );
+    }
+
+    #[test]
+    fn transform_moves_points_and_normals() {
+        let m = quad();
+        let t = Mat4::from_translation(Vec3::new(0.0, 0.0, 5.0))
+            * Mat4::from_scale(Vec3::new(2.0, 1.0, 1.0))
+            * Mat4::from_rotation_x(-std::f32::consts::FRAC_PI_2);
+        let w = m.transformed(&t);
+        // The quad's +Z normal turns to +Y.
+        for n in &w.normals {
+            assert!((*n - Vec3::Y).length() < 1e-5, "{n}");
+        }
+        assert!((w.positions[2] - Vec3::new(2.0, 0.0, 4.0)).length() < 1e-5);
+        assert_eq!(w.indices, m.indices);
+
+        // A non-uniform scale: normals by the inverse transpose stay perpendicular.
+        let s = Mat4::from_scale(Vec3::new(3.0, 1.0, 1.0)) * Mat4::from_rotation_y(0.7);
+        let tilted = quad().transformed(&s);
+        let e1 = tilted.positions[1] - tilted.positions[0];
+        assert!(tilted.normals[0].dot(e1).abs() < 1e-5);
+
+        // A mirror flips the winding, so the face normal still agrees with the vertex normal.
+        let mirror = Mat4::from_scale(Vec3::new(-1.0, 1.0, 1.0));
+        let mm = quad().transformed(&mirror);
+        assert!(mm.face_normal(0).dot(mm.normals[0]) > 0.99);
+    }
+
+    #[test]
+    fn append_offsets_indices_and_fills_uvs() {
+        let mut a = quad();
+        let mut b = quad();
+        b.uvs = vec![Vec2::ONE; 4];
+        a.append(&b);
+        assert_eq!(a.vertex_count(), 8);
+        assert_eq!(a.indices[3], [4, 6, 7]);
+        assert_eq!(a.uvs.len(), 8);
+        assert_eq!(a.uvs[0], Vec2::ZERO);
+        assert_eq!(a.uvs[7], Vec2::ONE);
+        a.validate("a").unwrap();
+        assert_eq!(a.bounds().max, Vec3::new(1.0, 1.0, 0.0));
+    }
+}
