@@ -84,7 +84,12 @@ impl Projection {
     /// singular (-Z for the disc maps) or the direction is zero or not finite.
     #[inline]
     pub fn dir_to_coord(self, d: DVec3) -> Option<TexCoord> {
-        let d = d.try_normalize()?;
+        self.unit_dir_to_coord(d.try_normalize()?)
+    }
+
+    /// [`Projection::dir_to_coord`] for a direction already of unit length.
+    #[inline]
+    pub fn unit_dir_to_coord(self, d: DVec3) -> Option<TexCoord> {
         Some(match self {
             Projection::LatLong => {
                 let (u, v) = latlong::dir_to_uv(d);

@@ -49,6 +49,30 @@ fn source_texel_solid_angle(src: &EnvMap, c: TexCoord) -> f64 {
     }
 }
 
+/// An upper bound of the footprint ratio over a whole output map, from the largest output
+/// texel and the smallest source footprint.
+fn max_footprint(src: &EnvMap, to: Projection, w: u32, h: u32) -> f64 {
+    use std::f64::consts::PI;
+    let area = w as f64 * h as f64;
+    let out = match to {
+        Projection::LatLong => 2.0 * PI * PI,
+        Projection::Cube => 4.0,
+        Projection::Sphere => crate::sphere::DENSITY,
+        Projection::Angular => 4.0 * PI * PI,
+        Projection::Octahedral => crate::octahedral::DENSITY,
+    } / area;
+    let (sw, sh) = src.face_size(0);
+    let sarea = sw as f64 * sh as f64;
+    let centre = src.projection().density(TexCoord::new(0.5, 0.5));
+    let min_src = match src.projection() {
+        Projection::LatLong => (PI / sh as f64).powi(2),
+        Projection::Cube => 4.0 / 3f64.powf(1.5) / sarea,
+        Projection::Angular => centre * 1e-3 / sarea,
+        _ => centre / sarea,
+    };
+    (out / min_src).sqrt()
+}
+
 /// Calls `texel(face, i, j, w, h)` for every texel of a `to` map of `size`, rows in parallel,
 /// reporting finished rows to `progress`.
 pub(crate) fn fill_map(
@@ -93,9 +117,19 @@ pub fn resample(
     let top = src.levels().len() - 1;
     let orient = opts.orientation;
     let identity = orient.is_identity();
+    let (ow, oh) = match to {
+        Projection::Cube => (size, size),
+        _ => to.image_size(size),
+    };
+    let interpolate_only = opts.filter == Filter::Nearest
+        || max_footprint(src, to, ow, oh) <= std::f64::consts::SQRT_2;
     let source_coord = |d: DVec3| -> Option<TexCoord> {
         let s = if identity { d } else { orient.source_dir(d) };
-        from.dir_to_coord(s)
+        if identity {
+            from.unit_dir_to_coord(s)
+        } else {
+            from.dir_to_coord(s)
+        }
     };
     fill_map(to, size, progress, |face, i, j, w, h| {
         let centre = TexCoord {
@@ -110,7 +144,7 @@ pub fn resample(
             return src.sample_coord(TexCoord::new(1.0, 0.5), 0, opts.filter);
         };
         let mut value;
-        let l = if opts.filter == Filter::Nearest {
+        let l = if interpolate_only {
             1.0
         } else {
             let out_sa = to.density(centre) / (w as f64 * h as f64);
