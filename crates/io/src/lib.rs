@@ -1,1 +1,42 @@
-//! placeholder
+//! mirrorball-io: environment map files.
+//!
+//! - Formats: Radiance HDR (own RGBE codec, run-length and flat scanlines), OpenEXR (through
+//!   the `exr` crate), PNG and JPEG (through the `image` crate), 8 and 16 bits with the exact
+//!   sRGB curve. Pixel values in memory are linear-light `f32`; HDR and EXR files are linear,
+//!   PNG and JPEG files sRGB-encoded.
+//! - Layouts ([`Layout`]): lat-long, cube faces (six files through a `{face}` pattern, or the
+//!   `N` x `6N` stack), horizontal and vertical crosses and strips, sphere, angular and
+//!   octahedral maps; [`detect_layout`] tells the unambiguous ones from the image's shape.
+//! - Safety: sizes declared by a file are checked against a texel limit before anything is
+//!   allocated, malformed files give errors (never panics), writes are atomic (temporary file
+//!   and rename) and [`check_output_not_input`] refuses to overwrite an input.
+//!
+//! Errors ([`IoError`]) start with the file's path and say what is wrong; [`IoError::is_bad_input`]
+//! separates problems with the files or arguments from failures of the system.
+//!
+//! Cube faces follow the OpenGL / Vulkan / D3D / KTX face table (faces +X -X +Y -Y +Z -Z,
+//! file tokens posx negx posy negy posz negz), every face unrotated except -Z in the vertical
+//! cross, which is turned by 180 degrees.
+
+#![forbid(unsafe_code)]
+#![deny(missing_docs)]
+
+mod error;
+mod hdr;
+mod layout;
+mod ldr;
+mod openexr;
+mod read;
+mod rgbe;
+pub mod srgb;
+mod tonemap;
+mod write;
+
+pub use error::{IoError, LayoutError, UnknownName};
+pub use layout::{detect_layout, env_to_image, image_to_env, Layout};
+pub use openexr::ExrCompression;
+pub use read::{expand_faces, read_env, read_image, ReadOptions};
+pub use tonemap::Tonemap;
+pub use write::{
+    check_output_not_input, format_from_path, write_env, write_image, Format, WriteOptions,
+};

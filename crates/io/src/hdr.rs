@@ -1,0 +1,405 @@
+//! Radiance HDR (`.hdr`, `.pic`) files: reading and writing.
+//!
+//! A file is a text header, a resolution line and RGBE scanlines (see [`crate::rgbe`]):
+//!
+//! ```text
+//! #?RADIANCE
+//! FORMAT=32-bit_rle_rgbe
+//!
+//! -Y 512 +X 1024
+//! <scanlines>
+//! ```
+//!
+//! The header starts with `#?` (`#?RADIANCE`, `#?RGBE`) and ends with an empty line; `FORMAT`
+//! must be `32-bit_rle_rgbe` when present (XYZE files are refused); `EXPOSURE`, `GAMMA`,
+//! `PRIMARIES` and other lines are ignored, so values are read as stored. The resolution line
+//! `-Y H +X W` stores rows top to bottom; `+Y` (bottom to top) and `-X` (right to left) are
+//! flipped into place; orientations with X first (transposed images) are refused.
+//!
+//! Scanlines are run-length coded (new style) or flat, with Radiance's old-style repeat texels
+//! `(1, 1, 1, n)` accepted in flat scanlines. The declared size is checked against the texel
+//! limit before anything is allocated. Reading decodes every scanline into one byte buffer,
+//! then converts to floats in parallel.
+//!
+//! Writing uses run-length coded scanlines for widths `8..=32767` and flat scanlines
+//! otherwise, and stores negative values and NaN as 0 (RGBE has no sign).
+
+use crate::error::IoError;
+use crate::rgbe::{self, RunError};
+use glam::Vec4;
+use mirrorball_core::Image;
+use rayon::prelude::*;
+use std::io::{self, Write};
+use std::path::Path;
+
+/// Widths that can be run-length coded (the count is 15 bits; Radiance codes 8 and up).
+const RLE_WIDTHS: std::ops::RangeInclusive<usize> = 8..=32767;
+
+/// Longest header accepted before the resolution line.
+const MAX_HEADER: usize = 1 << 20;
+
+/// True when `bytes` start like a Radiance file.
+pub fn sniff(bytes: &[u8]) -> bool {
+    bytes.starts_with(b"#?")
+}
+
+/// Where the scanlines start and how the image lies in the file.
+struct Header {
+    width: usize,
+    height: usize,
+    /// The first scanline is the bottom row.
+    bottom_up: bool,
+    /// Scanlines run right to left.
+    right_to_left: bool,
+    /// Offset of the first scanline.
+    data: usize,
+}
+
+/// Splits off the line starting at `*pos` (without its `\n` and a trailing `\r`).
+fn next_line<'a>(bytes: &'a [u8], pos: &mut usize) -> Option<&'a [u8]> {
+    let rest = &bytes[*pos..];
+    let end = rest.iter().position(|&b| b == b'\n')?;
+    *pos += end + 1;
+    let line = &rest[..end];
+    Some(line.strip_suffix(b"\r").unwrap_or(line))
+}
+
+fn parse_header(bytes: &[u8], path: &Path) -> Result<Header, IoError> {
+    if !sniff(bytes) {
+        return Err(IoError::corrupt(
+            path,
+            "not a Radiance HDR file (it does not start with #?RADIANCE)",
+        ));
+    }
+    let mut pos = 0;
+    let early = || IoError::truncated(path, "the header ends before the resolution line");
+    loop {
+        if pos > MAX_HEADER {
+            return Err(IoError::corrupt(
+                path,
+                "the HDR header is longer than 1 MiB (no empty line ends it)",
+            ));
+        }
+        let line = next_line(bytes, &mut pos).ok_or_else(early)?;
+        if line.is_empty() {
+            break;
+        }
+        if let Some(format) = line.strip_prefix(b"FORMAT=") {
+            let format = String::from_utf8_lossy(format);
+            let format = format.trim();
+            if format != "32-bit_rle_rgbe" {
+                return Err(IoError::unsupported(
+                    path,
+                    format!(
+                        "unsupported HDR pixel format {format} (mirrorball reads 32-bit_rle_rgbe)"
+                    ),
+                ));
+            }
+        }
+    }
+    let line = next_line(bytes, &mut pos).ok_or_else(early)?;
+    let text = String::from_utf8_lossy(line);
+    let bad = || {
+        IoError::corrupt(
+            path,
+            format!("bad HDR resolution line \"{text}\" (expected \"-Y height +X width\")"),
+        )
+    };
+    let tokens: Vec<&str> = text.split_ascii_whitespace().collect();
+    if tokens.len() != 4 {
+        return Err(bad());
+    }
+    if matches!(tokens[0], "+X" | "-X") && matches!(tokens[2], "+Y" | "-Y") {
+        return Err(IoError::unsupported(
+            path,
+            format!(
+                "unsupported HDR orientation \"{text}\" (a transposed image; mirrorball reads \
+                 \"-Y height +X width\" and its flips)"
+            ),
+        ));
+    }
+    let bottom_up = match tokens[0] {
+        "-Y" => false,
+        "+Y" => true,
+        _ => return Err(bad()),
+    };
+    let right_to_left = match tokens[2] {
+        "+X" => false,
+        "-X" => true,
+        _ => return Err(bad()),
+    };
+    let height: u64 = tokens[1].parse().map_err(|_| bad())?;
+    let width: u64 = tokens[3].parse().map_err(|_| bad())?;
+    if width == 0 || height == 0 {
+        return Err(IoError::corrupt(
+            path,
+            format!("the HDR file declares an empty {width}x{height} image"),
+        ));
+    }
+    Ok(Header {
+        width: width as usize,
+        height: height as usize,
+        bottom_up,
+        right_to_left,
+        data: pos,
+    })
+}
+
+/// Why a scanline could not be decoded.
+enum LineError {
+    /// The data ends inside it.
+    EndsEarly,
+    /// It is malformed: how.
+    Corrupt(&'static str),
+    /// Its run-length width is not the image's.
+    Width(usize),
+}
+
+impl From<RunError> for LineError {
+    fn from(e: RunError) -> Self {
+        match e {
+            RunError::Truncated => LineError::EndsEarly,
+            RunError::Overrun => LineError::Corrupt("a run overruns the scanline"),
+            RunError::Empty => LineError::Corrupt("holds an empty packet"),
+        }
+    }
+}
+
+/// Decodes one scanline starting at `*pos` into `line`: four planes of `width` bytes
+/// (all red, all green, all blue, all exponents).
+fn decode_scanline(
+    data: &[u8],
+    pos: &mut usize,
+    line: &mut [u8],
+    width: usize,
+) -> Result<(), LineError> {
+    let head = data.get(*pos..*pos + 4);
+    let is_rle = RLE_WIDTHS.contains(&width) && matches!(head, Some(&[2, 2, hi, _]) if hi < 128);
+    if is_rle {
+        let head = head.unwrap_or_default();
+        let coded = ((head[2] as usize) << 8) | head[3] as usize;
+        if coded != width {
+            return Err(LineError::Width(coded));
+        }
+        *pos += 4;
+        for plane in line.chunks_exact_mut(width) {
+            rgbe::decode_channel(data, pos, plane)?;
+        }
+        return Ok(());
+    }
+    // flat texels, with old-style repeats (1, 1, 1, n): the previous texel again n << shift times
+    let mut shift = 0;
+    let mut x = 0;
+    while x < width {
+        let Some(t) = data.get(*pos..*pos + 4) else {
+            return Err(LineError::EndsEarly);
+        };
+        *pos += 4;
+        if t[0] == 1 && t[1] == 1 && t[2] == 1 {
+            if x == 0 {
+                return Err(LineError::Corrupt("starts with a repeat"));
+            }
+            let n = (t[3] as usize) << shift;
+            if x + n > width {
+                return Err(LineError::Corrupt("a run overruns the scanline"));
+            }
+            for c in 0..4 {
+                let plane = &mut line[c * width..(c + 1) * width];
+                let v = plane[x - 1];
+                plane[x..x + n].fill(v);
+            }
+            x += n;
+            shift += 8;
+        } else {
+            for c in 0..4 {
+                line[c * width + x] = t[c];
+            }
+            x += 1;
+            shift = 0;
+        }
+    }
+    Ok(())
+}
+
+/// Reads a Radiance HDR file held in `bytes`. Alpha is 1.
+pub fn read(bytes: &[u8], path: &Path, max_texels: u64) -> Result<Image, IoError> {
+    let h = parse_header(bytes, path)?;
+    IoError::check_size(path, h.width as u64, h.height as u64, max_texels)?;
+    let (w, ht) = (h.width, h.height);
+    let mut planes = vec![0u8; w * ht * 4];
+    let mut pos = h.data;
+    for (j, line) in planes.chunks_exact_mut(4 * w).enumerate() {
+        decode_scanline(bytes, &mut pos, line, w).map_err(|e| {
+            let at = format!("scanline {} of {ht}", j + 1);
+            match e {
+                LineError::EndsEarly => IoError::truncated(path, format!("{at} ends early")),
+                LineError::Corrupt(what) => {
+                    IoError::corrupt(path, format!("corrupt HDR data: {at} {what}"))
+                }
+                LineError::Width(coded) => IoError::corrupt(
+                    path,
+                    format!("corrupt HDR data: {at} has run-length width {coded}, expected {w}"),
+                ),
+            }
+        })?;
+    }
+    let mut texels = vec![Vec4::ZERO; w * ht];
+    texels.par_chunks_mut(w).enumerate().for_each(|(j, row)| {
+        let src = if h.bottom_up { ht - 1 - j } else { j };
+        let line = &planes[src * 4 * w..(src + 1) * 4 * w];
+        let (r, rest) = line.split_at(w);
+        let (g, rest) = rest.split_at(w);
+        let (b, e) = rest.split_at(w);
+        if h.right_to_left {
+            for (i, t) in row.iter_mut().enumerate() {
+                let k = w - 1 - i;
+                *t = rgbe::decode(r[k], g[k], b[k], e[k]);
+            }
+        } else {
+            for (i, t) in row.iter_mut().enumerate() {
+                *t = rgbe::decode(r[i], g[i], b[i], e[i]);
+            }
+        }
+    });
+    Image::from_texels(w as u32, ht as u32, texels)
+        .ok_or_else(|| IoError::corrupt(path, "internal error: texel count"))
+}
+
+/// Encodes one row (colours multiplied by `factor`) as a scanline.
+fn encode_row(row: &[Vec4], factor: f32) -> Vec<u8> {
+    let w = row.len();
+    let texels: Vec<[u8; 4]> = row.iter().map(|&t| rgbe::encode(t * factor)).collect();
+    if !RLE_WIDTHS.contains(&w) {
+        return texels.concat();
+    }
+    let mut out = Vec::with_capacity(4 * w + 4);
+    out.extend_from_slice(&[2, 2, (w >> 8) as u8, (w & 0xff) as u8]);
+    let mut plane = vec![0u8; w];
+    for c in 0..4 {
+        for (p, t) in plane.iter_mut().zip(&texels) {
+            *p = t[c];
+        }
+        rgbe::encode_channel(&plane, &mut out);
+    }
+    out
+}
+
+/// Writes `img` as a Radiance HDR file, colours multiplied by `factor` (alpha dropped).
+pub fn write(img: &Image, factor: f32, out: &mut impl Write) -> io::Result<()> {
+    write!(
+        out,
+        "#?RADIANCE\n# written by mirrorball\nFORMAT=32-bit_rle_rgbe\n\n-Y {} +X {}\n",
+        img.height(),
+        img.width()
+    )?;
+    let w = img.width() as usize;
+    if w == 0 {
+        return Ok(());
+    }
+    // encode bands of rows in parallel, write them in order
+    const BAND: usize = 64;
+    for band in img.texels().chunks(w * BAND) {
+        let coded: Vec<Vec<u8>> = band
+            .par_chunks(w)
+            .map(|row| encode_row(row, factor))
+            .collect();
+        for line in coded {
+            out.write_all(&line)?;
+        }
+    }
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn file(header: &str, data: &[u8]) -> Vec<u8> {
+        let mut v = header.as_bytes().to_vec();
+        v.extend_from_slice(data);
+        v
+    }
+
+    #[test]
+    fn reads_flat_and_flips() {
+        // 2x2, flat, bottom-up and right-to-left: the file's first texel is the bottom right
+        let data = [
+            128, 0, 0, 129, 0, 128, 0, 129, // bottom row, right to left
+            0, 0, 128, 129, 128, 128, 128, 129, // top row, right to left
+        ];
+        let bytes = file("#?RGBE\nEXPOSURE=2\n\n+Y 2 -X 2\n", &data);
+        let img = read(&bytes, Path::new("t.hdr"), 100).unwrap();
+        assert_eq!(img.get(1, 1), Vec4::new(1.0, 0.0, 0.0, 1.0));
+        assert_eq!(img.get(0, 1), Vec4::new(0.0, 1.0, 0.0, 1.0));
+        assert_eq!(img.get(1, 0), Vec4::new(0.0, 0.0, 1.0, 1.0));
+        assert_eq!(img.get(0, 0), Vec4::ONE);
+    }
+
+    #[test]
+    fn reads_old_style_repeats() {
+        let data = [128, 0, 0, 129, 1, 1, 1, 3];
+        let bytes = file("#?RADIANCE\n\n-Y 1 +X 4\n", &data);
+        let img = read(&bytes, Path::new("t.hdr"), 100).unwrap();
+        for i in 0..4 {
+            assert_eq!(img.get(i, 0), Vec4::new(1.0, 0.0, 0.0, 1.0));
+        }
+    }
+
+    #[test]
+    fn header_errors() {
+        let p = Path::new("h.hdr");
+        let e = read(b"P6\n", p, 100).unwrap_err().to_string();
+        assert!(e.starts_with("h.hdr: not a Radiance HDR file"), "{e}");
+        let e = read(b"#?RADIANCE\nFORMAT=32-bit_rle_xyze\n\n-Y 1 +X 1\n", p, 100)
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("32-bit_rle_xyze"), "{e}");
+        let e = read(b"#?RADIANCE\n\n+X 2 -Y 2\n", p, 100).unwrap_err();
+        assert!(matches!(e, IoError::Unsupported { .. }), "{e}");
+        let e = read(b"#?RADIANCE\n\n-Y two +X 2\n", p, 100).unwrap_err();
+        assert!(e.to_string().contains("bad HDR resolution line"), "{e}");
+        let e = read(b"#?RADIANCE\nFORMAT=32-bit_rle_rgbe\n", p, 100).unwrap_err();
+        assert!(matches!(e, IoError::Truncated { .. }), "{e}");
+    }
+
+    #[test]
+    fn corrupt_runs_are_reported() {
+        // an RLE scanline of width 8 whose red run is 9 long
+        let data = [2, 2, 0, 8, 137, 1];
+        let bytes = file("#?RADIANCE\n\n-Y 1 +X 8\n", &data);
+        let e = read(&bytes, Path::new("c.hdr"), 100)
+            .unwrap_err()
+            .to_string();
+        assert_eq!(
+            e,
+            "c.hdr: corrupt HDR data: scanline 1 of 1 a run overruns the scanline"
+        );
+        let data = [2, 2, 0, 9, 136, 1];
+        let bytes = file("#?RADIANCE\n\n-Y 1 +X 8\n", &data);
+        let e = read(&bytes, Path::new("c.hdr"), 100)
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.contains("scanline 1 of 1 has run-length width 9, expected 8"),
+            "{e}"
+        );
+    }
+
+    #[test]
+    fn writes_rle_only_where_it_fits() {
+        for (w, rle) in [(7, false), (8, true), (40, true)] {
+            let img = Image::new(w, 1, Vec4::ONE);
+            let mut out = Vec::new();
+            write(&img, 1.0, &mut out).unwrap();
+            let text = format!("\n-Y 1 +X {w}\n");
+            let at = out
+                .windows(text.len())
+                .position(|x| x == text.as_bytes())
+                .unwrap()
+                + text.len();
+            assert_eq!(out[at..].starts_with(&[2, 2]), rle, "width {w}");
+            let back = read(&out, Path::new("w.hdr"), 1000).unwrap();
+            assert_eq!(back, img);
+        }
+    }
+}

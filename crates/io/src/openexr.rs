@@ -1,0 +1,368 @@
+//! OpenEXR files through the `exr` crate.
+//!
+//! Reading: the header is parsed first, and the texel limit, deep data and the compression are
+//! checked before any pixel is decoded. The first layer that has `R`, `G` and `B` channels (or
+//! `Y`, read as grey) is read at its largest resolution level, from scanlines or tiles, with
+//! half, float or unsigned-integer samples converted to `f32`; `A` is alpha (1 when missing).
+//! Values are taken as linear, as OpenEXR stores them. Luminance-chroma files (`RY`, `BY`) and
+//! subsampled channels are refused, as are DWAA, DWAB and HTJ2K compression.
+//! Malformed files give errors, never panics: the decoder runs under `catch_unwind` as a last
+//! resort, and a panic inside it is reported as corrupt data.
+//!
+//! Writing: one RGBA layer in increasing scanlines, `f32` or `f16` samples, with the chosen
+//! [`ExrCompression`] (ZIP by default).
+
+use crate::error::{IoError, UnknownName};
+use exr::meta::attribute::ChannelDescription;
+use exr::prelude::traits::{ReadChannels, ReadLayers, ReadSpecificChannel, WritableImage};
+use exr::prelude::{self as x, f16};
+use glam::Vec4;
+use mirrorball_core::Image;
+use std::fmt;
+use std::io::{Cursor, Seek, Write};
+use std::panic::{catch_unwind, AssertUnwindSafe};
+use std::path::Path;
+use std::str::FromStr;
+
+/// The EXR magic number, the first four bytes of every file.
+pub const MAGIC: [u8; 4] = [0x76, 0x2f, 0x31, 0x01];
+
+/// True when `bytes` start with the EXR magic number.
+pub fn sniff(bytes: &[u8]) -> bool {
+    bytes.starts_with(&MAGIC)
+}
+
+/// How EXR pixel data is compressed when writing.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
+pub enum ExrCompression {
+    /// No compression.
+    None,
+    /// Run-length coding (lossless).
+    Rle,
+    /// zlib, one scanline per block (lossless).
+    Zips,
+    /// zlib, 16 scanlines per block (lossless; the default).
+    #[default]
+    Zip,
+    /// Wavelet and Huffman coding, 32 scanlines per block (lossless).
+    Piz,
+    /// zlib after rounding `f32` to 24 bits (lossy for float samples, lossless for half).
+    Pxr24,
+}
+
+const COMPRESSION_NAMES: [&str; 6] = ["none", "rle", "zips", "zip", "piz", "pxr24"];
+
+impl ExrCompression {
+    /// Every compression, in a fixed order.
+    pub const ALL: [ExrCompression; 6] = [
+        ExrCompression::None,
+        ExrCompression::Rle,
+        ExrCompression::Zips,
+        ExrCompression::Zip,
+        ExrCompression::Piz,
+        ExrCompression::Pxr24,
+    ];
+
+    /// The name as the command line spells it.
+    pub fn name(self) -> &'static str {
+        COMPRESSION_NAMES[self as usize]
+    }
+
+    /// True when `f32` samples come back exactly.
+    pub fn is_lossless(self) -> bool {
+        self != ExrCompression::Pxr24
+    }
+
+    fn to_exr(self) -> x::Compression {
+        match self {
+            ExrCompression::None => x::Compression::Uncompressed,
+            ExrCompression::Rle => x::Compression::RLE,
+            ExrCompression::Zips => x::Compression::ZIP1,
+            ExrCompression::Zip => x::Compression::ZIP16,
+            ExrCompression::Piz => x::Compression::PIZ,
+            ExrCompression::Pxr24 => x::Compression::PXR24,
+        }
+    }
+}
+
+impl fmt::Display for ExrCompression {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+impl FromStr for ExrCompression {
+    type Err = UnknownName;
+
+    /// Parses `none`, `rle`, `zips`, `zip`, `piz` or `pxr24` (ASCII case ignored).
+    fn from_str(s: &str) -> Result<Self, Self::Err> {
+        let lower = s.to_ascii_lowercase();
+        COMPRESSION_NAMES
+            .iter()
+            .position(|&n| n == lower)
+            .map(|k| ExrCompression::ALL[k])
+            .ok_or_else(|| UnknownName {
+                what: "EXR compression",
+                name: s.to_string(),
+                expected: &COMPRESSION_NAMES,
+            })
+    }
+}
+
+/// The name of a compression as OpenEXR spells it, and whether mirrorball reads it.
+fn compression_name(c: x::Compression) -> (&'static str, bool) {
+    use x::Compression as C;
+    match c {
+        C::Uncompressed => ("NONE", true),
+        C::RLE => ("RLE", true),
+        C::ZIP1 => ("ZIPS", true),
+        C::ZIP16 => ("ZIP", true),
+        C::PIZ => ("PIZ", true),
+        C::PXR24 => ("PXR24", true),
+        C::B44 => ("B44", true),
+        C::B44A => ("B44A", true),
+        C::DWAA(_) => ("DWAA", false),
+        C::DWAB(_) => ("DWAB", false),
+        C::HTJ2K32 => ("HTJ2K32", false),
+        C::HTJ2K256 => ("HTJ2K256", false),
+    }
+}
+
+/// An `exr` crate error as an [`IoError`] about `path`.
+fn convert_error(path: &Path, e: x::Error) -> IoError {
+    match e {
+        x::Error::Invalid(m) if m.contains("missing bytes") => {
+            IoError::truncated(path, "the EXR data ends early")
+        }
+        x::Error::Invalid(m) => IoError::corrupt(path, format!("not a valid EXR file ({m})")),
+        x::Error::NotSupported(m) => {
+            IoError::unsupported(path, format!("unsupported EXR feature ({m})"))
+        }
+        x::Error::Io(e) if e.kind() == std::io::ErrorKind::UnexpectedEof => {
+            IoError::truncated(path, "the EXR data ends early")
+        }
+        x::Error::Io(e) => IoError::corrupt(path, format!("EXR read failed ({e})")),
+        x::Error::Aborted => IoError::corrupt(path, "EXR read aborted"),
+    }
+}
+
+/// Runs `f`, turning a panic into a corrupt-data error.
+fn guarded<T>(path: &Path, f: impl FnOnce() -> Result<T, x::Error>) -> Result<T, IoError> {
+    match catch_unwind(AssertUnwindSafe(f)) {
+        Ok(r) => r.map_err(|e| convert_error(path, e)),
+        Err(_) => Err(IoError::corrupt(
+            path,
+            "not a valid EXR file (the decoder failed on malformed data)",
+        )),
+    }
+}
+
+/// Which channels a layer is read from.
+#[derive(Clone, Copy, PartialEq, Eq)]
+enum Channels {
+    Rgb,
+    Grey,
+}
+
+fn find<'a>(list: &'a [ChannelDescription], name: &str) -> Option<&'a ChannelDescription> {
+    list.iter().find(|c| c.name == *name)
+}
+
+/// Reads an EXR file held in `bytes`.
+pub fn read(bytes: &[u8], path: &Path, max_texels: u64) -> Result<Image, IoError> {
+    let meta = guarded(path, || {
+        x::MetaData::read_from_buffered(Cursor::new(bytes), false)
+    })?;
+    let chosen = meta.headers.iter().find_map(|h| {
+        let list = &h.channels.list[..];
+        if ["R", "G", "B"].iter().all(|n| find(list, n).is_some()) {
+            Some((h, Channels::Rgb))
+        } else if find(list, "Y").is_some() {
+            Some((h, Channels::Grey))
+        } else {
+            None
+        }
+    });
+    let Some((header, channels)) = chosen else {
+        let names: Vec<String> = meta
+            .headers
+            .iter()
+            .flat_map(|h| h.channels.list.iter().map(|c| c.name.to_string()))
+            .collect();
+        return Err(IoError::unsupported(
+            path,
+            format!(
+                "no layer of this EXR file has R, G and B (or Y) channels (it has {})",
+                if names.is_empty() {
+                    "none".to_string()
+                } else {
+                    names.join(", ")
+                }
+            ),
+        ));
+    };
+    if header.deep {
+        return Err(IoError::unsupported(
+            path,
+            "deep EXR images are not supported",
+        ));
+    }
+    let size = header.layer_size;
+    IoError::check_size(path, size.width() as u64, size.height() as u64, max_texels)?;
+    let (name, readable) = compression_name(header.compression);
+    if !readable {
+        return Err(IoError::unsupported(
+            path,
+            format!(
+                "unsupported compression {name} (mirrorball reads EXR files with no, RLE, \
+                 ZIPS, ZIP, PIZ, PXR24, B44, B44A compression)"
+            ),
+        ));
+    }
+    let list = &header.channels.list[..];
+    if channels == Channels::Grey && (find(list, "RY").is_some() || find(list, "BY").is_some()) {
+        return Err(IoError::unsupported(
+            path,
+            "luminance-chroma EXR images (Y, RY, BY) are not supported",
+        ));
+    }
+    let used: &[&str] = match channels {
+        Channels::Rgb => &["R", "G", "B", "A"],
+        Channels::Grey => &["Y", "A"],
+    };
+    for c in used.iter().filter_map(|n| find(list, n)) {
+        if c.sampling != x::Vec2(1, 1) {
+            return Err(IoError::unsupported(
+                path,
+                format!("subsampled EXR channel {} is not supported", c.name),
+            ));
+        }
+    }
+    let (w, h) = (size.width(), size.height());
+    let create = |_: &x::Vec2<usize>| vec![Vec4::ZERO; w * h];
+    let texels = match channels {
+        Channels::Rgb => guarded(path, || {
+            x::read()
+                .no_deep_data()
+                .largest_resolution_level()
+                .specific_channels()
+                .required("R")
+                .required("G")
+                .required("B")
+                .optional("A", 1.0f32)
+                .collect_pixels(
+                    |res, _| create(&res),
+                    move |px: &mut Vec<Vec4>, p, (r, g, b, a): (f32, f32, f32, f32)| {
+                        px[p.y() * w + p.x()] = Vec4::new(r, g, b, a)
+                    },
+                )
+                .first_valid_layer()
+                .all_attributes()
+                .from_buffered(Cursor::new(bytes))
+                .map(|img| img.layer_data.channel_data.pixels)
+        })?,
+        Channels::Grey => guarded(path, || {
+            x::read()
+                .no_deep_data()
+                .largest_resolution_level()
+                .specific_channels()
+                .required("Y")
+                .optional("A", 1.0f32)
+                .collect_pixels(
+                    |res, _| create(&res),
+                    move |px: &mut Vec<Vec4>, p, (y, a): (f32, f32)| {
+                        px[p.y() * w + p.x()] = Vec4::new(y, y, y, a)
+                    },
+                )
+                .first_valid_layer()
+                .all_attributes()
+                .from_buffered(Cursor::new(bytes))
+                .map(|img| img.layer_data.channel_data.pixels)
+        })?,
+    };
+    Image::from_texels(w as u32, h as u32, texels)
+        .ok_or_else(|| IoError::corrupt(path, "the EXR layer's size does not match its header"))
+}
+
+/// Writes `img` as an RGBA EXR file, colours multiplied by `factor`, `f16` samples when `half`.
+pub fn write(
+    img: &Image,
+    factor: f32,
+    half: bool,
+    compression: ExrCompression,
+    path: &Path,
+    out: impl Write + Seek,
+) -> Result<(), IoError> {
+    encode(img, factor, half, compression, out).map_err(|e| match e {
+        x::Error::Io(e) => IoError::write(path, e),
+        e => IoError::unsupported(path, format!("cannot write this image as EXR ({e})")),
+    })
+}
+
+fn encode(
+    img: &Image,
+    factor: f32,
+    half: bool,
+    compression: ExrCompression,
+    out: impl Write + Seek,
+) -> Result<(), x::Error> {
+    let (w, h) = (img.width() as usize, img.height() as usize);
+    let texels = img.texels();
+    let at = move |p: x::Vec2<usize>| {
+        let t = texels[p.y() * w + p.x()];
+        (t.x * factor, t.y * factor, t.z * factor, t.w)
+    };
+    let encoding = x::Encoding {
+        compression: compression.to_exr(),
+        blocks: x::Blocks::ScanLines,
+        line_order: x::LineOrder::Increasing,
+    };
+    let attributes = x::LayerAttributes {
+        software_name: Some(x::Text::from("mirrorball")),
+        ..Default::default()
+    };
+    if half {
+        let channels = x::SpecificChannels::rgba(move |p| {
+            let (r, g, b, a) = at(p);
+            (
+                f16::from_f32(r),
+                f16::from_f32(g),
+                f16::from_f32(b),
+                f16::from_f32(a),
+            )
+        });
+        let layer = x::Layer::new((w, h), attributes, encoding, channels);
+        x::Image::from_layer(layer).write().to_buffered(out)
+    } else {
+        let channels = x::SpecificChannels::rgba(at);
+        let layer = x::Layer::new((w, h), attributes, encoding, channels);
+        x::Image::from_layer(layer).write().to_buffered(out)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn compression_names() {
+        for c in ExrCompression::ALL {
+            assert_eq!(c.name().parse::<ExrCompression>().unwrap(), c);
+        }
+        assert_eq!(ExrCompression::default(), ExrCompression::Zip);
+        let e = "dwaa".parse::<ExrCompression>().unwrap_err().to_string();
+        assert_eq!(
+            e,
+            "unknown EXR compression \"dwaa\" (expected one of: none, rle, zips, zip, piz, pxr24)"
+        );
+    }
+
+    #[test]
+    fn garbage_after_magic_is_an_error() {
+        let mut bytes = MAGIC.to_vec();
+        bytes.extend((0..1000u32).map(|i| (i.wrapping_mul(2654435761) >> 13) as u8));
+        let e = read(&bytes, Path::new("g.exr"), 1 << 20).unwrap_err();
+        assert!(e.to_string().starts_with("g.exr: "), "{e}");
+        assert!(e.is_bad_input());
+    }
+}

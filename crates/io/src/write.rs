@@ -1,0 +1,357 @@
+//! Writing images and environment maps, atomically.
+//!
+//! The format follows the extension ([`format_from_path`]). Every file is written to a
+//! temporary file in the same directory (`.NAME.PID.N.tmp`), flushed to disk, then renamed
+//! over the target, so a reader never sees a partial file and a failed write leaves nothing
+//! behind: the temporary file is removed on every error. The six faces of a cube map are all
+//! written first and renamed into place only when all six succeeded.
+//!
+//! [`check_output_not_input`] refuses to overwrite an input, comparing canonical paths (and, on
+//! Unix, device and inode, so hard links count too).
+
+use crate::error::{IoError, LayoutError};
+use crate::layout::{env_to_image, Layout};
+use crate::openexr::{self, ExrCompression};
+use crate::read::{expand_faces, FACE_PLACEHOLDER};
+use crate::tonemap::{exposure_factor, Tonemap};
+use crate::{hdr, ldr};
+use mirrorball_core::{EnvMap, Image, Projection};
+use rayon::prelude::*;
+use std::fs::{self, File, OpenOptions};
+use std::io::{self, BufWriter, Write};
+use std::path::{Component, Path, PathBuf};
+use std::sync::atomic::{AtomicU64, Ordering};
+
+/// Options for writing files. Defaults: exposure 0, no tone map, `f32` EXR samples, ZIP EXR
+/// compression, 8-bit PNG, JPEG quality 95.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct WriteOptions {
+    /// Stops of exposure: colour is multiplied by `2^exposure` before writing, in every format.
+    /// Default 0.
+    pub exposure: f32,
+    /// Tone map for PNG and JPEG (HDR and EXR keep the full range). Default [`Tonemap::None`].
+    pub tonemap: Tonemap,
+    /// Write EXR samples as `f16` instead of `f32`. Default `false`.
+    pub exr_half: bool,
+    /// EXR compression. Default [`ExrCompression::Zip`].
+    pub exr_compression: ExrCompression,
+    /// Write 16-bit PNG instead of 8-bit. Default `false`.
+    pub png_16bit: bool,
+    /// JPEG quality, 1 to 100. Default 95.
+    pub jpeg_quality: u8,
+}
+
+impl Default for WriteOptions {
+    fn default() -> Self {
+        WriteOptions {
+            exposure: 0.0,
+            tonemap: Tonemap::None,
+            exr_half: false,
+            exr_compression: ExrCompression::Zip,
+            png_16bit: false,
+            jpeg_quality: 95,
+        }
+    }
+}
+
+/// The file formats mirrorball writes.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum Format {
+    /// Radiance HDR (`.hdr`, `.pic`).
+    Hdr,
+    /// OpenEXR (`.exr`).
+    Exr,
+    /// PNG (`.png`).
+    Png,
+    /// JPEG (`.jpg`, `.jpeg`).
+    Jpeg,
+}
+
+/// The output format named by a path's extension (case ignored).
+pub fn format_from_path(path: &Path) -> Result<Format, IoError> {
+    let ext = path
+        .extension()
+        .and_then(|e| e.to_str())
+        .map(|e| e.to_ascii_lowercase());
+    match ext.as_deref() {
+        Some("hdr" | "pic") => Ok(Format::Hdr),
+        Some("exr") => Ok(Format::Exr),
+        Some("png") => Ok(Format::Png),
+        Some("jpg" | "jpeg") => Ok(Format::Jpeg),
+        Some(other) => Err(IoError::UnknownFormat {
+            path: path.to_path_buf(),
+            message: format!(
+                "unknown output format \".{other}\" (mirrorball writes .hdr, .exr, .png, .jpg)"
+            ),
+        }),
+        None => Err(IoError::UnknownFormat {
+            path: path.to_path_buf(),
+            message: "no extension to tell the output format by (use .hdr, .exr, .png or .jpg)"
+                .to_string(),
+        }),
+    }
+}
+
+/// A file written to a temporary path, renamed over its target on [`Staged::commit`] and
+/// removed when dropped uncommitted.
+struct Staged {
+    temp: PathBuf,
+    target: PathBuf,
+    committed: bool,
+}
+
+impl Drop for Staged {
+    fn drop(&mut self) {
+        if !self.committed {
+            let _ = fs::remove_file(&self.temp);
+        }
+    }
+}
+
+impl Staged {
+    /// Creates a temporary file beside `target` and fills it with `fill`.
+    fn new(
+        target: &Path,
+        fill: impl FnOnce(&mut BufWriter<File>) -> Result<(), IoError>,
+    ) -> Result<Staged, IoError> {
+        static COUNTER: AtomicU64 = AtomicU64::new(0);
+        let name = target
+            .file_name()
+            .ok_or_else(|| IoError::usage(target, "is not a file name"))?
+            .to_string_lossy()
+            .into_owned();
+        let dir = match target.parent() {
+            Some(d) if !d.as_os_str().is_empty() => d.to_path_buf(),
+            _ => PathBuf::from("."),
+        };
+        let (temp, file) = loop {
+            let n = COUNTER.fetch_add(1, Ordering::Relaxed);
+            let temp = dir.join(format!(".{name}.{}.{n}.tmp", std::process::id()));
+            match OpenOptions::new().write(true).create_new(true).open(&temp) {
+                Ok(f) => break (temp, f),
+                Err(e) if e.kind() == io::ErrorKind::AlreadyExists => continue,
+                Err(e) => return Err(IoError::write(target, e)),
+            }
+        };
+        let staged = Staged {
+            temp,
+            target: target.to_path_buf(),
+            committed: false,
+        };
+        let mut out = BufWriter::with_capacity(1 << 20, file);
+        fill(&mut out)?;
+        let file = out
+            .into_inner()
+            .map_err(|e| IoError::write(target, e.into_error()))?;
+        file.sync_all().map_err(|e| IoError::write(target, e))?;
+        Ok(staged)
+    }
+
+    /// Renames the temporary file over the target.
+    fn commit(mut self) -> Result<(), IoError> {
+        fs::rename(&self.temp, &self.target).map_err(|e| IoError::write(&self.target, e))?;
+        self.committed = true;
+        Ok(())
+    }
+}
+
+/// Encodes `img` in `format` into `out`.
+fn encode(
+    img: &Image,
+    format: Format,
+    opts: &WriteOptions,
+    path: &Path,
+    out: &mut BufWriter<File>,
+) -> Result<(), IoError> {
+    let factor = exposure_factor(opts.exposure);
+    match format {
+        Format::Hdr => hdr::write(img, factor, out).map_err(|e| IoError::write(path, e)),
+        Format::Exr => openexr::write(
+            img,
+            factor,
+            opts.exr_half,
+            opts.exr_compression,
+            path,
+            &mut *out,
+        ),
+        Format::Png => ldr::write_png(img, factor, opts.tonemap, opts.png_16bit, path, &mut *out),
+        Format::Jpeg => ldr::write_jpeg(
+            img,
+            factor,
+            opts.tonemap,
+            opts.jpeg_quality,
+            path,
+            &mut *out,
+        ),
+    }?;
+    out.flush().map_err(|e| IoError::write(path, e))
+}
+
+fn stage_image(img: &Image, path: &Path, opts: &WriteOptions) -> Result<Staged, IoError> {
+    let format = format_from_path(path)?;
+    Staged::new(path, |out| encode(img, format, opts, path, out))
+}
+
+/// Writes `img` to `path` in the format its extension names, atomically (see the module notes).
+/// Exposure applies to every format, the tone map to PNG and JPEG; HDR stores negative values
+/// and NaN as 0.
+pub fn write_image(img: &Image, path: &Path, opts: &WriteOptions) -> Result<(), IoError> {
+    stage_image(img, path, opts)?.commit()
+}
+
+/// Writes level 0 of `map` in `layout` and returns the paths written. [`Layout::Faces`] needs a
+/// `{face}` pattern and writes six files (all or none); every other layout writes one file at
+/// `path`, which must not hold `{face}`. The map's projection must be the layout's.
+pub fn write_env(
+    map: &EnvMap,
+    path: &str,
+    layout: Layout,
+    opts: &WriteOptions,
+) -> Result<Vec<PathBuf>, IoError> {
+    let p = Path::new(path);
+    if map.projection() != layout.projection() {
+        return Err(IoError::Layout {
+            path: p.to_path_buf(),
+            source: LayoutError::Projection {
+                layout,
+                projection: map.projection(),
+            },
+        });
+    }
+    if layout == Layout::Faces {
+        debug_assert_eq!(map.projection(), Projection::Cube);
+        let paths = expand_faces(path).ok_or_else(|| {
+            IoError::usage(
+                p,
+                format!(
+                    "writing six cube faces needs a {FACE_PLACEHOLDER} pattern in the path \
+                     (e.g. sky_{FACE_PLACEHOLDER}.png)"
+                ),
+            )
+        })?;
+        format_from_path(&paths[0])?;
+        let staged: Vec<Staged> = paths
+            .par_iter()
+            .enumerate()
+            .map(|(k, fp)| stage_image(&map.face(0, k as u8), fp, opts))
+            .collect::<Result<_, _>>()?;
+        for s in staged {
+            s.commit()?;
+        }
+        return Ok(paths.to_vec());
+    }
+    if path.contains(FACE_PLACEHOLDER) {
+        return Err(IoError::usage(
+            p,
+            format!(
+                "a {FACE_PLACEHOLDER} pattern names six cube face files; the {} layout writes \
+                 one file (use --to cube for six)",
+                layout.name()
+            ),
+        ));
+    }
+    write_image(&env_to_image(map, layout), p, opts)?;
+    Ok(vec![p.to_path_buf()])
+}
+
+/// `path` made absolute with `.` and `..` resolved lexically.
+fn lexical_absolute(path: &Path) -> PathBuf {
+    let abs = std::path::absolute(path).unwrap_or_else(|_| path.to_path_buf());
+    let mut out = PathBuf::new();
+    for c in abs.components() {
+        match c {
+            Component::CurDir => {}
+            Component::ParentDir => {
+                out.pop();
+            }
+            other => out.push(other),
+        }
+    }
+    out
+}
+
+/// The canonical form of a path that may not exist yet: the file itself when it exists, else
+/// its canonical directory joined with its name.
+fn canonical(path: &Path) -> PathBuf {
+    if let Ok(c) = fs::canonicalize(path) {
+        return c;
+    }
+    let dir = match path.parent() {
+        Some(d) if !d.as_os_str().is_empty() => d,
+        _ => Path::new("."),
+    };
+    match (fs::canonicalize(dir), path.file_name()) {
+        (Ok(d), Some(name)) => d.join(name),
+        _ => lexical_absolute(path),
+    }
+}
+
+/// True when two existing files are the same file (hard links included).
+#[cfg(unix)]
+fn same_file(a: &Path, b: &Path) -> bool {
+    use std::os::unix::fs::MetadataExt;
+    match (fs::metadata(a), fs::metadata(b)) {
+        (Ok(x), Ok(y)) => x.dev() == y.dev() && x.ino() == y.ino(),
+        _ => false,
+    }
+}
+
+#[cfg(not(unix))]
+fn same_file(_: &Path, _: &Path) -> bool {
+    false
+}
+
+fn expand(pattern: &str) -> Vec<PathBuf> {
+    match expand_faces(pattern) {
+        Some(p) => p.to_vec(),
+        None => vec![PathBuf::from(pattern)],
+    }
+}
+
+/// Refuses when `output` (every face of a `{face}` pattern) is the same file as one of
+/// `inputs` (patterns expanded too), so a conversion never overwrites what it reads.
+pub fn check_output_not_input(output: &str, inputs: &[&str]) -> Result<(), IoError> {
+    let ins: Vec<(PathBuf, PathBuf)> = inputs
+        .iter()
+        .flat_map(|i| expand(i))
+        .map(|p| (canonical(&p), p))
+        .collect();
+    for out in expand(output) {
+        let c = canonical(&out);
+        if ins.iter().any(|(ci, raw)| *ci == c || same_file(raw, &out)) {
+            return Err(IoError::SameAsInput { path: out });
+        }
+    }
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn formats_by_extension() {
+        assert_eq!(format_from_path(Path::new("a.HDR")).unwrap(), Format::Hdr);
+        assert_eq!(format_from_path(Path::new("a.pic")).unwrap(), Format::Hdr);
+        assert_eq!(format_from_path(Path::new("d/a.exr")).unwrap(), Format::Exr);
+        assert_eq!(format_from_path(Path::new("a.jpeg")).unwrap(), Format::Jpeg);
+        assert_eq!(
+            format_from_path(Path::new("s_{face}.png")).unwrap(),
+            Format::Png
+        );
+        let e = format_from_path(Path::new("a.tga")).unwrap_err();
+        assert_eq!(
+            e.to_string(),
+            "a.tga: unknown output format \".tga\" (mirrorball writes .hdr, .exr, .png, .jpg)"
+        );
+        assert!(e.is_bad_input());
+        assert!(format_from_path(Path::new("noext")).is_err());
+    }
+
+    #[test]
+    fn lexical_paths() {
+        let a = lexical_absolute(Path::new("x/./y/../z.png"));
+        assert!(a.is_absolute());
+        assert!(a.ends_with("x/z.png"), "{}", a.display());
+    }
+}
