@@ -1,1 +1,46 @@
-fn main() {}
+//! mirrorball: environment mapping from the command line.
+
+use clap::{Parser, Subcommand};
+use std::process::ExitCode;
+
+mod common;
+mod convert;
+mod info;
+mod progress;
+
+/// Environment mapping: convert, inspect and render environment maps.
+///
+/// Conventions: world space is right-handed with +Y up; the default camera looks down -Z.
+/// Lat-long maps have -Z at their centre and +X at u = 0.75; cube faces follow the
+/// OpenGL/Vulkan/KTX face table (posx negx posy negy posz negz) with no flips; sphere maps are
+/// GL_SPHERE_MAP mirror balls, upright. Every input may be `builtin:sky`, `builtin:smooth` or
+/// `builtin:grid` instead of a file.
+#[derive(Parser, Debug)]
+#[command(name = "mirrorball", version, about, long_about)]
+struct Cli {
+    /// Print nothing but errors (no progress bars).
+    #[arg(long, short, global = true)]
+    quiet: bool,
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand, Debug)]
+enum Command {
+    /// Convert an environment map to another projection, layout, size or format.
+    Convert(convert::Args),
+    /// Print an environment map's size, layout and texel statistics.
+    Info(info::Args),
+}
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    let result = match cli.command {
+        Command::Convert(a) => convert::run(a, cli.quiet),
+        Command::Info(a) => info::run(a),
+    };
+    match result {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => common::report(&e),
+    }
+}

@@ -1,0 +1,129 @@
+//! `mirrorball convert`: any projection or layout to any other.
+
+use crate::common::{self, usage, EnvSource};
+use crate::progress::Progress;
+use anyhow::Result;
+use mirrorball_core::{resample, Filter, ResampleOptions};
+use mirrorball_io::{ExrCompression, Layout, Tonemap, WriteOptions};
+
+/// Arguments of `mirrorball convert`.
+#[derive(clap::Args, Debug)]
+#[command(after_help = "\
+Examples:
+  mirrorball convert builtin:sky sky.png --to hcross
+  mirrorball convert studio.hdr 'faces/{face}.hdr' --to cube --size 512
+  mirrorball convert probe.exr ball.png --from angular --to sphere --exposure -1 --tonemap aces
+  mirrorball convert cross.exr pano.exr --to latlong --rotate 90,0,0
+
+Layouts: latlong (2:1), cube (six files, OUT contains {face} = posx negx posy negy posz negz),
+hcross (4:3), vcross (3:4, -Z turned 180 degrees), hstrip (6:1), vstrip (1:6), sphere
+(GL_SPHERE_MAP mirror ball), angular (Debevec light probe), octahedral (equal-area).
+Without --from the input's layout follows from its aspect ratio; square images need --from.")]
+pub struct Args {
+    /// Input file, `{face}` pattern of six files, or builtin:sky | builtin:smooth | builtin:grid.
+    pub input: String,
+    /// Output file (format from the extension: .hdr .exr .png .jpg), or a `{face}` pattern
+    /// with --to cube.
+    pub output: String,
+    /// Output projection or layout.
+    #[arg(long, value_parser = common::parse_layout)]
+    pub to: Layout,
+    /// Input projection or layout (default: detected from the aspect ratio).
+    #[arg(long, value_parser = common::parse_layout)]
+    pub from: Option<Layout>,
+    /// Output size: face edge for cube layouts, height for lat-long (width = 2 x height), edge
+    /// for square maps. Default: the power of two closest to the input's resolution.
+    #[arg(long)]
+    pub size: Option<u32>,
+    /// Filter for reading the input: nearest or bilinear (bilinear integrates over each
+    /// output texel when shrinking).
+    #[arg(long, default_value = "bilinear")]
+    pub filter: Filter,
+    /// Rotate the environment: yaw,pitch,roll in degrees (yaw about +Y, then pitch about
+    /// +X, then roll about +Z; positive yaw turns what was ahead to the left).
+    #[arg(long, value_parser = common::parse_rotation, allow_hyphen_values = true)]
+    pub rotate: Option<[f64; 3]>,
+    /// Read a map authored for the opposite handedness (negate world X).
+    #[arg(long)]
+    pub mirror_x: bool,
+    /// Exposure in stops applied to the output (x 2^E).
+    #[arg(long, default_value_t = 0.0, allow_hyphen_values = true)]
+    pub exposure: f32,
+    /// Tone curve for PNG and JPEG output: none, reinhard or aces.
+    #[arg(long, default_value = "none")]
+    pub tonemap: Tonemap,
+    /// Write 16-bit PNG.
+    #[arg(long)]
+    pub png16: bool,
+    /// Write half-float EXR (default: 32-bit float).
+    #[arg(long)]
+    pub half: bool,
+    /// EXR compression: none, rle, zips, zip, piz or pxr24.
+    #[arg(long, default_value = "zip")]
+    pub compression: ExrCompression,
+    /// Refuse inputs with more texels than this (a guard against absurd declared sizes).
+    #[arg(long, default_value_t = 1 << 28)]
+    pub max_texels: u64,
+    /// Replace NaN and infinite input texels with 0 instead of refusing the input.
+    #[arg(long)]
+    pub replace_non_finite: bool,
+}
+
+/// Runs the conversion.
+pub fn run(a: Args, quiet: bool) -> Result<()> {
+    if a.exposure.is_nan() || a.exposure.is_infinite() {
+        return usage("--exposure must be a finite number of stops");
+    }
+    if a.size == Some(0) || a.size.is_some_and(|s| s > 32768) {
+        return usage("--size must be between 1 and 32768");
+    }
+    let builtin = common::is_builtin(&a.input);
+    if !builtin {
+        mirrorball_io::check_output_not_input(&a.output, &[a.input.as_str()])?;
+    }
+    if a.to == Layout::Faces && !a.output.contains("{face}") {
+        return usage(format!(
+            "{}: --to cube writes six files; the output must contain {{face}}, e.g. 'out/{{face}}.hdr'",
+            a.output
+        ));
+    }
+    mirrorball_io::format_from_path(std::path::Path::new(
+        &a.output.replace("{face}", "posx"),
+    ))?;
+    let source = common::load_env(&a.input, a.from, a.max_texels, a.replace_non_finite)?;
+    let to = a.to.projection();
+    let size = a.size.unwrap_or_else(|| common::default_size(&source, to));
+    let orientation = common::orientation(a.rotate, a.mirror_x);
+    let out = match source {
+        EnvSource::Builtin(p) => p.render(to, size, 2, &orientation),
+        EnvSource::Map(mut map) => {
+            if a.filter == Filter::Bilinear {
+                map.build_mips();
+            }
+            let rows = to.image_size(size).1 as u64;
+            let bar = Progress::new(rows, "converting", quiet);
+            let opts = ResampleOptions {
+                filter: a.filter,
+                orientation,
+            };
+            let out = resample(&map, to, size, &opts, &|n| bar.inc(n));
+            bar.finish();
+            out
+        }
+    };
+    let wopts = WriteOptions {
+        exposure: a.exposure,
+        tonemap: a.tonemap,
+        exr_half: a.half,
+        exr_compression: a.compression,
+        png_16bit: a.png16,
+        ..WriteOptions::default()
+    };
+    let written = mirrorball_io::write_env(&out, &a.output, a.to, &wopts)?;
+    if !quiet {
+        for p in written {
+            eprintln!("wrote {}", p.display());
+        }
+    }
+    Ok(())
+}

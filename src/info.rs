@@ -1,0 +1,92 @@
+//! `mirrorball info`: size, layout and texel statistics of a file.
+
+use crate::common;
+use anyhow::Result;
+use mirrorball_core::{Image, ImageStats};
+use mirrorball_io::{detect_layout, Layout};
+use serde_json::json;
+
+/// Arguments of `mirrorball info`.
+#[derive(clap::Args, Debug)]
+pub struct Args {
+    /// File or `{face}` pattern to inspect.
+    pub file: String,
+    /// Print JSON for scripts.
+    #[arg(long)]
+    pub json: bool,
+    /// Refuse files with more texels than this.
+    #[arg(long, default_value_t = 1 << 28)]
+    pub max_texels: u64,
+}
+
+fn layout_text(img: &Image, pattern: bool) -> (Option<Layout>, String) {
+    if pattern {
+        return (Some(Layout::Faces), "cube (six files)".to_string());
+    }
+    match detect_layout(img.width(), img.height()) {
+        Some(l) => (Some(l), l.name().to_string()),
+        None if img.width() == img.height() => (
+            None,
+            "square: sphere, angular or octahedral (pass --from to say which)".to_string(),
+        ),
+        None => (None, "unknown (no layout has this aspect ratio)".to_string()),
+    }
+}
+
+fn stats_json(s: &ImageStats) -> serde_json::Value {
+    let f = |v: f32| if v.is_finite() { json!(v) } else { json!(null) };
+    let g = |v: f64| if v.is_finite() { json!(v) } else { json!(null) };
+    json!({
+        "texels": s.texels,
+        "min": s.min.map(f),
+        "max": s.max.map(f),
+        "mean": s.mean.map(g),
+        "nan": s.nan,
+        "inf": s.inf,
+        "negative": s.negative,
+    })
+}
+
+/// Prints the report.
+pub fn run(a: Args) -> Result<()> {
+    let pattern = a.file.contains("{face}");
+    let img = if pattern {
+        let opts = mirrorball_io::ReadOptions {
+            layout: Some(Layout::Faces),
+            max_texels: a.max_texels,
+        };
+        mirrorball_io::read_env(&a.file, &opts)?.into_base()
+    } else if common::is_builtin(&a.file) {
+        return common::usage("info reads files; builtin environments have no file to inspect");
+    } else {
+        mirrorball_io::read_image(std::path::Path::new(&a.file), a.max_texels)?
+    };
+    let (layout, text) = layout_text(&img, pattern);
+    let s = img.stats();
+    if a.json {
+        let v = json!({
+            "file": a.file,
+            "width": img.width(),
+            "height": img.height(),
+            "layout": layout.map(|l| l.name()),
+            "layout_text": text,
+            "stats": stats_json(&s),
+        });
+        println!("{}", serde_json::to_string_pretty(&v)?);
+        return Ok(());
+    }
+    println!("file:      {}", a.file);
+    println!("size:      {} x {}", img.width(), img.height());
+    println!("layout:    {text}");
+    println!("texels:    {}", s.texels);
+    for (k, name) in ["red", "green", "blue", "alpha"].iter().enumerate() {
+        println!(
+            "{name:<6}     min {:<12.6} max {:<12.6} mean {:.6}",
+            s.min[k], s.max[k], s.mean[k]
+        );
+    }
+    println!("NaN:       {}", s.nan);
+    println!("infinite:  {}", s.inf);
+    println!("negative:  {}", s.negative);
+    Ok(())
+}

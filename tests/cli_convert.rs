@@ -1,0 +1,249 @@
+//! The `convert` and `info` commands through the real binary, in temporary folders.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+fn bin() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_mirrorball"))
+}
+
+fn run(args: &[&str], dir: &Path) -> Output {
+    bin().args(args).current_dir(dir).output().expect("run mirrorball")
+}
+
+fn ok(args: &[&str], dir: &Path) -> Output {
+    let out = run(args, dir);
+    assert!(
+        out.status.success(),
+        "mirrorball {args:?} failed: {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    out
+}
+
+/// Runs a command that must fail with exit code 2, a message naming `name` and no panic.
+fn bad(args: &[&str], dir: &Path, name: &str, what: &str) -> String {
+    let out = run(args, dir);
+    let err = String::from_utf8_lossy(&out.stderr).to_string();
+    assert_eq!(out.status.code(), Some(2), "mirrorball {args:?}: {err}");
+    assert!(err.contains(name), "message should name {name}: {err}");
+    assert!(
+        err.to_lowercase().contains(&what.to_lowercase()),
+        "message should say '{what}': {err}"
+    );
+    assert!(!err.contains("panicked"), "panic: {err}");
+    err
+}
+
+fn files_in(dir: &Path) -> Vec<PathBuf> {
+    let mut v: Vec<_> = std::fs::read_dir(dir)
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .collect();
+    v.sort();
+    v
+}
+
+const LAYOUTS: [(&str, &str); 9] = [
+    ("latlong", "latlong.exr"),
+    ("cube", "cube_{face}.exr"),
+    ("hcross", "hcross.exr"),
+    ("vcross", "vcross.exr"),
+    ("hstrip", "hstrip.exr"),
+    ("vstrip", "vstrip.exr"),
+    ("sphere", "sphere.exr"),
+    ("angular", "angular.exr"),
+    ("octahedral", "octahedral.exr"),
+];
+
+fn mean_abs_diff(a: &Path, b: &Path) -> f64 {
+    let img = |p: &Path| mirrorball_io::read_image(p, 1 << 28).unwrap();
+    let (x, y) = (img(a), img(b));
+    assert_eq!((x.width(), x.height()), (y.width(), y.height()));
+    let mut s = 0.0;
+    for (p, q) in x.texels().iter().zip(y.texels()) {
+        s += (*p - *q).truncate().abs().max_element() as f64;
+    }
+    s / x.len() as f64
+}
+
+#[test]
+fn every_pair_of_layouts_converts() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    for (name, file) in LAYOUTS {
+        ok(
+            &["convert", "builtin:smooth", file, "--to", name, "--size", "32", "-q"],
+            d,
+        );
+    }
+    for (from, src) in LAYOUTS {
+        for (to, _) in LAYOUTS {
+            let out = if to == "cube" {
+                format!("{from}_to_{to}_{{face}}.exr")
+            } else {
+                format!("{from}_to_{to}.exr")
+            };
+            ok(
+                &["convert", src, &out, "--from", from, "--to", to, "--size", "32", "-q"],
+                d,
+            );
+            // converting the built-in directly gives (nearly) the same map
+            if to != "cube" {
+                let direct = LAYOUTS.iter().find(|l| l.0 == to).unwrap().1;
+                let e = mean_abs_diff(&d.join(&out), &d.join(direct));
+                // a sphere map squeezes the whole back hemisphere into a thin ring at its rim,
+                // so at 32 texels it carries less of the environment than the others
+                let tol = if from == "sphere" { 0.03 } else { 0.01 };
+                assert!(e < tol, "{from} -> {to}: mean difference {e}");
+            }
+        }
+    }
+}
+
+#[test]
+fn layout_is_detected_from_the_aspect_ratio() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    for (name, file) in [
+        ("latlong", "a.hdr"),
+        ("hcross", "b.hdr"),
+        ("vcross", "c.hdr"),
+        ("hstrip", "d.hdr"),
+        ("vstrip", "e.hdr"),
+    ] {
+        ok(&["convert", "builtin:sky", file, "--to", name, "--size", "16", "-q"], d);
+        let out = ok(&["info", file, "--json"], d);
+        let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+        assert_eq!(v["layout"], name, "{file}");
+        ok(&["convert", file, "back.hdr", "--to", "latlong", "--size", "16", "-q"], d);
+    }
+    ok(&["convert", "builtin:sky", "s.hdr", "--to", "sphere", "--size", "16", "-q"], d);
+    bad(&["convert", "s.hdr", "x.hdr", "--to", "latlong"], d, "s.hdr", "--from");
+}
+
+#[test]
+fn info_reports_statistics() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    ok(&["convert", "builtin:smooth", "m.exr", "--to", "latlong", "--size", "32", "-q"], d);
+    let out = ok(&["info", "m.exr", "--json"], d);
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(v["width"], 64);
+    assert_eq!(v["height"], 32);
+    assert_eq!(v["stats"]["nan"], 0);
+    let mean = v["stats"]["mean"][0].as_f64().unwrap();
+    assert!((mean - 0.5).abs() < 0.1, "mean {mean}");
+    let text = ok(&["info", "m.exr"], d);
+    let text = String::from_utf8_lossy(&text.stdout);
+    assert!(text.contains("64 x 32") && text.contains("latlong"), "{text}");
+}
+
+#[test]
+fn bad_inputs_fail_cleanly() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    ok(&["convert", "builtin:sky", "good.hdr", "--to", "latlong", "--size", "64", "-q"], d);
+    ok(&["convert", "builtin:sky", "good.exr", "--to", "latlong", "--size", "64", "-q"], d);
+    let hdr = std::fs::read(d.join("good.hdr")).unwrap();
+    std::fs::write(d.join("truncated.hdr"), &hdr[..hdr.len() / 2]).unwrap();
+    let exr = std::fs::read(d.join("good.exr")).unwrap();
+    std::fs::write(d.join("truncated.exr"), &exr[..exr.len() / 2]).unwrap();
+    let mut garbage = vec![0x76, 0x2f, 0x31, 0x01];
+    garbage.extend((0..1000u32).map(|i| (i.wrapping_mul(2_654_435_761) >> 24) as u8));
+    std::fs::write(d.join("garbage.exr"), &garbage).unwrap();
+    std::fs::write(
+        d.join("huge.hdr"),
+        b"#?RADIANCE\nFORMAT=32-bit_rle_rgbe\n\n-Y 100000 +X 100000\n",
+    )
+    .unwrap();
+    let dwaa = concat!(env!("CARGO_MANIFEST_DIR"), "/crates/io/tests/data/dwaa.exr");
+    std::fs::copy(dwaa, d.join("dwaa.exr")).unwrap();
+    // a 1000 x 700 image passed as a cross
+    ok(&["convert", "builtin:sky", "wide.png", "--to", "latlong", "--size", "350", "-q"], d);
+    let img = mirrorball_io::read_image(&d.join("wide.png"), 1 << 28).unwrap();
+    let cropped = img.crop(0, 0, 700, 350);
+    let mut big = mirrorball_core::Image::new(1000, 700, glam::Vec4::ONE);
+    big.paste(&cropped, 0, 0);
+    mirrorball_io::write_image(
+        &big,
+        &d.join("cross.png"),
+        &mirrorball_io::WriteOptions::default(),
+    )
+    .unwrap();
+
+    let before = files_in(d);
+    bad(&["convert", "truncated.hdr", "o1.exr", "--to", "cube"], d, "truncated.hdr", "truncated");
+    bad(&["convert", "truncated.exr", "o2.exr", "--to", "hcross"], d, "truncated.exr", "");
+    bad(&["convert", "garbage.exr", "o3.exr", "--to", "hcross"], d, "garbage.exr", "");
+    bad(&["convert", "huge.hdr", "o4.exr", "--to", "hcross"], d, "huge.hdr", "limit");
+    bad(&["convert", "dwaa.exr", "o5.exr", "--to", "hcross"], d, "dwaa.exr", "DWAA");
+    bad(
+        &["convert", "cross.png", "o6.exr", "--from", "hcross", "--to", "latlong"],
+        d,
+        "cross.png",
+        "1000x700",
+    );
+    bad(&["convert", "good.hdr", "good.hdr", "--to", "latlong"], d, "good.hdr", "input");
+    bad(&["convert", "good.hdr", "./good.hdr", "--to", "latlong"], d, "good.hdr", "input");
+    bad(&["convert", "missing.hdr", "o7.exr", "--to", "latlong"], d, "missing.hdr", "");
+    bad(&["convert", "good.hdr", "o8.exr", "--to", "cube"], d, "o8.exr", "{face}");
+    bad(&["convert", "good.hdr", "o9.txt", "--to", "latlong"], d, "o9.txt", "");
+    bad(&["convert", "builtin:nope", "o10.exr", "--to", "latlong"], d, "builtin:nope", "");
+    // nothing was written by any failing command
+    assert_eq!(files_in(d), before, "a failed command left a file behind");
+}
+
+#[test]
+fn non_finite_texels_are_reported_not_spread() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let mut img = mirrorball_core::Image::new(16, 8, glam::Vec4::ONE);
+    img.set(3, 2, glam::Vec4::new(f32::NAN, 0.0, 0.0, 1.0));
+    img.set(4, 2, glam::Vec4::new(f32::INFINITY, 0.0, 0.0, 1.0));
+    mirrorball_io::write_image(&img, &d.join("nan.exr"), &mirrorball_io::WriteOptions::default())
+        .unwrap();
+    let out = ok(&["info", "nan.exr", "--json"], d);
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!((v["stats"]["nan"].as_u64(), v["stats"]["inf"].as_u64()), (Some(1), Some(1)));
+    bad(&["convert", "nan.exr", "o.exr", "--to", "hcross"], d, "nan.exr", "NaN");
+    assert!(!d.join("o.exr").exists());
+    ok(
+        &["convert", "nan.exr", "fixed.exr", "--to", "latlong", "--replace-non-finite", "-q"],
+        d,
+    );
+    let out = ok(&["info", "fixed.exr", "--json"], d);
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(v["stats"]["nan"], 0);
+    assert_eq!(v["stats"]["inf"], 0);
+}
+
+#[test]
+fn rotation_and_mirror_change_the_output() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    ok(&["convert", "builtin:grid", "a.exr", "--to", "latlong", "--size", "32", "-q"], d);
+    ok(&["convert", "a.exr", "r.exr", "--to", "latlong", "--size", "32", "--rotate", "180,0,0", "-q"], d);
+    ok(&["convert", "r.exr", "rr.exr", "--to", "latlong", "--size", "32", "--rotate", "-180,0,0", "-q"], d);
+    assert!(mean_abs_diff(&d.join("a.exr"), &d.join("r.exr")) > 0.05);
+    assert!(mean_abs_diff(&d.join("a.exr"), &d.join("rr.exr")) < 1e-4);
+    ok(&["convert", "a.exr", "m.exr", "--to", "latlong", "--size", "32", "--mirror-x", "-q"], d);
+    assert!(mean_abs_diff(&d.join("a.exr"), &d.join("m.exr")) > 0.05);
+}
+
+#[test]
+fn ldr_output_takes_exposure_and_tonemap() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    ok(&["convert", "builtin:sky", "a.png", "--to", "hcross", "--size", "16", "-q"], d);
+    ok(&["convert", "builtin:sky", "b.png", "--to", "hcross", "--size", "16", "--exposure", "-2", "-q"], d);
+    ok(&["convert", "builtin:sky", "c.jpg", "--to", "hcross", "--size", "16", "--tonemap", "aces", "-q"], d);
+    ok(&["convert", "builtin:sky", "d.png", "--to", "hcross", "--size", "16", "--png16", "-q"], d);
+    let mean = |f: &str| {
+        let v: serde_json::Value =
+            serde_json::from_slice(&ok(&["info", f, "--json"], d).stdout).unwrap();
+        v["stats"]["mean"][2].as_f64().unwrap()
+    };
+    let (a, b) = (mean("a.png"), mean("b.png"));
+    assert!(b < a * 0.5, "exposure -2 should darken: {a} -> {b}");
+}
