@@ -58,8 +58,12 @@ fn decode_error(path: &Path, kind: &str, e: ImageError) -> IoError {
             IoError::unsupported(path, format!("unsupported {kind} file ({e})"))
         }
         e => {
-            let text = e.to_string();
-            if text.contains("EOF") || text.contains("end of") || text.contains("eof") {
+            let text = e.to_string().trim().replace('\n', "; ");
+            let lower = text.to_ascii_lowercase();
+            if ["eof", "end of", "not enough bytes"]
+                .iter()
+                .any(|k| lower.contains(k))
+            {
                 IoError::truncated(path, format!("the {kind} data ends early ({text})"))
             } else {
                 IoError::corrupt(path, format!("not a valid {kind} file ({text})"))
@@ -89,12 +93,30 @@ pub fn read_png(bytes: &[u8], path: &Path, max_texels: u64) -> Result<Image, IoE
     decode(decoder, path, "PNG", max_texels)
 }
 
-/// Reads a JPEG file held in `bytes`.
+/// True when a JPEG's last scan is followed by an end-of-image marker. Markers cannot occur
+/// inside entropy-coded data (`FF` is stuffed as `FF 00` there), so a file without one after
+/// its last start-of-scan was cut short (the decoder would fill the rest with grey).
+fn jpeg_is_complete(bytes: &[u8]) -> bool {
+    let marker = |m: u8| bytes.windows(2).rposition(|w| w == [0xff, m]);
+    match (marker(0xda), marker(0xd9)) {
+        (Some(sos), Some(eoi)) => eoi > sos,
+        _ => false,
+    }
+}
+
+/// Reads a JPEG file held in `bytes`. A file without an end-of-image marker after its last
+/// scan counts as truncated.
 pub fn read_jpeg(bytes: &[u8], path: &Path, max_texels: u64) -> Result<Image, IoError> {
     let mut decoder =
         JpegDecoder::new(Cursor::new(bytes)).map_err(|e| decode_error(path, "JPEG", e))?;
     let (w, h) = decoder.dimensions();
     IoError::check_size(path, w as u64, h as u64, max_texels)?;
+    if !jpeg_is_complete(bytes) {
+        return Err(IoError::truncated(
+            path,
+            "the JPEG data ends early (no end-of-image marker after the last scan)",
+        ));
+    }
     decoder
         .set_limits(limits(max_texels))
         .map_err(|e| decode_error(path, "JPEG", e))?;
