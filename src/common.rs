@@ -44,7 +44,8 @@ pub fn report(e: &anyhow::Error) -> ExitCode {
     let bad_input = e.chain().any(|c| {
         c.downcast_ref::<UsageError>().is_some()
             || c.downcast_ref::<mirrorball_core::ShapeError>().is_some()
-            || c.downcast_ref::<IoError>().is_some_and(|io| io.is_bad_input())
+            || c.downcast_ref::<IoError>()
+                .is_some_and(|io| io.is_bad_input())
     });
     ExitCode::from(if bad_input { 2 } else { 1 })
 }
@@ -104,12 +105,11 @@ pub fn load_env(
     }
     let opts = ReadOptions { layout, max_texels };
     let map = mirrorball_io::read_env(input, &opts)?;
-    let stats = map.base().stats();
-    if stats.non_finite() > 0 {
+    let (nan, inf) = map.base().count_non_finite();
+    if nan + inf > 0 {
         if !replace_non_finite {
             return usage(format!(
-                "{input}: {} texels are NaN and {} are infinite; pass --replace-non-finite to set them to 0",
-                stats.nan, stats.inf
+                "{input}: {nan} texels are NaN and {inf} are infinite; pass --replace-non-finite to set them to 0"
             ));
         }
         let projection = map.projection();

@@ -87,9 +87,7 @@ pub fn run(a: Args, quiet: bool) -> Result<()> {
             a.output
         ));
     }
-    mirrorball_io::format_from_path(std::path::Path::new(
-        &a.output.replace("{face}", "posx"),
-    ))?;
+    mirrorball_io::format_from_path(std::path::Path::new(&a.output.replace("{face}", "posx")))?;
     let source = common::load_env(&a.input, a.from, a.max_texels, a.replace_non_finite)?;
     let to = a.to.projection();
     let size = a.size.unwrap_or_else(|| common::default_size(&source, to));

@@ -29,7 +29,10 @@ fn layout_text(img: &Image, pattern: bool) -> (Option<Layout>, String) {
             None,
             "square: sphere, angular or octahedral (pass --from to say which)".to_string(),
         ),
-        None => (None, "unknown (no layout has this aspect ratio)".to_string()),
+        None => (
+            None,
+            "unknown (no layout has this aspect ratio)".to_string(),
+        ),
     }
 }
 

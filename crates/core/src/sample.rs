@@ -55,6 +55,18 @@ impl FromStr for Filter {
     }
 }
 
+/// `x.floor()` for the range texel coordinates take, without a libm call on CPUs lacking
+/// SSE4.1's rounding instruction.
+#[inline(always)]
+fn fast_floor(x: f64) -> f64 {
+    let t = x as i64 as f64;
+    if t > x {
+        t - 1.0
+    } else {
+        t
+    }
+}
+
 impl EnvMap {
     /// The texel `(i, j)` of `face` at `level`, where `i` and `j` may lie one texel (or more)
     /// outside the face: the tap is wrapped as the projection continues on the sphere. `None`
@@ -150,8 +162,8 @@ impl EnvMap {
         let (w, h) = self.face_size(level);
         let x = c.u * w as f64 - 0.5;
         let y = c.v * h as f64 - 0.5;
-        let x0 = x.floor();
-        let y0 = y.floor();
+        let x0 = fast_floor(x);
+        let y0 = fast_floor(y);
         let fx = (x - x0) as f32;
         let fy = (y - y0) as f32;
         let (i0, j0) = (x0 as i64, y0 as i64);

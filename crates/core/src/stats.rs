@@ -80,6 +80,29 @@ impl Image {
         }
     }
 
+    /// Counts texels with a NaN and (separately) texels with an infinity but no NaN, in
+    /// parallel: the quick check made on every input before it is used.
+    pub fn count_non_finite(&self) -> (u64, u64) {
+        use rayon::prelude::*;
+        self.texels()
+            .par_chunks(1 << 16)
+            .map(|chunk| {
+                let mut nan = 0u64;
+                let mut inf = 0u64;
+                for t in chunk {
+                    if !t.is_finite() {
+                        if t.is_nan() {
+                            nan += 1;
+                        } else {
+                            inf += 1;
+                        }
+                    }
+                }
+                (nan, inf)
+            })
+            .reduce(|| (0, 0), |a, b| (a.0 + b.0, a.1 + b.1))
+    }
+
     /// Replaces every non-finite channel by `value`; returns how many texels changed.
     pub fn replace_non_finite(&mut self, value: f32) -> u64 {
         let mut n = 0;
@@ -108,6 +131,7 @@ mod tests {
         assert_eq!((s.nan, s.inf, s.negative), (1, 1, 1));
         assert_eq!(s.min[0], -1.0);
         assert_eq!(s.max[2], 3.0);
+        assert_eq!(img.count_non_finite(), (1, 1));
         assert_eq!(img.replace_non_finite(0.0), 2);
         assert_eq!(img.stats().non_finite(), 0);
     }
