@@ -8,7 +8,11 @@ fn bin() -> Command {
 }
 
 fn run(args: &[&str], dir: &Path) -> Output {
-    bin().args(args).current_dir(dir).output().expect("run mirrorball")
+    bin()
+        .args(args)
+        .current_dir(dir)
+        .output()
+        .expect("run mirrorball")
 }
 
 fn ok(args: &[&str], dir: &Path) -> Output {
@@ -73,7 +77,16 @@ fn every_pair_of_layouts_converts() {
     let d = dir.path();
     for (name, file) in LAYOUTS {
         ok(
-            &["convert", "builtin:smooth", file, "--to", name, "--size", "32", "-q"],
+            &[
+                "convert",
+                "builtin:smooth",
+                file,
+                "--to",
+                name,
+                "--size",
+                "32",
+                "-q",
+            ],
             d,
         );
     }
@@ -85,7 +98,9 @@ fn every_pair_of_layouts_converts() {
                 format!("{from}_to_{to}.exr")
             };
             ok(
-                &["convert", src, &out, "--from", from, "--to", to, "--size", "32", "-q"],
+                &[
+                    "convert", src, &out, "--from", from, "--to", to, "--size", "32", "-q",
+                ],
                 d,
             );
             // converting the built-in directly gives (nearly) the same map
@@ -112,21 +127,67 @@ fn layout_is_detected_from_the_aspect_ratio() {
         ("hstrip", "d.hdr"),
         ("vstrip", "e.hdr"),
     ] {
-        ok(&["convert", "builtin:sky", file, "--to", name, "--size", "16", "-q"], d);
+        ok(
+            &[
+                "convert",
+                "builtin:sky",
+                file,
+                "--to",
+                name,
+                "--size",
+                "16",
+                "-q",
+            ],
+            d,
+        );
         let out = ok(&["info", file, "--json"], d);
         let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
         assert_eq!(v["layout"], name, "{file}");
-        ok(&["convert", file, "back.hdr", "--to", "latlong", "--size", "16", "-q"], d);
+        ok(
+            &[
+                "convert", file, "back.hdr", "--to", "latlong", "--size", "16", "-q",
+            ],
+            d,
+        );
     }
-    ok(&["convert", "builtin:sky", "s.hdr", "--to", "sphere", "--size", "16", "-q"], d);
-    bad(&["convert", "s.hdr", "x.hdr", "--to", "latlong"], d, "s.hdr", "--from");
+    ok(
+        &[
+            "convert",
+            "builtin:sky",
+            "s.hdr",
+            "--to",
+            "sphere",
+            "--size",
+            "16",
+            "-q",
+        ],
+        d,
+    );
+    bad(
+        &["convert", "s.hdr", "x.hdr", "--to", "latlong"],
+        d,
+        "s.hdr",
+        "--from",
+    );
 }
 
 #[test]
 fn info_reports_statistics() {
     let dir = tempfile::tempdir().unwrap();
     let d = dir.path();
-    ok(&["convert", "builtin:smooth", "m.exr", "--to", "latlong", "--size", "32", "-q"], d);
+    ok(
+        &[
+            "convert",
+            "builtin:smooth",
+            "m.exr",
+            "--to",
+            "latlong",
+            "--size",
+            "32",
+            "-q",
+        ],
+        d,
+    );
     let out = ok(&["info", "m.exr", "--json"], d);
     let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
     assert_eq!(v["width"], 64);
@@ -136,15 +197,42 @@ fn info_reports_statistics() {
     assert!((mean - 0.5).abs() < 0.1, "mean {mean}");
     let text = ok(&["info", "m.exr"], d);
     let text = String::from_utf8_lossy(&text.stdout);
-    assert!(text.contains("64 x 32") && text.contains("latlong"), "{text}");
+    assert!(
+        text.contains("64 x 32") && text.contains("latlong"),
+        "{text}"
+    );
 }
 
 #[test]
 fn bad_inputs_fail_cleanly() {
     let dir = tempfile::tempdir().unwrap();
     let d = dir.path();
-    ok(&["convert", "builtin:sky", "good.hdr", "--to", "latlong", "--size", "64", "-q"], d);
-    ok(&["convert", "builtin:sky", "good.exr", "--to", "latlong", "--size", "64", "-q"], d);
+    ok(
+        &[
+            "convert",
+            "builtin:sky",
+            "good.hdr",
+            "--to",
+            "latlong",
+            "--size",
+            "64",
+            "-q",
+        ],
+        d,
+    );
+    ok(
+        &[
+            "convert",
+            "builtin:sky",
+            "good.exr",
+            "--to",
+            "latlong",
+            "--size",
+            "64",
+            "-q",
+        ],
+        d,
+    );
     let hdr = std::fs::read(d.join("good.hdr")).unwrap();
     std::fs::write(d.join("truncated.hdr"), &hdr[..hdr.len() / 2]).unwrap();
     let exr = std::fs::read(d.join("good.exr")).unwrap();
@@ -160,7 +248,19 @@ fn bad_inputs_fail_cleanly() {
     let dwaa = concat!(env!("CARGO_MANIFEST_DIR"), "/crates/io/tests/data/dwaa.exr");
     std::fs::copy(dwaa, d.join("dwaa.exr")).unwrap();
     // a 1000 x 700 image passed as a cross
-    ok(&["convert", "builtin:sky", "wide.png", "--to", "latlong", "--size", "350", "-q"], d);
+    ok(
+        &[
+            "convert",
+            "builtin:sky",
+            "wide.png",
+            "--to",
+            "latlong",
+            "--size",
+            "350",
+            "-q",
+        ],
+        d,
+    );
     let img = mirrorball_io::read_image(&d.join("wide.png"), 1 << 28).unwrap();
     let cropped = img.crop(0, 0, 700, 350);
     let mut big = mirrorball_core::Image::new(1000, 700, glam::Vec4::ONE);
@@ -173,23 +273,86 @@ fn bad_inputs_fail_cleanly() {
     .unwrap();
 
     let before = files_in(d);
-    bad(&["convert", "truncated.hdr", "o1.exr", "--to", "cube"], d, "truncated.hdr", "truncated");
-    bad(&["convert", "truncated.exr", "o2.exr", "--to", "hcross"], d, "truncated.exr", "");
-    bad(&["convert", "garbage.exr", "o3.exr", "--to", "hcross"], d, "garbage.exr", "");
-    bad(&["convert", "huge.hdr", "o4.exr", "--to", "hcross"], d, "huge.hdr", "limit");
-    bad(&["convert", "dwaa.exr", "o5.exr", "--to", "hcross"], d, "dwaa.exr", "DWAA");
     bad(
-        &["convert", "cross.png", "o6.exr", "--from", "hcross", "--to", "latlong"],
+        &["convert", "truncated.hdr", "o1.exr", "--to", "hcross"],
+        d,
+        "truncated.hdr",
+        "truncated",
+    );
+    bad(
+        &["convert", "truncated.exr", "o2.exr", "--to", "hcross"],
+        d,
+        "truncated.exr",
+        "",
+    );
+    bad(
+        &["convert", "garbage.exr", "o3.exr", "--to", "hcross"],
+        d,
+        "garbage.exr",
+        "",
+    );
+    bad(
+        &["convert", "huge.hdr", "o4.exr", "--to", "hcross"],
+        d,
+        "huge.hdr",
+        "limit",
+    );
+    bad(
+        &["convert", "dwaa.exr", "o5.exr", "--to", "hcross"],
+        d,
+        "dwaa.exr",
+        "DWAA",
+    );
+    bad(
+        &[
+            "convert",
+            "cross.png",
+            "o6.exr",
+            "--from",
+            "hcross",
+            "--to",
+            "latlong",
+        ],
         d,
         "cross.png",
         "1000x700",
     );
-    bad(&["convert", "good.hdr", "good.hdr", "--to", "latlong"], d, "good.hdr", "input");
-    bad(&["convert", "good.hdr", "./good.hdr", "--to", "latlong"], d, "good.hdr", "input");
-    bad(&["convert", "missing.hdr", "o7.exr", "--to", "latlong"], d, "missing.hdr", "");
-    bad(&["convert", "good.hdr", "o8.exr", "--to", "cube"], d, "o8.exr", "{face}");
-    bad(&["convert", "good.hdr", "o9.txt", "--to", "latlong"], d, "o9.txt", "");
-    bad(&["convert", "builtin:nope", "o10.exr", "--to", "latlong"], d, "builtin:nope", "");
+    bad(
+        &["convert", "good.hdr", "good.hdr", "--to", "latlong"],
+        d,
+        "good.hdr",
+        "input",
+    );
+    bad(
+        &["convert", "good.hdr", "./good.hdr", "--to", "latlong"],
+        d,
+        "good.hdr",
+        "input",
+    );
+    bad(
+        &["convert", "missing.hdr", "o7.exr", "--to", "latlong"],
+        d,
+        "missing.hdr",
+        "",
+    );
+    bad(
+        &["convert", "good.hdr", "o8.exr", "--to", "cube"],
+        d,
+        "o8.exr",
+        "{face}",
+    );
+    bad(
+        &["convert", "good.hdr", "o9.txt", "--to", "latlong"],
+        d,
+        "o9.txt",
+        "",
+    );
+    bad(
+        &["convert", "builtin:nope", "o10.exr", "--to", "latlong"],
+        d,
+        "builtin:nope",
+        "",
+    );
     // nothing was written by any failing command
     assert_eq!(files_in(d), before, "a failed command left a file behind");
 }
@@ -201,15 +364,35 @@ fn non_finite_texels_are_reported_not_spread() {
     let mut img = mirrorball_core::Image::new(16, 8, glam::Vec4::ONE);
     img.set(3, 2, glam::Vec4::new(f32::NAN, 0.0, 0.0, 1.0));
     img.set(4, 2, glam::Vec4::new(f32::INFINITY, 0.0, 0.0, 1.0));
-    mirrorball_io::write_image(&img, &d.join("nan.exr"), &mirrorball_io::WriteOptions::default())
-        .unwrap();
+    mirrorball_io::write_image(
+        &img,
+        &d.join("nan.exr"),
+        &mirrorball_io::WriteOptions::default(),
+    )
+    .unwrap();
     let out = ok(&["info", "nan.exr", "--json"], d);
     let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
-    assert_eq!((v["stats"]["nan"].as_u64(), v["stats"]["inf"].as_u64()), (Some(1), Some(1)));
-    bad(&["convert", "nan.exr", "o.exr", "--to", "hcross"], d, "nan.exr", "NaN");
+    assert_eq!(
+        (v["stats"]["nan"].as_u64(), v["stats"]["inf"].as_u64()),
+        (Some(1), Some(1))
+    );
+    bad(
+        &["convert", "nan.exr", "o.exr", "--to", "hcross"],
+        d,
+        "nan.exr",
+        "NaN",
+    );
     assert!(!d.join("o.exr").exists());
     ok(
-        &["convert", "nan.exr", "fixed.exr", "--to", "latlong", "--replace-non-finite", "-q"],
+        &[
+            "convert",
+            "nan.exr",
+            "fixed.exr",
+            "--to",
+            "latlong",
+            "--replace-non-finite",
+            "-q",
+        ],
         d,
     );
     let out = ok(&["info", "fixed.exr", "--json"], d);
@@ -222,12 +405,49 @@ fn non_finite_texels_are_reported_not_spread() {
 fn rotation_and_mirror_change_the_output() {
     let dir = tempfile::tempdir().unwrap();
     let d = dir.path();
-    ok(&["convert", "builtin:grid", "a.exr", "--to", "latlong", "--size", "32", "-q"], d);
-    ok(&["convert", "a.exr", "r.exr", "--to", "latlong", "--size", "32", "--rotate", "180,0,0", "-q"], d);
-    ok(&["convert", "r.exr", "rr.exr", "--to", "latlong", "--size", "32", "--rotate", "-180,0,0", "-q"], d);
+    ok(
+        &[
+            "convert",
+            "builtin:grid",
+            "a.exr",
+            "--to",
+            "latlong",
+            "--size",
+            "32",
+            "-q",
+        ],
+        d,
+    );
+    ok(
+        &[
+            "convert", "a.exr", "r.exr", "--to", "latlong", "--size", "32", "--rotate", "180,0,0",
+            "-q",
+        ],
+        d,
+    );
+    ok(
+        &[
+            "convert", "r.exr", "rr.exr", "--to", "latlong", "--size", "32", "--rotate",
+            "-180,0,0", "-q",
+        ],
+        d,
+    );
     assert!(mean_abs_diff(&d.join("a.exr"), &d.join("r.exr")) > 0.05);
     assert!(mean_abs_diff(&d.join("a.exr"), &d.join("rr.exr")) < 1e-4);
-    ok(&["convert", "a.exr", "m.exr", "--to", "latlong", "--size", "32", "--mirror-x", "-q"], d);
+    ok(
+        &[
+            "convert",
+            "a.exr",
+            "m.exr",
+            "--to",
+            "latlong",
+            "--size",
+            "32",
+            "--mirror-x",
+            "-q",
+        ],
+        d,
+    );
     assert!(mean_abs_diff(&d.join("a.exr"), &d.join("m.exr")) > 0.05);
 }
 
@@ -235,10 +455,63 @@ fn rotation_and_mirror_change_the_output() {
 fn ldr_output_takes_exposure_and_tonemap() {
     let dir = tempfile::tempdir().unwrap();
     let d = dir.path();
-    ok(&["convert", "builtin:sky", "a.png", "--to", "hcross", "--size", "16", "-q"], d);
-    ok(&["convert", "builtin:sky", "b.png", "--to", "hcross", "--size", "16", "--exposure", "-2", "-q"], d);
-    ok(&["convert", "builtin:sky", "c.jpg", "--to", "hcross", "--size", "16", "--tonemap", "aces", "-q"], d);
-    ok(&["convert", "builtin:sky", "d.png", "--to", "hcross", "--size", "16", "--png16", "-q"], d);
+    ok(
+        &[
+            "convert",
+            "builtin:sky",
+            "a.png",
+            "--to",
+            "hcross",
+            "--size",
+            "16",
+            "-q",
+        ],
+        d,
+    );
+    ok(
+        &[
+            "convert",
+            "builtin:sky",
+            "b.png",
+            "--to",
+            "hcross",
+            "--size",
+            "16",
+            "--exposure",
+            "-2",
+            "-q",
+        ],
+        d,
+    );
+    ok(
+        &[
+            "convert",
+            "builtin:sky",
+            "c.jpg",
+            "--to",
+            "hcross",
+            "--size",
+            "16",
+            "--tonemap",
+            "aces",
+            "-q",
+        ],
+        d,
+    );
+    ok(
+        &[
+            "convert",
+            "builtin:sky",
+            "d.png",
+            "--to",
+            "hcross",
+            "--size",
+            "16",
+            "--png16",
+            "-q",
+        ],
+        d,
+    );
     let mean = |f: &str| {
         let v: serde_json::Value =
             serde_json::from_slice(&ok(&["info", f, "--json"], d).stdout).unwrap();
