@@ -214,9 +214,9 @@ fn encode_bytes(img: &Image, factor: f32, tm: Tonemap, channels: usize, wide: bo
                         srgb::encode16(d.z),
                         srgb::linear16(d.w),
                     ];
-                    for k in 0..channels {
+                    for (k, x) in v.iter().take(channels).enumerate() {
                         let o = 2 * (i * channels + k);
-                        dst[o..o + 2].copy_from_slice(&v[k].to_ne_bytes());
+                        dst[o..o + 2].copy_from_slice(&x.to_ne_bytes());
                     }
                 } else {
                     let v = [

@@ -60,10 +60,9 @@ pub fn decode(r: u8, g: u8, b: u8, e: u8) -> Vec4 {
 /// The RGBE texel of a colour (alpha ignored): see the module notes for rounding and clamping.
 #[inline]
 pub fn encode(c: Vec4) -> [u8; 4] {
-    // `max` with a non-NaN argument drops NaN; `min` clamps infinity.
-    let r = c.x.max(0.0).min(MAX_VALUE);
-    let g = c.y.max(0.0).min(MAX_VALUE);
-    let b = c.z.max(0.0).min(MAX_VALUE);
+    // negative and NaN to 0, infinity to the largest value
+    let storable = |v: f32| if v > 0.0 { v.min(MAX_VALUE) } else { 0.0 };
+    let (r, g, b) = (storable(c.x), storable(c.y), storable(c.z));
     let m = r.max(g).max(b);
     if m < MIN_VALUE {
         return [0; 4];

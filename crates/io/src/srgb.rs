@@ -68,7 +68,7 @@ fn thresholds8() -> &'static [f32; 255] {
 #[inline]
 pub fn encode8(l: f32) -> u8 {
     let t = thresholds8();
-    if !(l > 0.0) {
+    if l.is_nan() || l <= 0.0 {
         return 0;
     }
     // number of thresholds at or below l
@@ -78,7 +78,7 @@ pub fn encode8(l: f32) -> u8 {
 /// The 16-bit sRGB code of linear light (clamped to `[0, 1]`; NaN gives 0), rounded to nearest.
 #[inline]
 pub fn encode16(l: f32) -> u16 {
-    if !(l > 0.0) {
+    if l.is_nan() || l <= 0.0 {
         return 0;
     }
     if l >= 1.0 {
@@ -90,7 +90,7 @@ pub fn encode16(l: f32) -> u16 {
 /// A linear value in `[0, 1]` (alpha) as an 8-bit code, rounded to nearest; NaN gives 0.
 #[inline]
 pub fn linear8(a: f32) -> u8 {
-    if !(a > 0.0) {
+    if a.is_nan() || a <= 0.0 {
         0
     } else if a >= 1.0 {
         255
@@ -102,7 +102,7 @@ pub fn linear8(a: f32) -> u8 {
 /// A linear value in `[0, 1]` (alpha) as a 16-bit code, rounded to nearest; NaN gives 0.
 #[inline]
 pub fn linear16(a: f32) -> u16 {
-    if !(a > 0.0) {
+    if a.is_nan() || a <= 0.0 {
         0
     } else if a >= 1.0 {
         65535
@@ -127,7 +127,7 @@ mod tests {
         assert_eq!(encode8(-1.0), 0);
         assert_eq!(encode8(f32::NAN), 0);
         assert_eq!(encode16(f32::NAN), 0);
-        assert_eq!(encode8(0.21586050011389926), 128);
+        assert_eq!(encode8(0.21586050011389926_f64 as f32), 128);
         // the linear segment: code 10 is 10/255/12.92
         assert!((lut8()[10] as f64 - 10.0 / 255.0 / 12.92).abs() < 1e-9);
     }

@@ -1,0 +1,182 @@
+//! Atomic writes, output formats and the output-is-not-an-input check.
+
+mod common;
+
+use glam::Vec4;
+use mirrorball_core::Image;
+use mirrorball_io::{check_output_not_input, read_image, write_image, IoError, WriteOptions};
+use std::path::Path;
+
+fn small() -> Image {
+    common::hdr_image(8, 4, 1)
+}
+
+fn s(p: &Path) -> &str {
+    p.to_str().unwrap()
+}
+
+#[test]
+fn missing_directory_fails_cleanly() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("no/such/dir/out.hdr");
+    let e = common::fails(
+        write_image(&small(), &path, &WriteOptions::default()),
+        "missing dir",
+    );
+    assert!(matches!(e, IoError::Write { .. }), "{e}");
+    assert!(
+        e.to_string()
+            .starts_with(&format!("{}: cannot write: ", path.display())),
+        "{e}"
+    );
+    assert!(e.is_bad_input());
+    assert!(common::dir_entries(dir.path()).is_empty());
+}
+
+#[test]
+fn success_leaves_only_the_file() {
+    let dir = tempfile::tempdir().unwrap();
+    for name in ["a.hdr", "b.exr", "c.png", "d.jpg", "e.PIC", "f.jpeg"] {
+        write_image(&small(), &dir.path().join(name), &WriteOptions::default()).unwrap();
+    }
+    assert_eq!(
+        common::dir_entries(dir.path()),
+        ["a.hdr", "b.exr", "c.png", "d.jpg", "e.PIC", "f.jpeg"]
+    );
+}
+
+#[test]
+fn overwriting_replaces_the_whole_file() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("o.exr");
+    std::fs::write(&path, vec![b'x'; 1 << 16]).unwrap();
+    let img = Image::new(2, 1, Vec4::new(1.0, 2.0, 3.0, 1.0));
+    write_image(&img, &path, &WriteOptions::default()).unwrap();
+    assert_eq!(read_image(&path, 1 << 20).unwrap(), img);
+    assert_eq!(common::dir_entries(dir.path()), ["o.exr"]);
+}
+
+#[test]
+fn failures_leave_no_temporary_file_and_no_partial_output() {
+    let dir = tempfile::tempdir().unwrap();
+    // a JPEG cannot be 65536 texels wide: the encoder refuses after the temporary file exists
+    let wide = Image::new(65536, 1, Vec4::ONE);
+    let jpg = dir.path().join("wide.jpg");
+    let e = common::fails(
+        write_image(&wide, &jpg, &WriteOptions::default()),
+        "wide jpeg",
+    );
+    assert!(matches!(e, IoError::Unsupported { .. }), "{e}");
+    // the target is a directory: the final rename fails
+    let sub = dir.path().join("taken.hdr");
+    std::fs::create_dir(&sub).unwrap();
+    let e = common::fails(
+        write_image(&small(), &sub, &WriteOptions::default()),
+        "dir target",
+    );
+    assert!(matches!(e, IoError::Write { .. }), "{e}");
+    assert_eq!(common::dir_entries(dir.path()), ["taken.hdr"]);
+    assert!(common::dir_entries(&sub).is_empty());
+}
+
+#[test]
+fn unknown_extensions_are_refused_before_writing() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("out.tga");
+    let e = common::fails(
+        write_image(&small(), &path, &WriteOptions::default()),
+        "tga",
+    );
+    assert!(matches!(e, IoError::UnknownFormat { .. }), "{e}");
+    assert!(
+        e.to_string()
+            .contains("mirrorball writes .hdr, .exr, .png, .jpg"),
+        "{e}"
+    );
+    assert!(common::dir_entries(dir.path()).is_empty());
+}
+
+#[test]
+fn output_may_not_be_an_input() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let input = d.join("in.hdr");
+    write_image(&small(), &input, &WriteOptions::default()).unwrap();
+    std::fs::create_dir(d.join("sub")).unwrap();
+
+    // the same path, and the same file spelled differently
+    for out in [
+        input.clone(),
+        d.join(".").join("in.hdr"),
+        d.join("sub").join("..").join("in.hdr"),
+    ] {
+        let e = common::fails(check_output_not_input(s(&out), &[s(&input)]), s(&out));
+        assert!(matches!(e, IoError::SameAsInput { .. }), "{e}");
+        assert_eq!(
+            e.to_string(),
+            format!(
+                "{}: is also an input; refusing to overwrite it",
+                out.display()
+            )
+        );
+        assert!(e.is_bad_input());
+    }
+    // a different file, existing or not, is fine
+    assert!(check_output_not_input(s(&d.join("out.hdr")), &[s(&input)]).is_ok());
+    assert!(check_output_not_input(s(&d.join("sub/in.hdr")), &[s(&input)]).is_ok());
+    assert!(check_output_not_input(s(&d.join("missing/in.hdr")), &[s(&input)]).is_ok());
+    // a non-existing output against a non-existing input of the same name
+    let ghost = d.join("ghost.hdr");
+    let ghost2 = d.join("sub/../ghost.hdr");
+    assert!(check_output_not_input(s(&ghost2), &[s(&ghost)]).is_err());
+}
+
+#[test]
+fn face_patterns_are_expanded_on_both_sides() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let posy = d.join("sky_posy.hdr");
+    write_image(&small(), &posy, &WriteOptions::default()).unwrap();
+    // output pattern covers the input
+    let out = d.join("sky_{face}.hdr");
+    let e = common::fails(
+        check_output_not_input(s(&out), &[s(&posy)]),
+        "pattern output",
+    );
+    assert_eq!(
+        e.to_string(),
+        format!(
+            "{}: is also an input; refusing to overwrite it",
+            posy.display()
+        )
+    );
+    // input pattern covers the output
+    let e = common::fails(
+        check_output_not_input(s(&posy), &[s(&out)]),
+        "pattern input",
+    );
+    assert!(matches!(e, IoError::SameAsInput { .. }));
+    // both patterns, spelled differently
+    let out2 = d.join("./sky_{face}.hdr");
+    assert!(check_output_not_input(s(&out2), &[s(&out)]).is_err());
+    // different patterns do not overlap
+    let other = d.join("cube_{face}.hdr");
+    assert!(check_output_not_input(s(&other), &[s(&out)]).is_ok());
+    assert!(check_output_not_input(s(&other), &[s(&posy), s(&out)]).is_ok());
+}
+
+#[cfg(unix)]
+#[test]
+fn links_to_an_input_count_as_the_input() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let input = d.join("in.hdr");
+    write_image(&small(), &input, &WriteOptions::default()).unwrap();
+    let sym = d.join("sym.hdr");
+    std::os::unix::fs::symlink(&input, &sym).unwrap();
+    assert!(check_output_not_input(s(&sym), &[s(&input)]).is_err());
+    assert!(check_output_not_input(s(&input), &[s(&sym)]).is_err());
+    let hard = d.join("hard.hdr");
+    std::fs::hard_link(&input, &hard).unwrap();
+    assert!(check_output_not_input(s(&hard), &[s(&input)]).is_err());
+}
