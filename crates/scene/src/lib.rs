@@ -3,13 +3,21 @@
 #![deny(missing_docs)]
 
 mod aabb;
+mod bvh;
+mod bvh_build;
+mod camera;
 mod error;
 mod mesh;
 pub mod primitives;
+pub mod ray;
 pub mod teapot;
 mod teapot_data;
 
 pub use aabb::Aabb;
+pub use bvh::{Bvh, Triangle, MAX_TRIANGLES};
+pub use bvh_build::MAX_LEAF;
+pub use camera::{Camera, PrimaryRays};
 pub use error::SceneError;
 pub use mesh::Mesh;
 pub use primitives::builtin_mesh;
+pub use ray::{Hit, Ray};
