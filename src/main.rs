@@ -4,7 +4,9 @@ use clap::{Parser, Subcommand};
 use std::process::ExitCode;
 
 mod common;
+mod compare;
 mod convert;
+mod figure;
 mod info;
 mod progress;
 
@@ -31,6 +33,8 @@ enum Command {
     Convert(convert::Args),
     /// Print an environment map's size, layout and texel statistics.
     Info(info::Args),
+    /// Compare two images: error statistics, FLIP and a heat-map figure.
+    Compare(compare::Args),
 }
 
 fn main() -> ExitCode {
@@ -38,6 +42,7 @@ fn main() -> ExitCode {
     let result = match cli.command {
         Command::Convert(a) => convert::run(a, cli.quiet),
         Command::Info(a) => info::run(a),
+        Command::Compare(a) => compare::run(a, cli.quiet),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

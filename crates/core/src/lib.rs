@@ -17,6 +17,7 @@
 #![deny(missing_docs)]
 
 pub mod angular;
+pub mod compare;
 pub mod cube;
 mod envmap;
 mod image;
