@@ -85,6 +85,10 @@ pub enum SceneError {
         message: String,
     },
 
+    /// An image file that could not be read or decoded (the message names the file).
+    #[error(transparent)]
+    Image(#[from] mirrorball_io::IoError),
+
     /// A built-in mesh name that is not known, or whose parameter is out of range.
     #[error("built-in mesh '{name}': {message}")]
     Builtin {
