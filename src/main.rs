@@ -9,6 +9,8 @@ mod convert;
 mod figure;
 mod info;
 mod progress;
+mod render;
+mod scene_input;
 
 /// Environment mapping: convert, inspect and render environment maps.
 ///
@@ -33,6 +35,9 @@ enum Command {
     Convert(convert::Args),
     /// Print an environment map's size, layout and texel statistics.
     Info(info::Args),
+    /// Render reflective objects, environment mapped or ray traced (no arguments: a mirror
+    /// teapot in the built-in sky, written to render.png).
+    Render(Box<render::Args>),
     /// Compare two images: error statistics, FLIP and a heat-map figure.
     Compare(compare::Args),
 }
@@ -42,6 +47,7 @@ fn main() -> ExitCode {
     let result = match cli.command {
         Command::Convert(a) => convert::run(a, cli.quiet),
         Command::Info(a) => info::run(a),
+        Command::Render(a) => render::run(*a, cli.quiet),
         Command::Compare(a) => compare::run(a, cli.quiet),
     };
     match result {

@@ -1,0 +1,78 @@
+//! The environment a render reflects, and the maps made from it.
+//!
+//! The source map keeps its own projection; its orientation turns it into the world. The
+//! sphere map of a camera is made by resampling the source into eye space: texel directions of
+//! the sphere map are eye-space reflection vectors, turned to world space by `world_from_eye`
+//! before the source is read. A cube map is made in world space.
+
+use glam::{Mat3, Vec3, Vec4};
+use mirrorball_core::{resample, EnvMap, Filter, Orientation, Projection, ResampleOptions};
+use mirrorball_scene::Camera;
+
+/// An environment map placed in the world.
+#[derive(Clone, Debug)]
+pub struct Environment {
+    map: EnvMap,
+    orientation: Orientation,
+}
+
+impl Environment {
+    /// Places `map` in the world turned by `orientation`; builds its mip chain if it has none.
+    pub fn new(mut map: EnvMap, orientation: Orientation) -> Self {
+        if map.levels().len() == 1 {
+            map.build_mips();
+        }
+        Environment { map, orientation }
+    }
+
+    /// The source map.
+    pub fn map(&self) -> &EnvMap {
+        &self.map
+    }
+
+    /// How the source is turned into the world.
+    pub fn orientation(&self) -> Orientation {
+        self.orientation
+    }
+
+    /// Radiance arriving from world direction `d` (bilinear, no intermediate map).
+    #[inline]
+    pub fn lookup(&self, d: Vec3) -> Vec4 {
+        let s = self.orientation.source_dir(d.as_dvec3());
+        self.map.sample(s, Filter::Bilinear)
+    }
+
+    /// The sphere map (GL_SPHERE_MAP) of the environment as seen by `camera`'s orientation, at
+    /// `size` texels. A source that is already a sphere map is used as it is: a sphere map is
+    /// valid for the view it was made for, whatever camera then uses it.
+    pub fn sphere_map_for(&self, camera: &Camera, size: u32) -> EnvMap {
+        if self.map.projection() == Projection::Sphere && self.orientation.is_identity() {
+            return self.map.clone();
+        }
+        let world_from_eye = Mat3::from_mat4(camera.world_from_eye()).as_dmat3();
+        // source_dir(d_eye) = M R_env^T (world_from_eye d_eye), so the rotation handed to the
+        // resampler is eye_from_world R_env
+        let orientation = Orientation {
+            rotation: world_from_eye.transpose() * self.orientation.rotation,
+            mirror_x: self.orientation.mirror_x,
+        };
+        let opts = ResampleOptions {
+            filter: Filter::Bilinear,
+            orientation,
+        };
+        resample(&self.map, Projection::Sphere, size, &opts, &|_| {})
+    }
+
+    /// A world-space cube map of the environment with `size`-texel faces and a full mip chain.
+    /// A source that is already a cube map in world orientation is used as it is.
+    pub fn cube_map(&self, size: u32) -> EnvMap {
+        if self.map.projection() == Projection::Cube && self.orientation.is_identity() {
+            return self.map.clone();
+        }
+        let opts = ResampleOptions {
+            filter: Filter::Bilinear,
+            orientation: self.orientation,
+        };
+        resample(&self.map, Projection::Cube, size, &opts, &|_| {}).with_mips()
+    }
+}

@@ -1,0 +1,442 @@
+//! The renderer: ray-cast visibility, then environment-mapped (or ray-traced) shading.
+//!
+//! Every pixel is computed on its own from its position and the sample seed, so the image is
+//! the same whatever the number of threads. At one sample per pixel, pixel `(i, j)` is sampled at
+//! its exact centre `(i + 0.5, j + 0.5)`, `j` from the top.
+//!
+//! Per pixel, the reflection vector is computed at the hit from the interpolated normal. Per
+//! vertex (`per_vertex`), it is computed at the triangle's vertices, as the lecture's vertex
+//! shaders do, and the vertex results are interpolated with the hit's barycentric weights; a
+//! ray caster's barycentrics are those of the surface point, so this is exactly the
+//! perspective-correct interpolation of a rasterizer. Sphere mapping interpolates the sphere
+//! map's `(s, t)`; cube and direct mapping interpolate the world-space reflection vector.
+
+use crate::environment::Environment;
+use crate::geometry::{Geometry, Object, SurfacePoint};
+use crate::options::{Background, Mapping, RenderOptions};
+use crate::sampler::pixel_offset;
+use crate::RenderError;
+use glam::{Mat3, Vec2, Vec3, Vec4};
+use mirrorball_core::reflect::{matcap_uv, reflect, sphere_map_st};
+use mirrorball_core::{EnvMap, Filter, Image, Projection, TexCoord};
+use mirrorball_scene::{Camera, Hit, Ray};
+use rayon::prelude::*;
+
+/// The map a mapping reads, made once per render.
+enum Lookup {
+    Direct,
+    Cube { map: EnvMap, texel_angle: f32 },
+    Sphere { map: EnvMap },
+    Matcap,
+    Raytrace,
+}
+
+/// Everything fixed during one render.
+struct Frame<'a> {
+    geo: &'a Geometry,
+    env: &'a Environment,
+    opts: &'a RenderOptions,
+    lookup: Lookup,
+    eye: Vec3,
+    eye_from_world: Mat3,
+    /// Per object, per vertex: the quantity interpolated in per-vertex mode.
+    vertex_data: Vec<Vec<Vec3>>,
+    /// Per object, its own cube map seen from its centre (empty unless `probe_at_centre`).
+    probes: Vec<EnvMap>,
+    eps: f32,
+}
+
+/// Renders `geo` seen by `camera` reflecting `env`. `progress` receives finished rows.
+pub fn render(
+    geo: &Geometry,
+    camera: &Camera,
+    env: &Environment,
+    opts: &RenderOptions,
+    progress: &(dyn Fn(u64) + Sync),
+) -> Result<Image, RenderError> {
+    camera.validate("camera")?;
+    if opts.spp == 0 {
+        return Err(RenderError::Options("--spp must be at least 1".into()));
+    }
+    let frame = Frame::new(geo, camera, env, opts)?;
+    let rays = camera.primary_rays();
+    let (w, h) = (camera.width, camera.height);
+    let mut data = vec![Vec4::ZERO; w as usize * h as usize];
+    data.par_chunks_mut(w as usize)
+        .enumerate()
+        .for_each(|(j, row)| {
+            let j = j as u32;
+            for (i, out) in row.iter_mut().enumerate() {
+                let i = i as u32;
+                let mut sum = Vec3::ZERO;
+                for s in 0..opts.spp {
+                    let (ox, oy) = pixel_offset(i, j, s, opts.spp, opts.seed);
+                    let (px, py) = (i as f32 + ox, j as f32 + oy);
+                    let ray = rays.ray(px, py);
+                    let diff = [rays.ray(px + 1.0, py), rays.ray(px, py + 1.0)];
+                    sum += frame.primary(&ray, &diff);
+                }
+                *out = (sum / opts.spp as f32).extend(1.0);
+            }
+            progress(1);
+        });
+    Ok(Image::from_texels(w, h, data).expect("size matches"))
+}
+
+/// A cube map seen from `at` in the scene, each texel ray traced from there (up to
+/// `max_depth` bounces): the lecture's "cube map rendered from the centre of the object",
+/// generalised to every projection. `spp` stratified rays per texel (1: the exact centre).
+/// Texels outside a disc map's disc are black with alpha 0.
+pub fn probe(
+    geo: &Geometry,
+    env: &Environment,
+    at: Vec3,
+    to: Projection,
+    size: u32,
+    spp: u32,
+    max_depth: u32,
+    progress: &(dyn Fn(u64) + Sync),
+) -> EnvMap {
+    let opts = RenderOptions {
+        mapping: Mapping::Raytrace,
+        max_depth,
+        ..RenderOptions::default()
+    };
+    let frame = Frame {
+        geo,
+        env,
+        opts: &opts,
+        lookup: Lookup::Raytrace,
+        eye: at,
+        eye_from_world: Mat3::IDENTITY,
+        vertex_data: Vec::new(),
+        probes: Vec::new(),
+        eps: geo.epsilon(),
+    };
+    let spp = spp.max(1);
+    let (width, height) = to.image_size(size);
+    let fh = if to == Projection::Cube { size } else { height };
+    let mut data = vec![Vec4::ZERO; width as usize * height as usize];
+    data.par_chunks_mut(width as usize)
+        .enumerate()
+        .for_each(|(row, out)| {
+            let row = row as u32;
+            let (face, j) = ((row / fh) as u8, row % fh);
+            for (i, t) in out.iter_mut().enumerate() {
+                let i = i as u32;
+                let centre = TexCoord {
+                    face,
+                    u: (i as f64 + 0.5) / width as f64,
+                    v: (j as f64 + 0.5) / fh as f64,
+                };
+                if to.coord_to_dir(centre).is_none() {
+                    continue;
+                }
+                let mut sum = Vec3::ZERO;
+                let mut n = 0u32;
+                for s in 0..spp {
+                    let (ox, oy) = pixel_offset(i, row, s, spp, 0);
+                    let c = TexCoord {
+                        face,
+                        u: (i as f64 + ox as f64) / width as f64,
+                        v: (j as f64 + oy as f64) / fh as f64,
+                    };
+                    if let Some(d) = to.coord_to_dir(c) {
+                        let ray = Ray::new(at, d.as_vec3());
+                        sum += match geo.intersect(&ray, 0.0) {
+                            None => env.lookup(ray.dir).truncate(),
+                            Some(hit) => frame.shade(&ray, &hit, 0, None),
+                        };
+                        n += 1;
+                    }
+                }
+                *t = (sum / n.max(1) as f32).extend(1.0);
+            }
+            progress(1);
+        });
+    let img = Image::from_texels(width, height, data).expect("size matches");
+    EnvMap::new(to, img).expect("shape matches the projection")
+}
+
+/// One cube map per object, seen from the centre of its bounds with the object itself left
+/// out: reflections of the other objects at the cost of environment mapping.
+fn object_probes(
+    geo: &Geometry,
+    env: &Environment,
+    opts: &RenderOptions,
+) -> Result<Vec<EnvMap>, RenderError> {
+    let n = geo.objects().len();
+    (0..n)
+        .map(|k| {
+            let others: Vec<Object> = geo
+                .objects()
+                .iter()
+                .enumerate()
+                .filter(|(i, _)| *i != k)
+                .map(|(_, o)| o.clone())
+                .collect();
+            let sub = Geometry::new(others, |i| format!("object {i}"))?;
+            let centre = geo.objects()[k].mesh.bounds().center();
+            let size = opts.cube_size.max(1);
+            let map = probe(
+                &sub,
+                env,
+                centre,
+                Projection::Cube,
+                size,
+                1,
+                opts.max_depth,
+                &|_| {},
+            );
+            Ok(map.with_mips())
+        })
+        .collect()
+}
+
+impl<'a> Frame<'a> {
+    fn new(
+        geo: &'a Geometry,
+        camera: &Camera,
+        env: &'a Environment,
+        opts: &'a RenderOptions,
+    ) -> Result<Self, RenderError> {
+        if opts.per_vertex && opts.mapping == Mapping::Raytrace {
+            return Err(RenderError::Options(
+                "--per-vertex interpolates environment lookups; ray tracing has none".into(),
+            ));
+        }
+        if opts.probe_at_centre && opts.mapping != Mapping::Cube {
+            return Err(RenderError::Options(
+                "probes from the objects' centres are cube maps: use them with --mapping cube"
+                    .into(),
+            ));
+        }
+        let eye_from_world = Mat3::from_mat4(camera.eye_from_world());
+        let lookup = match opts.mapping {
+            Mapping::Direct => Lookup::Direct,
+            Mapping::Raytrace => Lookup::Raytrace,
+            Mapping::Cube => {
+                let size = opts.cube_size.max(1);
+                let map = env.cube_map(size);
+                let n = map.face_size(0).0;
+                Lookup::Cube {
+                    map,
+                    texel_angle: 2.0 / n as f32,
+                }
+            }
+            Mapping::Sphere => {
+                let from = opts.sphere_from_view.as_ref().unwrap_or(camera);
+                Lookup::Sphere {
+                    map: env.sphere_map_for(from, opts.sphere_size.max(1)),
+                }
+            }
+            Mapping::Matcap => {
+                let (w, h) = env.map().face_size(0);
+                if w != h || env.map().projection() == mirrorball_core::Projection::Cube {
+                    return Err(RenderError::Options(format!(
+                        "a matcap must be a square image, got {w}x{h} (pass the matcap with --from sphere)"
+                    )));
+                }
+                Lookup::Matcap
+            }
+        };
+        let probes = if opts.probe_at_centre {
+            object_probes(geo, env, opts)?
+        } else {
+            Vec::new()
+        };
+        let mut frame = Frame {
+            geo,
+            env,
+            opts,
+            lookup,
+            eye: camera.eye,
+            eye_from_world,
+            vertex_data: Vec::new(),
+            probes,
+            eps: geo.epsilon(),
+        };
+        if opts.per_vertex {
+            frame.vertex_data = frame.per_vertex_data();
+        }
+        Ok(frame)
+    }
+
+    fn per_vertex_data(&self) -> Vec<Vec<Vec3>> {
+        let efw = self.eye_from_world;
+        self.geo
+            .objects()
+            .par_iter()
+            .map(|o| {
+                let m = &o.mesh;
+                m.positions
+                    .iter()
+                    .zip(&m.normals)
+                    .map(|(&p, &n)| {
+                        let e = (p - self.eye).normalize_or_zero();
+                        let n = n.normalize_or_zero();
+                        match self.opts.mapping {
+                            Mapping::Sphere => {
+                                // the seed's vertex shader: everything in eye space
+                                let r_eye = reflect(efw * e, efw * n);
+                                sphere_map_st(r_eye).extend(0.0)
+                            }
+                            Mapping::Matcap => efw * n,
+                            _ => reflect(e, n),
+                        }
+                    })
+                    .collect()
+            })
+            .collect()
+    }
+
+    /// The interpolated per-vertex quantity of the hit triangle at barycentric weights `w`.
+    #[inline]
+    fn vertex_value(&self, hit: &Hit, w: [f32; 3]) -> Vec3 {
+        let o = &self.geo.objects()[hit.object as usize];
+        let [a, b, c] = o.mesh.indices[hit.triangle as usize].map(|i| i as usize);
+        let d = &self.vertex_data[hit.object as usize];
+        d[a] * w[0] + d[b] * w[1] + d[c] * w[2]
+    }
+
+    fn background(&self, dir: Vec3) -> Vec3 {
+        match self.opts.background {
+            Background::Env => self.env.lookup(dir).truncate(),
+            Background::Color(c) => c,
+        }
+    }
+
+    fn primary(&self, ray: &Ray, diff: &[Ray; 2]) -> Vec3 {
+        match self.geo.intersect(ray, 0.0) {
+            None => self.background(ray.dir),
+            Some(hit) => self.shade(ray, &hit, 0, Some(diff)),
+        }
+    }
+
+    /// The reflection vector used for the lookup at the surface point: per pixel from the
+    /// shading normal, per vertex interpolated (sphere mapping returns `(s, t, 0)`, matcap the
+    /// eye-space normal).
+    #[inline]
+    fn reflection_at(&self, ray: &Ray, hit: &Hit, sp: &SurfacePoint, w: [f32; 3]) -> Vec3 {
+        if self.opts.per_vertex {
+            let v = self.vertex_value(hit, w);
+            return if sp.flipped && self.opts.mapping != Mapping::Sphere {
+                -v
+            } else {
+                v
+            };
+        }
+        match self.opts.mapping {
+            Mapping::Matcap => self.eye_from_world * sp.normal,
+            _ => reflect(ray.dir, sp.normal),
+        }
+    }
+
+    /// The environment's colour for one surface point.
+    fn env_colour(
+        &self,
+        ray: &Ray,
+        hit: &Hit,
+        sp: &SurfacePoint,
+        diff: Option<&[Ray; 2]>,
+        depth: u32,
+    ) -> Vec3 {
+        let q = self.reflection_at(ray, hit, sp, sp.weights);
+        match &self.lookup {
+            Lookup::Direct => self.env.lookup(q).truncate(),
+            Lookup::Cube { map, texel_angle } => {
+                let map = self.probes.get(hit.object as usize).unwrap_or(map);
+                let lod = match (self.opts.trilinear, diff) {
+                    (true, Some(diff)) => self.footprint_lod(ray, hit, sp, diff, q, *texel_angle),
+                    _ => 0.0,
+                };
+                map.sample_lod(q.as_dvec3(), Filter::Bilinear, lod)
+                    .truncate()
+            }
+            Lookup::Sphere { map } => {
+                let st = if self.opts.per_vertex {
+                    Vec2::new(q.x, q.y)
+                } else {
+                    sphere_map_st(self.eye_from_world * q)
+                };
+                let c = TexCoord::new(st.x as f64, 1.0 - st.y as f64);
+                map.sample_coord(c, 0, Filter::Bilinear).truncate()
+            }
+            Lookup::Matcap => {
+                let uv = if self.opts.per_vertex {
+                    Vec2::new(q.x * 0.5 + 0.5, q.y * 0.5 + 0.5)
+                } else {
+                    matcap_uv(q.normalize_or_zero())
+                };
+                let c = TexCoord::new(uv.x as f64, 1.0 - uv.y as f64);
+                self.env
+                    .map()
+                    .sample_coord(c, 0, Filter::Bilinear)
+                    .truncate()
+            }
+            Lookup::Raytrace => {
+                if depth >= self.opts.max_depth {
+                    return self.env.lookup(q).truncate();
+                }
+                let origin = sp.position + sp.geometric * self.eps;
+                let next = Ray::new(origin, q.normalize_or_zero());
+                match self.geo.intersect(&next, 0.0) {
+                    None => self.env.lookup(next.dir).truncate(),
+                    Some(h2) => self.shade(&next, &h2, depth + 1, None),
+                }
+            }
+        }
+    }
+
+    /// The mip level of a cube lookup from the spread of the reflected rays of the
+    /// neighbouring pixels (ray differentials on the hit triangle's plane).
+    fn footprint_lod(
+        &self,
+        ray: &Ray,
+        hit: &Hit,
+        sp: &SurfacePoint,
+        diff: &[Ray; 2],
+        r: Vec3,
+        texel_angle: f32,
+    ) -> f32 {
+        let r = r.normalize_or_zero();
+        let mut spread: f32 = 0.0;
+        for d in diff {
+            let Some(w) = self.geo.plane_weights(hit.object, hit.triangle, d) else {
+                continue;
+            };
+            let r2 = if self.opts.per_vertex {
+                self.vertex_value(hit, w)
+            } else {
+                let mesh = &self.geo.objects()[hit.object as usize].mesh;
+                let [a, b, c] = mesh.indices[hit.triangle as usize].map(|i| i as usize);
+                let mut n =
+                    (mesh.normals[a] * w[0] + mesh.normals[b] * w[1] + mesh.normals[c] * w[2])
+                        .normalize_or_zero();
+                if sp.flipped {
+                    n = -n;
+                }
+                reflect(d.dir, n)
+            };
+            spread = spread.max(r.angle_between(r2.normalize_or_zero()));
+        }
+        let _ = ray;
+        if spread > 0.0 {
+            (spread / texel_angle).log2().max(0.0)
+        } else {
+            0.0
+        }
+    }
+
+    fn shade(&self, ray: &Ray, hit: &Hit, depth: u32, diff: Option<&[Ray; 2]>) -> Vec3 {
+        let sp = self.geo.surface(ray, hit);
+        let material = &self.geo.objects()[hit.object as usize].material;
+        let env = if material.mirror {
+            self.env_colour(ray, hit, &sp, diff, depth)
+        } else {
+            Vec3::ZERO
+        };
+        let cos = sp.normal.dot(-ray.dir);
+        material.shade(sp.uv, env.extend(1.0), cos).truncate()
+    }
+}

@@ -1,0 +1,243 @@
+//! The renderer against analytic answers and the mappings against each other.
+
+use glam::{DVec3, Vec3, Vec4};
+use mirrorball_core::{reflect::reflect, EnvMap, Image, Orientation, Projection, TexCoord};
+use mirrorball_cpu::{render, Background, Environment, Geometry, Mapping, Object, RenderOptions};
+use mirrorball_scene::{primitives::sphere, Camera, Material};
+
+/// An HDR test environment: smooth, with values up to about 4.
+fn analytic(d: Vec3) -> Vec3 {
+    let d = d.normalize();
+    Vec3::new(
+        2.0 + 1.5 * d.x + 0.5 * d.y * d.z,
+        1.0 + 0.8 * d.y + 0.6 * d.x * d.x,
+        1.5 - 1.0 * d.z + 0.3 * (2.0 * d.x).sin() * d.y,
+    )
+}
+
+/// The analytic environment point-sampled at the texel centres of a 2048 x 1024 lat-long.
+fn env() -> Environment {
+    let (w, h) = (2048u32, 1024u32);
+    let img = Image::from_fn(w, h, |i, j| {
+        let d = Projection::LatLong
+            .coord_to_dir(TexCoord::new(
+                (i as f64 + 0.5) / w as f64,
+                (j as f64 + 0.5) / h as f64,
+            ))
+            .unwrap();
+        analytic(d.as_vec3()).extend(1.0)
+    });
+    Environment::new(
+        EnvMap::new(Projection::LatLong, img).unwrap(),
+        Orientation::default(),
+    )
+}
+
+fn camera(eye: Vec3) -> Camera {
+    Camera {
+        eye,
+        target: Vec3::ZERO,
+        up: Vec3::Y,
+        fov_y_deg: 35.0,
+        width: 160,
+        height: 160,
+    }
+}
+
+fn mirror_sphere(rings: u32) -> Geometry {
+    Geometry::new(
+        vec![Object {
+            mesh: sphere(rings),
+            material: Material::default(),
+        }],
+        |_| "sphere".into(),
+    )
+    .unwrap()
+}
+
+fn opts(mapping: Mapping) -> RenderOptions {
+    RenderOptions {
+        mapping,
+        background: Background::Color(Vec3::ZERO),
+        ..RenderOptions::default()
+    }
+}
+
+/// Pixels whose centre ray hits the exact unit sphere at least `margin` (in cos of the
+/// angle between the ray and the normal) inside the silhouette, with the analytic answer.
+fn analytic_pixels(cam: &Camera, margin: f32) -> Vec<(usize, Vec3)> {
+    let rays = cam.primary_rays();
+    let mut out = Vec::new();
+    for j in 0..cam.height {
+        for i in 0..cam.width {
+            let r = rays.ray(i as f32 + 0.5, j as f32 + 0.5);
+            let (o, d) = (r.origin.as_dvec3(), r.dir.as_dvec3());
+            let b = o.dot(d);
+            let c = o.dot(o) - 1.0;
+            let disc = b * b - c;
+            if disc <= 0.0 {
+                continue;
+            }
+            let t = -b - disc.sqrt();
+            let p = o + d * t;
+            let n: DVec3 = p.normalize();
+            if (-d.dot(n)) < margin as f64 {
+                continue;
+            }
+            let refl = reflect(d.as_vec3(), n.as_vec3());
+            out.push(((j * cam.width + i) as usize, analytic(refl)));
+        }
+    }
+    out
+}
+
+fn mean_abs(img: &Image, pixels: &[(usize, Vec3)]) -> f64 {
+    let mut s = 0.0;
+    for (k, want) in pixels {
+        let got = img.texels()[*k].truncate();
+        s += ((got - *want).abs().element_sum() / 3.0) as f64;
+    }
+    s / pixels.len() as f64
+}
+
+fn mean_abs_between(a: &Image, b: &Image, pixels: &[(usize, Vec3)]) -> f64 {
+    let mut s = 0.0;
+    for (k, _) in pixels {
+        let d = a.texels()[*k] - b.texels()[*k];
+        s += (d.truncate().abs().element_sum() / 3.0) as f64;
+    }
+    s / pixels.len() as f64
+}
+
+#[test]
+fn direct_mirror_sphere_matches_the_analytic_answer() {
+    let cam = camera(Vec3::new(0.0, 0.8, 4.0));
+    let img = render(
+        &mirror_sphere(256),
+        &cam,
+        &env(),
+        &opts(Mapping::Direct),
+        &|_| {},
+    )
+    .unwrap();
+    let pixels = analytic_pixels(&cam, 0.1);
+    assert!(pixels.len() > 5000, "{} pixels on the sphere", pixels.len());
+    let e = mean_abs(&img, &pixels);
+    println!(
+        "direct vs analytic: mean absolute error {e:e} over {} pixels",
+        pixels.len()
+    );
+    assert!(e <= 1e-3, "mean absolute error {e}");
+}
+
+#[test]
+fn raytrace_of_one_convex_mirror_equals_direct() {
+    let cam = camera(Vec3::new(0.0, 0.8, 4.0));
+    let (g, e) = (mirror_sphere(64), env());
+    let a = render(&g, &cam, &e, &opts(Mapping::Direct), &|_| {}).unwrap();
+    let b = render(&g, &cam, &e, &opts(Mapping::Raytrace), &|_| {}).unwrap();
+    let pixels: Vec<_> = (0..a.len()).map(|k| (k, Vec3::ZERO)).collect();
+    let d = mean_abs_between(&a, &b, &pixels);
+    assert!(d <= 1e-4, "raytrace differs from direct by {d}");
+}
+
+#[test]
+fn sphere_mapping_is_right_for_its_view_and_wrong_for_another() {
+    let cam = camera(Vec3::new(0.0, 0.8, 4.0));
+    let (g, e) = (mirror_sphere(256), env());
+    let pixels = analytic_pixels(&cam, 0.3);
+    let direct = render(&g, &cam, &e, &opts(Mapping::Direct), &|_| {}).unwrap();
+    let sphere = render(&g, &cam, &e, &opts(Mapping::Sphere), &|_| {}).unwrap();
+    let same = mean_abs_between(&direct, &sphere, &pixels);
+    println!("sphere mapping, own view: {same:e}");
+    assert!(
+        same < 5e-3,
+        "sphere mapping from its own view differs by {same}"
+    );
+    let mut stale = opts(Mapping::Sphere);
+    stale.sphere_from_view = Some(camera(Vec3::new(4.0, 0.0, 0.5)));
+    let moved = render(&g, &cam, &e, &stale, &|_| {}).unwrap();
+    let wrong = mean_abs_between(&direct, &moved, &pixels);
+    println!("sphere mapping, map made for another view: {wrong:e}");
+    assert!(
+        wrong > 20.0 * same && wrong > 0.1,
+        "a stale sphere map should be visibly wrong: {wrong}"
+    );
+}
+
+#[test]
+fn cube_mapping_matches_direct_within_bilinear_error() {
+    let cam = camera(Vec3::new(0.3, 0.8, 4.0));
+    let (g, e) = (mirror_sphere(256), env());
+    let pixels = analytic_pixels(&cam, 0.1);
+    let direct = render(&g, &cam, &e, &opts(Mapping::Direct), &|_| {}).unwrap();
+    let mut o = opts(Mapping::Cube);
+    o.cube_size = 256;
+    let cube = render(&g, &cam, &e, &o, &|_| {}).unwrap();
+    let d = mean_abs_between(&direct, &cube, &pixels);
+    println!("cube vs direct: {d:e}");
+    assert!(d < 1e-3, "cube mapping differs from direct by {d}");
+    o.trilinear = true;
+    let tri = render(&g, &cam, &e, &o, &|_| {}).unwrap();
+    let d = mean_abs_between(&direct, &tri, &pixels);
+    assert!(
+        d < 5e-3,
+        "trilinear cube mapping differs from direct by {d}"
+    );
+}
+
+#[test]
+fn per_vertex_converges_to_per_pixel() {
+    let cam = camera(Vec3::new(0.0, 0.8, 4.0));
+    let e = env();
+    let pixels = analytic_pixels(&cam, 0.3);
+    let mut last = f64::INFINITY;
+    for (k, rings) in [8u32, 16, 32, 64].into_iter().enumerate() {
+        let g = mirror_sphere(rings);
+        for mapping in [Mapping::Sphere, Mapping::Cube] {
+            let pp = render(&g, &cam, &e, &opts(mapping), &|_| {}).unwrap();
+            let mut pv_opts = opts(mapping);
+            pv_opts.per_vertex = true;
+            let pv = render(&g, &cam, &e, &pv_opts, &|_| {}).unwrap();
+            let d = mean_abs_between(&pp, &pv, &pixels);
+            println!("{mapping} {rings} rings: per vertex vs per pixel {d:e}");
+            if mapping == Mapping::Cube {
+                if k == 0 {
+                    assert!(
+                        d > 0.02,
+                        "a coarse sphere should show per-vertex error: {d}"
+                    );
+                }
+                assert!(
+                    d < last,
+                    "error should shrink with tessellation: {d} after {last}"
+                );
+                last = d;
+            }
+        }
+    }
+    assert!(last < 0.01, "64 rings still differ by {last}");
+}
+
+#[test]
+fn output_does_not_depend_on_thread_count() {
+    let cam = camera(Vec3::new(0.0, 0.8, 4.0));
+    let (g, e) = (mirror_sphere(32), env());
+    let mut o = opts(Mapping::Cube);
+    o.spp = 4;
+    let run = |n: usize| {
+        rayon::ThreadPoolBuilder::new()
+            .num_threads(n)
+            .build()
+            .unwrap()
+            .install(|| render(&g, &cam, &e, &o, &|_| {}).unwrap())
+    };
+    let (a, b) = (run(1), run(3));
+    let bits = |img: &Image| -> Vec<u32> {
+        img.texels()
+            .iter()
+            .flat_map(|t: &Vec4| t.to_array().map(f32::to_bits))
+            .collect()
+    };
+    assert_eq!(bits(&a), bits(&b));
+}

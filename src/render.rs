@@ -1,0 +1,144 @@
+//! `mirrorball render`: shiny objects, environment mapped or ray traced, on the CPU.
+
+use crate::common::usage;
+use crate::progress::Progress;
+use crate::scene_input::{self, SceneArgs};
+use anyhow::Result;
+use mirrorball_cpu::{Background, Mapping, RenderOptions};
+use mirrorball_io::{Tonemap, WriteOptions};
+use std::path::Path;
+
+/// Arguments of `mirrorball render`.
+#[derive(clap::Args, Debug)]
+#[command(after_help = "\
+With no arguments: a mirror teapot in builtin:sky, cube mapped, written to render.png.
+
+Mappings (the lecture's methods, and the references they approximate):
+  sphere    eye-space reflection -> GL_SPHERE_MAP (s, t); the sphere map is made for the
+            camera by resampling unless the environment already is one (--from sphere)
+  cube      world-space reflection -> cube map (made at --cube-size unless given one)
+  direct    world-space reflection -> the source map itself (the ideal)
+  matcap    eye-space normal -> uv = n.xy/2 + 1/2 in a matcap image (--env ball.png --from sphere)
+  raytrace  real reflection rays, inter-object and self reflection (--max-depth bounces)
+Blends: env (perfect mirror), add:K (colour + env*K), mix:K (mix(colour, env, K)), multiply.
+
+Examples:
+  mirrorball render --mapping sphere --per-vertex --mesh sphere:8 -o coarse.png
+  mirrorball render --env studio.hdr --mesh bunny.obj --blend mix:0.8 --color 0.8,0.2,0.1
+  mirrorball render --mapping sphere --sphere-from-eye 4,0,0 -o stale.png
+  mirrorball render --scene demo.toml --mapping raytrace --spp 16 -o traced.exr")]
+pub struct Args {
+    #[command(flatten)]
+    pub scene: SceneArgs,
+    /// How reflections are looked up: sphere, cube, direct, matcap or raytrace.
+    #[arg(long, default_value = "cube")]
+    pub mapping: Mapping,
+    /// Compute reflection vectors (and sphere-map coordinates) per vertex and interpolate them,
+    /// as the lecture's vertex shaders do (default: per pixel).
+    #[arg(long)]
+    pub per_vertex: bool,
+    /// Samples per pixel: 1 samples each pixel's centre; more are stratified and seeded.
+    #[arg(long, default_value_t = 4)]
+    pub spp: u32,
+    /// Seed of the sample pattern.
+    #[arg(long, default_value_t = 0)]
+    pub seed: u64,
+    /// What misses see: env (the environment, a skybox) or a linear colour r,g,b.
+    #[arg(long, default_value = "env")]
+    pub background: Background,
+    /// Edge of the sphere map made for the camera.
+    #[arg(long, default_value_t = 512)]
+    pub sphere_size: u32,
+    /// Face edge of the cube map made from the environment.
+    #[arg(long, default_value_t = 512)]
+    pub cube_size: u32,
+    /// Cube lookups trilinear, the mip level chosen from each reflected ray's footprint.
+    #[arg(long)]
+    pub trilinear: bool,
+    /// Make the sphere map for a camera at this eye position (looking at the same target)
+    /// instead of the rendering camera: shows how a sphere map goes stale when the view turns.
+    #[arg(long, value_parser = scene_input::parse_vec3, allow_hyphen_values = true)]
+    pub sphere_from_eye: Option<glam::Vec3>,
+    /// Reflection bounces for --mapping raytrace.
+    #[arg(long, default_value_t = 8)]
+    pub max_depth: u32,
+    /// With --mapping cube: give each object its own cube map ray traced from its centre,
+    /// itself left out (brings back reflections of the other objects).
+    #[arg(long)]
+    pub probe_at_centre: bool,
+    /// Output image (PNG and JPEG tone-mapped, HDR and EXR linear).
+    #[arg(short, long, default_value = "render.png")]
+    pub output: String,
+    /// Exposure in stops (x 2^E).
+    #[arg(long, default_value_t = 0.0, allow_hyphen_values = true)]
+    pub exposure: f32,
+    /// Tone curve for PNG and JPEG: none, reinhard or aces.
+    #[arg(long, default_value = "none")]
+    pub tonemap: Tonemap,
+}
+
+/// Runs the render.
+pub fn run(a: Args, quiet: bool) -> Result<()> {
+    if !a.exposure.is_finite() {
+        return usage("--exposure must be a finite number of stops");
+    }
+    let mut inputs: Vec<&str> = Vec::new();
+    if let Some(s) = &a.scene.scene {
+        inputs.push(s);
+    }
+    if let Some(e) = &a.scene.env {
+        inputs.push(e);
+    }
+    mirrorball_io::check_output_not_input(&a.output, &inputs)?;
+    mirrorball_io::format_from_path(Path::new(&a.output))?;
+    let loaded = scene_input::load(&a.scene, quiet)?;
+    let camera = loaded.camera.clone();
+    let sphere_from_view = a.sphere_from_eye.map(|eye| {
+        let mut c = loaded.camera.clone();
+        c.eye = eye;
+        c
+    });
+    if let Some(c) = &sphere_from_view {
+        c.validate("--sphere-from-eye")?;
+    }
+    let opts = RenderOptions {
+        mapping: a.mapping,
+        per_vertex: a.per_vertex,
+        spp: a.spp,
+        seed: a.seed,
+        background: a.background,
+        sphere_size: a.sphere_size,
+        cube_size: a.cube_size,
+        trilinear: a.trilinear,
+        sphere_from_view,
+        max_depth: a.max_depth,
+        probe_at_centre: a.probe_at_centre,
+    };
+    let bar = Progress::new(camera.height as u64, "rendering", quiet);
+    let image = mirrorball_cpu::render(
+        &loaded.geometry,
+        &camera,
+        &loaded.environment,
+        &opts,
+        &|n| bar.inc(n),
+    )?;
+    bar.finish();
+    let wopts = WriteOptions {
+        exposure: a.exposure,
+        tonemap: a.tonemap,
+        ..WriteOptions::default()
+    };
+    mirrorball_io::write_image(&image, Path::new(&a.output), &wopts)?;
+    if !quiet {
+        eprintln!(
+            "wrote {} ({}x{}, {} mapping{}, {} spp)",
+            a.output,
+            camera.width,
+            camera.height,
+            a.mapping,
+            if a.per_vertex { " per vertex" } else { "" },
+            a.spp
+        );
+    }
+    Ok(())
+}
