@@ -7,7 +7,7 @@ use glam::{Vec3, Vec4};
 use mirrorball_core::{Orientation, Procedural, Projection};
 use mirrorball_cpu::{Environment, Geometry, Object};
 use mirrorball_io::Layout;
-use mirrorball_scene::{Blend, Camera, Material};
+use mirrorball_scene::{Blend, Camera, Material, Scene};
 use std::path::Path;
 use std::sync::Arc;
 
@@ -48,7 +48,7 @@ pub fn parse_size(s: &str) -> Result<(u32, u32), String> {
 /// What is drawn and where from.
 #[derive(clap::Args, Debug, Clone)]
 pub struct SceneArgs {
-    /// Scene file: TOML (see SCENE_FORMAT.md), glTF (.gltf, .glb) or OBJ.
+    /// Scene file: TOML (see crates/scene/SCENE_FORMAT.md), glTF (.gltf, .glb) or OBJ.
     #[arg(long, conflicts_with = "mesh")]
     pub scene: Option<String>,
     /// One mesh: a built-in (teapot, sphere[:RINGS], torus, cube, plane) or an OBJ / glTF file.
@@ -80,9 +80,9 @@ pub struct SceneArgs {
     /// Vertical field of view in degrees.
     #[arg(long)]
     pub fov: Option<f32>,
-    /// Image size WIDTHxHEIGHT.
-    #[arg(long, value_parser = parse_size, default_value = "1024x768")]
-    pub size: (u32, u32),
+    /// Image size WIDTHxHEIGHT (default: a scene file's, else 1024x768).
+    #[arg(long, value_parser = parse_size)]
+    pub size: Option<(u32, u32)>,
     /// Blend of every object's colour with the reflection: env, add[:K], mix[:K], multiply.
     #[arg(long)]
     pub blend: Option<Blend>,
@@ -131,39 +131,17 @@ pub fn builtin_map(p: Procedural) -> mirrorball_core::EnvMap {
 
 /// Loads everything `args` names.
 pub fn load(args: &SceneArgs, _quiet: bool) -> Result<Loaded> {
-    let (w, h) = args.size;
-    let mut objects: Vec<Object> = Vec::new();
-    let mut names: Vec<String> = Vec::new();
-    let mut file_camera: Option<Camera> = None;
-    let mut env_spec: Option<String> = None;
-    match &args.scene {
-        Some(path) => {
-            let p = Path::new(path);
-            let model = mirrorball_scene::load_model(p)?;
-            for part in &model.parts {
-                let mesh = if part.transform == glam::Mat4::IDENTITY {
-                    (*part.mesh).clone()
-                } else {
-                    part.mesh.transformed(&part.transform)
-                };
-                objects.push(Object {
-                    mesh,
-                    material: part.material.clone().unwrap_or_default(),
-                });
-                names.push(part.name.clone());
-            }
-            file_camera = model.camera;
+    let scene = match (&args.scene, &args.mesh) {
+        (Some(path), _) if path.to_ascii_lowercase().ends_with(".toml") => {
+            Scene::load(Path::new(path))?
         }
-        None => {
-            let spec = args.mesh.as_deref().unwrap_or("teapot");
-            let mesh = mirrorball_scene::load_mesh(spec, Path::new("."))?;
-            objects.push(Object {
-                mesh,
-                material: Material::default(),
-            });
-            names.push(spec.to_string());
-        }
-    }
+        (Some(path), _) => Scene::from_mesh(path, Path::new("."), &Material::default())?,
+        (None, m) => Scene::from_mesh(
+            m.as_deref().unwrap_or("teapot"),
+            Path::new("."),
+            &Material::default(),
+        )?,
+    };
     // material overrides
     let texture = match &args.texture {
         Some(t) => Some(Arc::new(mirrorball_scene::texture::load_texture(
@@ -171,20 +149,25 @@ pub fn load(args: &SceneArgs, _quiet: bool) -> Result<Loaded> {
         )?)),
         None => None,
     };
-    for o in objects.iter_mut() {
+    let mut objects = Vec::with_capacity(scene.objects.len());
+    let mut names = Vec::with_capacity(scene.objects.len());
+    for (o, mesh) in scene.objects.iter().zip(scene.world_meshes()) {
+        let mut material = o.material.clone();
         if let Some(b) = args.blend {
-            o.material.blend = b;
-            o.material.mirror = true;
+            material.blend = b;
+            material.mirror = true;
         }
         if let Some(c) = args.color {
-            o.material.base_color = Vec4::new(c.x, c.y, c.z, 1.0);
+            material.base_color = Vec4::new(c.x, c.y, c.z, 1.0);
         }
         if texture.is_some() {
-            o.material.base_texture = texture.clone();
+            material.base_texture = texture.clone();
         }
         if args.fresnel {
-            o.material.fresnel = true;
+            material.fresnel = true;
         }
+        objects.push(Object { mesh, material });
+        names.push(o.name.clone());
     }
     if objects.iter().all(|o| o.mesh.triangle_count() == 0) {
         return usage(format!(
@@ -196,13 +179,29 @@ pub fn load(args: &SceneArgs, _quiet: bool) -> Result<Loaded> {
         ));
     }
     let geometry = Geometry::new(objects, |k| names[k].clone())?;
-    let mut camera = file_camera
-        .map(|mut c| {
-            c.width = w;
-            c.height = h;
-            c
-        })
-        .unwrap_or_else(|| Camera::framing(&geometry.bounds(), args.fov.unwrap_or(40.0), w, h));
+    let is_toml = args
+        .scene
+        .as_deref()
+        .is_some_and(|p| p.to_ascii_lowercase().ends_with(".toml"));
+    let (w, h) = args.size.unwrap_or(if is_toml {
+        (scene.camera.width, scene.camera.height)
+    } else {
+        (1024, 768)
+    });
+    let framed = Camera::framing(
+        &scene.bounds(),
+        40.0,
+        scene.camera.width,
+        scene.camera.height,
+    );
+    let mut camera = if scene.camera == framed {
+        // no camera in the files: frame the scene for the image's own aspect ratio
+        Camera::framing(&geometry.bounds(), args.fov.unwrap_or(40.0), w, h)
+    } else {
+        scene.camera.clone()
+    };
+    camera.width = w;
+    camera.height = h;
     if let Some(e) = args.eye {
         camera.eye = e;
     }
@@ -216,13 +215,24 @@ pub fn load(args: &SceneArgs, _quiet: bool) -> Result<Loaded> {
         camera.fov_y_deg = f;
     }
     camera.validate("camera")?;
-    let spec = args
-        .env
-        .clone()
-        .or(env_spec.take())
-        .unwrap_or_else(|| "builtin:sky".to_string());
-    let orientation = common::orientation(args.rotate_env, args.mirror_x);
-    let environment = load_environment(&spec, args.from, orientation, args.max_texels)
+    let scene_env = scene.environment.clone();
+    let (spec, from, rotate) = match (&args.env, &scene_env) {
+        (Some(e), _) => (e.clone(), args.from, args.rotate_env),
+        (None, Some(se)) => {
+            let from = match (&args.from, &se.from) {
+                (Some(f), _) => Some(*f),
+                (None, Some(f)) => {
+                    Some(common::parse_layout(f).map_err(crate::common::UsageError)?)
+                }
+                (None, None) => None,
+            };
+            let r = se.rotate.map(|v| v as f64);
+            (se.path.clone(), from, args.rotate_env.or(Some(r)))
+        }
+        (None, None) => ("builtin:sky".to_string(), args.from, args.rotate_env),
+    };
+    let orientation = common::orientation(rotate, args.mirror_x);
+    let environment = load_environment(&spec, from, orientation, args.max_texels)
         .with_context(|| format!("loading the environment {spec}"))?;
     Ok(Loaded {
         geometry,
