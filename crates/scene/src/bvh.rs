@@ -266,9 +266,9 @@ impl Bvh {
                     let d = near.to_array();
                     let mut kids = [(0u32, 0f32); 4];
                     let mut k = 0;
-                    for lane in 0..4 {
+                    for (lane, (&child, &dist)) in node.child.iter().zip(&d).enumerate() {
                         if mask & (1 << lane) != 0 {
-                            kids[k] = (node.child[lane], d[lane]);
+                            kids[k] = (child, dist);
                             k += 1;
                         }
                     }
@@ -543,8 +543,8 @@ mod tests {
         // Every triangle is in exactly one leaf.
         let mut seen = vec![0u8; a.triangle_count()];
         for (first, count) in a.leaves() {
-            for i in first..first + count {
-                seen[i] += 1;
+            for s in &mut seen[first..first + count] {
+                *s += 1;
             }
         }
         assert!(seen.iter().all(|&s| s == 1));

@@ -159,7 +159,8 @@ fn best_split(
     let extent = cbounds.extent();
     let mut best: Option<(usize, usize, f32)> = None;
     for axis in 0..3 {
-        if !(extent[axis] > 0.0) {
+        // (Also skips a NaN extent.)
+        if extent[axis].partial_cmp(&0.0) != Some(std::cmp::Ordering::Greater) {
             continue;
         }
         let lo = cbounds.min[axis];
@@ -186,7 +187,7 @@ fn best_split(
                 continue;
             }
             let cost = left.bounds.area() * left.count as f32 + right_cost[k];
-            if best.map_or(true, |(_, _, c)| cost < c) {
+            if best.is_none_or(|(_, _, c)| cost < c) {
                 best = Some((axis, k, cost));
             }
         }
@@ -269,7 +270,7 @@ pub(crate) fn collapse(built: &Built) -> (Vec<WideNode>, usize) {
             let mut open: Option<(usize, f32)> = None;
             for (at, &c) in kids.iter().enumerate() {
                 let a = n2[c].bounds.area();
-                if n2[c].count == 0 && open.map_or(true, |(_, best)| a > best) {
+                if n2[c].count == 0 && open.is_none_or(|(_, best)| a > best) {
                     open = Some((at, a));
                 }
             }

@@ -350,7 +350,7 @@ fn camera_of(m: &Mat4, yfov: f32, aspect: Option<f32>) -> Camera {
 fn triangles(mode: Mode, idx: &[u32]) -> Result<Vec<[u32; 3]>, String> {
     match mode {
         Mode::Triangles => {
-            if idx.len() % 3 != 0 {
+            if !idx.len().is_multiple_of(3) {
                 return Err(format!(
                     "{} indices is not a whole number of triangles",
                     idx.len()

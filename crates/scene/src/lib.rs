@@ -1,4 +1,28 @@
-//! mirrorball-scene (work in progress)
+//! mirrorball-scene: what the renderers draw.
+//!
+//! - [`Mesh`]: indexed triangles with unit vertex normals and optional texture coordinates;
+//!   validation with messages that name the mesh and the bad triangle or vertex, smooth
+//!   area-weighted normals, transforms (normals by the inverse transpose), bounds ([`Aabb`]).
+//! - Built-in meshes ([`builtin_mesh`]): `sphere[:N]`, `torus[:N]`, `cube`, `plane` and
+//!   `teapot[:N]`, the Utah teapot tessellated from Newell's 32 Bezier patches with analytic
+//!   normals ([`teapot`]).
+//! - Model files ([`load_model`], [`load_mesh`]): Wavefront OBJ with MTL colours and textures
+//!   ([`obj`]) and glTF 2.0 / GLB with node transforms, base colour factors and textures,
+//!   and cameras ([`gltf_file`]).
+//! - [`Camera`]: a pinhole camera with a vertical field of view, its view
+//!   (`eye_from_world`) and projection matrices and its primary rays ([`PrimaryRays`]).
+//! - [`Material`] and [`Blend`]: the lecture notes' ways to combine a base colour with the
+//!   environment's reflection (`env`, `add:K`, `mix:K`, `multiply`), with a bilinear,
+//!   repeating base colour texture ([`texture`]).
+//! - [`Scene`]: objects, a camera and an environment, from a TOML scene file
+//!   (`SCENE_FORMAT.md`, [`scene_file`]) or from one mesh.
+//! - [`Bvh`]: a binned-SAH bounding volume hierarchy, 4 wide, for closest-hit and occlusion
+//!   rays ([`Hit`], [`Ray`]); [`SceneGeometry`] holds a scene in world space with its BVH and
+//!   interpolates normals and texture coordinates at a hit ([`Surface`]).
+//!
+//! Conventions: world space is right-handed with +Y up; a camera with no rotation looks down
+//! -Z with +X to its right. Triangles wind counter-clockwise seen from the front. Texture
+//! coordinates have `v = 0` at the top row of the image (as glTF). Colours are linear light.
 #![forbid(unsafe_code)]
 #![deny(missing_docs)]
 

@@ -30,8 +30,6 @@ pub fn load_obj(path: &Path) -> Result<Model, SceneError> {
         single_index: true,
         ignore_points: true,
         ignore_lines: true,
-        // tobj's optional features add fields; their defaults (off) are what this wants.
-        ..Default::default()
     };
     let (models, materials) = tobj::load_obj(path, &options)
         .map_err(|e| SceneError::format(path, format!("cannot read the OBJ file: {e}")))?;
@@ -75,7 +73,7 @@ fn mesh_of(m: &tobj::Mesh, name: &str) -> Result<Mesh, SceneError> {
         .map(|p| Vec3::new(p[0], p[1], p[2]))
         .collect();
     let n = positions.len();
-    if m.indices.len() % 3 != 0 {
+    if !m.indices.len().is_multiple_of(3) {
         return Err(SceneError::Format {
             path: name.into(),
             message: format!(
@@ -109,7 +107,7 @@ fn mesh_of(m: &tobj::Mesh, name: &str) -> Result<Mesh, SceneError> {
             .chunks_exact(3)
             .map(|v| Vec3::new(v[0], v[1], v[2]).normalize_or_zero())
             .collect();
-        if mesh.normals.iter().any(|v| *v == Vec3::ZERO) {
+        if mesh.normals.contains(&Vec3::ZERO) {
             mesh.compute_smooth_normals();
         }
     } else {

@@ -271,7 +271,7 @@ fn glb_with_external_texture_loads() {
     let json =
         quad_gltf("", buf.len(), r#"{"uri": "red%20blue.png"}"#).replace(r#", "uri": """#, "");
     let mut json = json.into_bytes();
-    while json.len() % 4 != 0 {
+    while !json.len().is_multiple_of(4) {
         json.push(b' ');
     }
     let total = 12 + 8 + json.len() + 8 + buf.len();
