@@ -19,7 +19,7 @@ use exr::prelude::{self as x, f16};
 use glam::Vec4;
 use mirrorball_core::Image;
 use std::fmt;
-use std::io::{Cursor, Seek, Write};
+use std::io::{BufReader, Cursor, Read, Seek, Write};
 use std::panic::{catch_unwind, AssertUnwindSafe};
 use std::path::Path;
 use std::str::FromStr;
@@ -170,9 +170,29 @@ fn find<'a>(list: &'a [ChannelDescription], name: &str) -> Option<&'a ChannelDes
 
 /// Reads an EXR file held in `bytes`.
 pub fn read(bytes: &[u8], path: &Path, max_texels: u64) -> Result<Image, IoError> {
-    let meta = guarded(path, || {
-        x::MetaData::read_from_buffered(Cursor::new(bytes), false)
-    })?;
+    read_from(|| Ok(Cursor::new(bytes)), path, max_texels)
+}
+
+/// Reads an EXR file from disk, streaming it (no copy of the whole file in memory).
+pub fn read_file(path: &Path, max_texels: u64) -> Result<Image, IoError> {
+    let open = || {
+        let f = std::fs::File::open(path).map_err(|source| IoError::Read {
+            path: path.to_path_buf(),
+            source,
+        })?;
+        Ok(BufReader::with_capacity(1 << 20, f))
+    };
+    read_from(open, path, max_texels)
+}
+
+/// Reads an EXR file, opening it twice through `open`: for the header, then for the pixels.
+fn read_from<R: Read + Seek>(
+    open: impl Fn() -> Result<R, IoError>,
+    path: &Path,
+    max_texels: u64,
+) -> Result<Image, IoError> {
+    let source = open()?;
+    let meta = guarded(path, || x::MetaData::read_from_buffered(source, false))?;
     let chosen = meta.headers.iter().find_map(|h| {
         let list = &h.channels.list[..];
         if ["R", "G", "B"].iter().all(|n| find(list, n).is_some()) {
@@ -238,47 +258,56 @@ pub fn read(bytes: &[u8], path: &Path, max_texels: u64) -> Result<Image, IoError
             ));
         }
     }
-    let (w, h) = (size.width(), size.height());
-    let create = |_: &x::Vec2<usize>| vec![Vec4::ZERO; w * h];
-    let texels = match channels {
-        Channels::Rgb => guarded(path, || {
-            x::read()
-                .no_deep_data()
-                .largest_resolution_level()
-                .specific_channels()
-                .required("R")
-                .required("G")
-                .required("B")
-                .optional("A", 1.0f32)
-                .collect_pixels(
-                    |res, _| create(&res),
-                    move |px: &mut Vec<Vec4>, p, (r, g, b, a): (f32, f32, f32, f32)| {
-                        px[p.y() * w + p.x()] = Vec4::new(r, g, b, a)
-                    },
-                )
-                .first_valid_layer()
-                .all_attributes()
-                .from_buffered(Cursor::new(bytes))
-                .map(|img| img.layer_data.channel_data.pixels)
-        })?,
-        Channels::Grey => guarded(path, || {
-            x::read()
-                .no_deep_data()
-                .largest_resolution_level()
-                .specific_channels()
-                .required("Y")
-                .optional("A", 1.0f32)
-                .collect_pixels(
-                    |res, _| create(&res),
-                    move |px: &mut Vec<Vec4>, p, (y, a): (f32, f32)| {
-                        px[p.y() * w + p.x()] = Vec4::new(y, y, y, a)
-                    },
-                )
-                .first_valid_layer()
-                .all_attributes()
-                .from_buffered(Cursor::new(bytes))
-                .map(|img| img.layer_data.channel_data.pixels)
-        })?,
+    // the pixels with the size of the layer actually read: (width, height, texels)
+    type Pixels = (usize, usize, Vec<Vec4>);
+    let create = |res: x::Vec2<usize>| -> Pixels {
+        (res.width(), res.height(), vec![Vec4::ZERO; res.area()])
+    };
+    let (w, h, texels) = match channels {
+        Channels::Rgb => {
+            let source = open()?;
+            guarded(path, || {
+                x::read()
+                    .no_deep_data()
+                    .largest_resolution_level()
+                    .specific_channels()
+                    .required("R")
+                    .required("G")
+                    .required("B")
+                    .optional("A", 1.0f32)
+                    .collect_pixels(
+                        |res, _| create(res),
+                        |px: &mut Pixels, p, (r, g, b, a): (f32, f32, f32, f32)| {
+                            px.2[p.y() * px.0 + p.x()] = Vec4::new(r, g, b, a)
+                        },
+                    )
+                    .first_valid_layer()
+                    .all_attributes()
+                    .from_buffered(source)
+                    .map(|img| img.layer_data.channel_data.pixels)
+            })?
+        }
+        Channels::Grey => {
+            let source = open()?;
+            guarded(path, || {
+                x::read()
+                    .no_deep_data()
+                    .largest_resolution_level()
+                    .specific_channels()
+                    .required("Y")
+                    .optional("A", 1.0f32)
+                    .collect_pixels(
+                        |res, _| create(res),
+                        |px: &mut Pixels, p, (y, a): (f32, f32)| {
+                            px.2[p.y() * px.0 + p.x()] = Vec4::new(y, y, y, a)
+                        },
+                    )
+                    .first_valid_layer()
+                    .all_attributes()
+                    .from_buffered(source)
+                    .map(|img| img.layer_data.channel_data.pixels)
+            })?
+        }
     };
     Image::from_texels(w as u32, h as u32, texels)
         .ok_or_else(|| IoError::corrupt(path, "the EXR layer's size does not match its header"))

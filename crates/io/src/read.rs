@@ -15,6 +15,8 @@ use crate::layout::{detect_layout, image_to_env, Layout};
 use crate::{hdr, ldr, openexr};
 use mirrorball_core::cube::FACE_TOKENS;
 use mirrorball_core::{EnvMap, Image};
+use std::fs::File;
+use std::io::Read;
 use std::path::{Path, PathBuf};
 
 /// The placeholder a path pattern names cube faces with.
@@ -82,14 +84,29 @@ fn kind_of(bytes: &[u8], path: &Path) -> Option<Kind> {
 /// Reads an image file (Radiance HDR, OpenEXR, PNG or JPEG) as linear light, refusing files
 /// that declare more than `max_texels` texels.
 pub fn read_image(path: &Path, max_texels: u64) -> Result<Image, IoError> {
-    let bytes = std::fs::read(path).map_err(|source| IoError::Read {
+    let read_error = |source| IoError::Read {
         path: path.to_path_buf(),
         source,
-    })?;
-    if bytes.is_empty() {
+    };
+    let mut file = File::open(path).map_err(read_error)?;
+    // enough of the start to tell the format by
+    let mut head = Vec::with_capacity(16);
+    (&mut file)
+        .take(16)
+        .read_to_end(&mut head)
+        .map_err(read_error)?;
+    if head.is_empty() {
         return Err(IoError::corrupt(path, "the file is empty"));
     }
-    match kind_of(&bytes, path) {
+    let kind = kind_of(&head, path);
+    if kind == Some(Kind::Exr) {
+        // EXR files are large and read in blocks: stream them
+        drop(file);
+        return openexr::read_file(path, max_texels);
+    }
+    let mut bytes = head;
+    file.read_to_end(&mut bytes).map_err(read_error)?;
+    match kind {
         Some(Kind::Hdr) => hdr::read(&bytes, path, max_texels),
         Some(Kind::Exr) => openexr::read(&bytes, path, max_texels),
         Some(Kind::Png) => ldr::read_png(&bytes, path, max_texels),
