@@ -2,7 +2,7 @@
 
 use crate::common::usage;
 use crate::figure::{draw_text, fill, short_number, text_width};
-use anyhow::{Context, Result};
+use anyhow::Result;
 use glam::Vec3;
 use mirrorball_core::compare::{
     diff_stats, heat_colour, heat_map, linear_to_srgb, srgb_to_linear, DiffStats,
@@ -162,7 +162,50 @@ pub fn figure(
     img
 }
 
-fn stats_json(s: &DiffStats) -> serde_json::Value {
+/// The outcome of comparing two images.
+pub struct Comparison {
+    /// Error statistics in the chosen space.
+    pub stats: DiffStats,
+    /// FLIP mean on the sRGB 8-bit images.
+    pub flip: f32,
+    /// The error at the top of the heat map's scale.
+    pub scale: f32,
+    /// The figure: A, B and the heat map, with legend and numbers.
+    pub figure: Image,
+}
+
+/// Compares `b` against `a` (same size) in `space`; `scale` fixes the heat map's top (default
+/// the largest error).
+pub fn compare_images(
+    a: &Image,
+    b: &Image,
+    space: Space,
+    threshold: f64,
+    scale: Option<f32>,
+    titles: [&str; 3],
+) -> Comparison {
+    let (sa, sb) = (to_srgb(a), to_srgb(b));
+    let (ma, mb) = match space {
+        Space::Srgb => (&sa, &sb),
+        Space::Linear => (a, b),
+    };
+    let stats = diff_stats(ma, mb, threshold, None).expect("sizes match");
+    let flip = flip_mean(&sa, &sb);
+    let scale = scale
+        .filter(|s| *s > 0.0)
+        .unwrap_or(stats.max.max(1e-6) as f32);
+    let heat = heat_map(ma, mb, scale);
+    let figure = figure(a, b, &heat, scale, &stats, flip, titles);
+    Comparison {
+        stats,
+        flip,
+        scale,
+        figure,
+    }
+}
+
+/// The statistics as JSON.
+pub fn stats_json(s: &DiffStats) -> serde_json::Value {
     json!({
         "mean_abs": s.mean_abs,
         "rmse": s.rmse,
@@ -205,17 +248,8 @@ pub fn run(a: Args, quiet: bool) -> Result<()> {
     } else {
         Space::Linear
     });
-    let (sa, sb) = (to_srgb(&ia), to_srgb(&ib));
-    let (ma, mb) = match space {
-        Space::Srgb => (&sa, &sb),
-        Space::Linear => (&ia, &ib),
-    };
-    let stats = diff_stats(ma, mb, a.threshold, None).context("comparing")?;
-    let flip = flip_mean(&sa, &sb);
-    let scale = a
-        .scale
-        .filter(|s| *s > 0.0)
-        .unwrap_or(stats.max.max(1e-6) as f32);
+    let c = compare_images(&ia, &ib, space, a.threshold, a.scale, ["A", "B", "|A - B|"]);
+    let (stats, flip, scale) = (c.stats, c.flip, c.scale);
     if a.json {
         let v = json!({
             "a": a.a, "b": a.b,
@@ -239,10 +273,8 @@ pub fn run(a: Args, quiet: bool) -> Result<()> {
         println!("flip       {flip:.6}");
     }
     if let Some(out) = &a.output {
-        let heat = heat_map(ma, mb, scale);
-        let fig = figure(&ia, &ib, &heat, scale, &stats, flip, ["A", "B", "|A - B|"]);
         mirrorball_io::write_image(
-            &fig,
+            &c.figure,
             Path::new(out),
             &mirrorball_io::WriteOptions::default(),
         )?;

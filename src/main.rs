@@ -6,8 +6,10 @@ use std::process::ExitCode;
 mod common;
 mod compare;
 mod convert;
+mod demo;
 mod figure;
 mod info;
+mod probe;
 mod progress;
 mod render;
 mod scene_input;
@@ -38,6 +40,10 @@ enum Command {
     /// Render reflective objects, environment mapped or ray traced (no arguments: a mirror
     /// teapot in the built-in sky, written to render.png).
     Render(Box<render::Args>),
+    /// Ray trace an environment map from a point in a scene (any projection).
+    Probe(Box<probe::Args>),
+    /// Environment mapped against ray traced: renders, comparisons and an index.html.
+    Demo(demo::Args),
     /// Compare two images: error statistics, FLIP and a heat-map figure.
     Compare(compare::Args),
 }
@@ -48,6 +54,8 @@ fn main() -> ExitCode {
         Command::Convert(a) => convert::run(a, cli.quiet),
         Command::Info(a) => info::run(a),
         Command::Render(a) => render::run(*a, cli.quiet),
+        Command::Probe(a) => probe::run(*a, cli.quiet),
+        Command::Demo(a) => demo::run(a, cli.quiet),
         Command::Compare(a) => compare::run(a, cli.quiet),
     };
     match result {

@@ -1,0 +1,92 @@
+//! `mirrorball probe`: an environment map ray traced from a point in a scene.
+
+use crate::progress::Progress;
+use crate::scene_input::{self, SceneArgs};
+use anyhow::Result;
+use glam::Vec3;
+use mirrorball_io::{Layout, WriteOptions};
+use std::path::Path;
+
+/// Arguments of `mirrorball probe`.
+#[derive(clap::Args, Debug)]
+#[command(after_help = "\
+Fires a ray from --at through every texel of the chosen projection (the lecture's
+gen_sphere_map with fire_ray, with texel centres at (i + 0.5)/N), so the map holds the scene's
+objects as well as the environment behind them.
+
+Examples:
+  mirrorball probe --scene room.toml --at 0,1,0 --to cube --size 256 -o 'probe/{face}.hdr'
+  mirrorball probe --mesh teapot --at 0,0,3 --to sphere --size 512 -o ball.png")]
+pub struct Args {
+    #[command(flatten)]
+    pub scene: SceneArgs,
+    /// Where the probe sits (default: the centre of the scene's bounds).
+    #[arg(long, value_parser = scene_input::parse_vec3, allow_hyphen_values = true)]
+    pub at: Option<Vec3>,
+    /// Projection or layout of the probe.
+    #[arg(long, value_parser = crate::common::parse_layout, default_value = "cube")]
+    pub to: Layout,
+    /// Size: face edge for cube layouts, height for lat-long, edge for square maps.
+    #[arg(long, default_value_t = 256)]
+    pub size: u32,
+    /// Rays per texel (1: each texel's exact centre; more are stratified).
+    #[arg(long, default_value_t = 1)]
+    pub spp: u32,
+    /// Reflection bounces of the rays.
+    #[arg(long, default_value_t = 8)]
+    pub max_depth: u32,
+    /// Output file, or a {face} pattern with --to cube.
+    #[arg(short, long)]
+    pub output: String,
+    /// Exposure in stops for the output.
+    #[arg(long, default_value_t = 0.0, allow_hyphen_values = true)]
+    pub exposure: f32,
+}
+
+/// Runs the probe.
+pub fn run(a: Args, quiet: bool) -> Result<()> {
+    if a.size == 0 || a.size > 16384 {
+        return crate::common::usage("--size must be between 1 and 16384");
+    }
+    let mut inputs: Vec<&str> = Vec::new();
+    inputs.extend(a.scene.scene.as_deref());
+    inputs.extend(a.scene.env.as_deref());
+    mirrorball_io::check_output_not_input(&a.output, &inputs)?;
+    if a.to == Layout::Faces && !a.output.contains("{face}") {
+        return crate::common::usage(format!(
+            "{}: --to cube writes six files; the output must contain {{face}}",
+            a.output
+        ));
+    }
+    mirrorball_io::format_from_path(Path::new(&a.output.replace("{face}", "posx")))?;
+    let loaded = scene_input::load(&a.scene, quiet)?;
+    let at = a.at.unwrap_or_else(|| loaded.geometry.bounds().center());
+    if !at.is_finite() {
+        return crate::common::usage("--at must be a finite point");
+    }
+    let to = a.to.projection();
+    let rows = to.image_size(a.size).1 as u64;
+    let bar = Progress::new(rows, "probing", quiet);
+    let map = mirrorball_cpu::probe(
+        &loaded.geometry,
+        &loaded.environment,
+        at,
+        to,
+        a.size,
+        a.spp,
+        a.max_depth,
+        &|n| bar.inc(n),
+    );
+    bar.finish();
+    let wopts = WriteOptions {
+        exposure: a.exposure,
+        ..WriteOptions::default()
+    };
+    let written = mirrorball_io::write_env(&map, &a.output, a.to, &wopts)?;
+    if !quiet {
+        for p in written {
+            eprintln!("wrote {}", p.display());
+        }
+    }
+    Ok(())
+}
