@@ -93,25 +93,13 @@ impl EnvMap {
                 if inside {
                     return Some(self.texel(level, face, i as u32, j as u32));
                 }
-                let out_i = i < 0 || i >= w;
-                let out_j = j < 0 || j >= w;
-                if out_i && out_j && (i == -1 || i == w) && (j == -1 || j == w) {
-                    // past a corner, where only three texels meet: the average of those three
-                    let ic = i.clamp(0, w - 1);
-                    let jc = j.clamp(0, w - 1);
-                    let a = self.texel(level, face, ic as u32, jc as u32);
-                    let b = self.fetch(level, face, i, jc)?;
-                    let c = self.fetch(level, face, ic, j)?;
-                    return Some((a + b + c) / 3.0);
-                }
+                // the tap's centre on the face's plane extended, read from the face it falls on
                 let n = w as f64;
                 let a = 2.0 * (i as f64 + 0.5) / n - 1.0;
                 let b = 2.0 * (j as f64 + 0.5) / n - 1.0;
                 let d = cube::face_ab_to_dir(face, a, b);
                 let (f2, s, t) = cube::dir_to_face_st(d);
-                let i2 = ((s * n) as i64).clamp(0, w - 1);
-                let j2 = ((t * n) as i64).clamp(0, w - 1);
-                Some(self.texel(level, f2, i2 as u32, j2 as u32))
+                Some(self.bilinear_in_face(level, f2, s, t))
             }
             Projection::Octahedral => {
                 let (mut i, mut j) = (i, j);
@@ -144,6 +132,27 @@ impl EnvMap {
                 (x * x + y * y <= 1.0).then(|| self.texel(level, 0, i as u32, j as u32))
             }
         }
+    }
+
+    /// Bilinear interpolation inside one cube face, taps clamped to the face.
+    fn bilinear_in_face(&self, level: usize, face: u8, s: f64, t: f64) -> Vec4 {
+        let n = self.face_size(level).0 as i64;
+        let x = s * n as f64 - 0.5;
+        let y = t * n as f64 - 0.5;
+        let (x0, y0) = (fast_floor(x), fast_floor(y));
+        let (fx, fy) = ((x - x0) as f32, (y - y0) as f32);
+        let at = |i: i64, j: i64| {
+            self.texel(
+                level,
+                face,
+                i.clamp(0, n - 1) as u32,
+                j.clamp(0, n - 1) as u32,
+            )
+        };
+        let (i0, j0) = (x0 as i64, y0 as i64);
+        let top = at(i0, j0) + (at(i0 + 1, j0) - at(i0, j0)) * fx;
+        let bottom = at(i0, j0 + 1) + (at(i0 + 1, j0 + 1) - at(i0, j0 + 1)) * fx;
+        top + (bottom - top) * fy
     }
 
     /// The texel containing coordinate `c` at `level`.

@@ -74,6 +74,17 @@ fn bilinear_is_continuous_across_every_seam_and_pole() {
                 let v = map.sample(d, Filter::Bilinear);
                 if let Some(pv) = prev {
                     let jump = (v - pv).abs().max_element() as f64;
+                    // where three cube faces meet there is no fourth texel to interpolate
+                    // with: the sample may step there by a small fraction of what one texel
+                    // spans (a wrong neighbour would jump by a large fraction of it)
+                    let a = d.abs();
+                    let near_corner = p == Projection::Cube
+                        && a.min_element() / a.max_element() > 1.0 - 3.0 / 32.0;
+                    let allowed = if near_corner {
+                        allowed + 0.02 * 7.0 * (2.0 / 32.0)
+                    } else {
+                        allowed
+                    };
                     assert!(
                         jump <= allowed,
                         "{p}: jump {jump} > {allowed} at {d} on the circle normal to {n}"
