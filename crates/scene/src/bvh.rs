@@ -75,8 +75,10 @@ pub struct Bvh {
     depth: usize,
 }
 
-/// Stack entries: a child reference and its entry distance.
+/// Traversal stack entries (a child reference and its entry distance) for the deepest trees.
 const STACK: usize = 192;
+/// The stack of trees of depth 21 or less (a million triangles give about 12).
+const SMALL_STACK: usize = 64;
 
 /// The ray's data for the slab test.
 struct RayBoxes {
@@ -250,10 +252,26 @@ impl Bvh {
         if self.nodes.is_empty() {
             return None;
         }
+        // A small stack (zeroed for every ray) serves every tree of depth up to 21.
+        if 3 * self.depth < SMALL_STACK {
+            self.intersect_with(ray, t_min, t_max, &mut [(0, 0.0); SMALL_STACK])
+        } else {
+            self.intersect_with(ray, t_min, t_max, &mut [(0, 0.0); STACK])
+        }
+    }
+
+    /// [`Bvh::intersect`] with the traversal stack given (at least `3 * depth` entries).
+    #[inline(always)]
+    fn intersect_with(
+        &self,
+        ray: &Ray,
+        t_min: f32,
+        t_max: f32,
+        stack: &mut [(u32, f32)],
+    ) -> Option<Hit> {
         let rb = RayBoxes::new(ray);
         let mut t_max = t_max;
         let mut best: Option<(usize, f32, f32)> = None;
-        let mut stack = [(0u32, 0f32); STACK];
         let mut sp = 0;
         let mut code = 0u32;
         loop {
@@ -321,8 +339,17 @@ impl Bvh {
         if self.nodes.is_empty() {
             return false;
         }
+        if 3 * self.depth < SMALL_STACK {
+            self.occluded_with(ray, t_min, t_max, &mut [0; SMALL_STACK])
+        } else {
+            self.occluded_with(ray, t_min, t_max, &mut [0; STACK])
+        }
+    }
+
+    /// [`Bvh::occluded`] with the traversal stack given (at least `3 * depth + 1` entries).
+    #[inline(always)]
+    fn occluded_with(&self, ray: &Ray, t_min: f32, t_max: f32, stack: &mut [u32]) -> bool {
         let rb = RayBoxes::new(ray);
-        let mut stack = [0u32; STACK];
         let mut sp = 0;
         let mut code = 0u32;
         loop {
