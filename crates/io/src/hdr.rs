@@ -128,8 +128,8 @@ fn parse_header(bytes: &[u8], path: &Path) -> Result<Header, IoError> {
         "-X" => true,
         _ => return Err(bad()),
     };
-    let height: u64 = tokens[1].parse().map_err(|_| bad())?;
-    let width: u64 = tokens[3].parse().map_err(|_| bad())?;
+    let height: u32 = tokens[1].parse().map_err(|_| bad())?;
+    let width: u32 = tokens[3].parse().map_err(|_| bad())?;
     if width == 0 || height == 0 {
         return Err(IoError::corrupt(
             path,
@@ -226,7 +226,17 @@ pub fn read(bytes: &[u8], path: &Path, max_texels: u64) -> Result<Image, IoError
     let h = parse_header(bytes, path)?;
     IoError::check_size(path, h.width as u64, h.height as u64, max_texels)?;
     let (w, ht) = (h.width, h.height);
-    let mut planes = vec![0u8; w * ht * 4];
+    let too_large = || IoError::TooLarge {
+        path: path.to_path_buf(),
+        width: w as u64,
+        height: ht as u64,
+        limit: max_texels,
+    };
+    let bytes_needed = w
+        .checked_mul(ht)
+        .and_then(|n| n.checked_mul(4))
+        .ok_or_else(too_large)?;
+    let mut planes = vec![0u8; bytes_needed];
     let mut pos = h.data;
     for (j, line) in planes.chunks_exact_mut(4 * w).enumerate() {
         decode_scanline(bytes, &mut pos, line, w).map_err(|e| {
@@ -358,6 +368,11 @@ mod tests {
         assert!(matches!(e, IoError::Unsupported { .. }), "{e}");
         let e = read(b"#?RADIANCE\n\n-Y two +X 2\n", p, 100).unwrap_err();
         assert!(e.to_string().contains("bad HDR resolution line"), "{e}");
+        let e = read(b"#?RADIANCE\n\n-Y 5000000000 +X 2\n", p, 100).unwrap_err();
+        assert!(e.to_string().contains("bad HDR resolution line"), "{e}");
+        // no limit, but more bytes than memory can address
+        let e = read(b"#?RADIANCE\n\n-Y 4000000000 +X 4000000000\n", p, u64::MAX).unwrap_err();
+        assert!(matches!(e, IoError::TooLarge { .. }), "{e}");
         let e = read(b"#?RADIANCE\nFORMAT=32-bit_rle_rgbe\n", p, 100).unwrap_err();
         assert!(matches!(e, IoError::Truncated { .. }), "{e}");
     }

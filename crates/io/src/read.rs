@@ -98,25 +98,26 @@ pub fn read_image(path: &Path, max_texels: u64) -> Result<Image, IoError> {
     if head.is_empty() {
         return Err(IoError::corrupt(path, "the file is empty"));
     }
-    let kind = kind_of(&head, path);
-    if kind == Some(Kind::Exr) {
+    let kind = match kind_of(&head, path) {
         // EXR files are large and read in blocks: stream them
-        drop(file);
-        return openexr::read_file(path, max_texels);
-    }
+        Some(Kind::Exr) => return openexr::read_file(path, max_texels),
+        Some(kind) => kind,
+        None => {
+            return Err(IoError::UnknownFormat {
+                path: path.to_path_buf(),
+                message: "not an HDR, EXR, PNG or JPEG file (neither its content nor its \
+                          extension says which)"
+                    .to_string(),
+            })
+        }
+    };
     let mut bytes = head;
     file.read_to_end(&mut bytes).map_err(read_error)?;
     match kind {
-        Some(Kind::Hdr) => hdr::read(&bytes, path, max_texels),
-        Some(Kind::Exr) => openexr::read(&bytes, path, max_texels),
-        Some(Kind::Png) => ldr::read_png(&bytes, path, max_texels),
-        Some(Kind::Jpeg) => ldr::read_jpeg(&bytes, path, max_texels),
-        None => Err(IoError::UnknownFormat {
-            path: path.to_path_buf(),
-            message: "not an HDR, EXR, PNG or JPEG file (neither its content nor its extension \
-                      says which)"
-                .to_string(),
-        }),
+        Kind::Hdr => hdr::read(&bytes, path, max_texels),
+        Kind::Png => ldr::read_png(&bytes, path, max_texels),
+        Kind::Jpeg => ldr::read_jpeg(&bytes, path, max_texels),
+        Kind::Exr => openexr::read(&bytes, path, max_texels),
     }
 }
 
