@@ -46,6 +46,9 @@ pub fn report(e: &anyhow::Error) -> ExitCode {
             || c.downcast_ref::<mirrorball_core::ShapeError>().is_some()
             || c.downcast_ref::<IoError>()
                 .is_some_and(|io| io.is_bad_input())
+            // every scene and render error is about the files and options given
+            || c.downcast_ref::<mirrorball_scene::SceneError>().is_some()
+            || c.downcast_ref::<mirrorball_cpu::RenderError>().is_some()
     });
     ExitCode::from(if bad_input { 2 } else { 1 })
 }

@@ -88,7 +88,16 @@ pub fn run(a: Args, quiet: bool) -> Result<()> {
         ));
     }
     mirrorball_io::format_from_path(std::path::Path::new(&a.output.replace("{face}", "posx")))?;
+    let t0 = std::time::Instant::now();
+    let timing = std::env::var_os("MIRRORBALL_TIMING").is_some();
+    let lap = |what: &str, since: std::time::Instant| {
+        if timing {
+            eprintln!("{what:>10}: {:.1} ms", since.elapsed().as_secs_f64() * 1e3);
+        }
+    };
     let source = common::load_env(&a.input, a.from, a.max_texels, a.replace_non_finite)?;
+    lap("read", t0);
+    let t1 = std::time::Instant::now();
     let to = a.to.projection();
     let size = a.size.unwrap_or_else(|| common::default_size(&source, to));
     let orientation = common::orientation(a.rotate, a.mirror_x);
@@ -98,6 +107,7 @@ pub fn run(a: Args, quiet: bool) -> Result<()> {
             if a.filter == Filter::Bilinear {
                 map.build_mips();
             }
+            lap("mips", t1);
             let rows = to.image_size(size).1 as u64;
             let bar = Progress::new(rows, "converting", quiet);
             let opts = ResampleOptions {
@@ -117,7 +127,10 @@ pub fn run(a: Args, quiet: bool) -> Result<()> {
         png_16bit: a.png16,
         ..WriteOptions::default()
     };
+    lap("convert", t1);
+    let t2 = std::time::Instant::now();
     let written = mirrorball_io::write_env(&out, &a.output, a.to, &wopts)?;
+    lap("write", t2);
     if !quiet {
         for p in written {
             eprintln!("wrote {}", p.display());

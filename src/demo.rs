@@ -110,7 +110,7 @@ pub fn run(a: Args, quiet: bool) -> Result<()> {
     mirrorball_io::write_image(&checker(), &dir.join("checker.png"), &wopts)?;
     let scene_path = dir.join("scene.toml");
     write_text(&scene_path, SCENE)?;
-    let mut args = SceneArgs {
+    let args = SceneArgs {
         scene: Some(scene_path.display().to_string()),
         mesh: None,
         env: a.env.clone(),
@@ -121,15 +121,13 @@ pub fn run(a: Args, quiet: bool) -> Result<()> {
         target: None,
         up: None,
         fov: None,
-        size: Some(a.size),
         blend: None,
         color: None,
         texture: None,
         fresnel: false,
         max_texels: 1 << 28,
     };
-    let loaded = scene_input::load(&args, quiet)?;
-    args.eye = None;
+    let loaded = scene_input::load(&args, Some(a.size))?;
     let base = RenderOptions {
         spp: a.spp,
         background: Background::Env,

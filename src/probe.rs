@@ -59,7 +59,7 @@ pub fn run(a: Args, quiet: bool) -> Result<()> {
         ));
     }
     mirrorball_io::format_from_path(Path::new(&a.output.replace("{face}", "posx")))?;
-    let loaded = scene_input::load(&a.scene, quiet)?;
+    let loaded = scene_input::load(&a.scene, Some((16, 16)))?;
     let at = a.at.unwrap_or_else(|| loaded.geometry.bounds().center());
     if !at.is_finite() {
         return crate::common::usage("--at must be a finite point");

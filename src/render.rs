@@ -30,6 +30,9 @@ Examples:
 pub struct Args {
     #[command(flatten)]
     pub scene: SceneArgs,
+    /// Image size WIDTHxHEIGHT (default: a scene file's, else 1024x768).
+    #[arg(long, value_parser = scene_input::parse_size)]
+    pub size: Option<(u32, u32)>,
     /// How reflections are looked up: sphere, cube, direct, matcap or raytrace.
     #[arg(long, default_value = "cube")]
     pub mapping: Mapping,
@@ -91,7 +94,7 @@ pub fn run(a: Args, quiet: bool) -> Result<()> {
     }
     mirrorball_io::check_output_not_input(&a.output, &inputs)?;
     mirrorball_io::format_from_path(Path::new(&a.output))?;
-    let loaded = scene_input::load(&a.scene, quiet)?;
+    let loaded = scene_input::load(&a.scene, a.size)?;
     let camera = loaded.camera.clone();
     let sphere_from_view = a.sphere_from_eye.map(|eye| {
         let mut c = loaded.camera.clone();

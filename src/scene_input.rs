@@ -80,9 +80,6 @@ pub struct SceneArgs {
     /// Vertical field of view in degrees.
     #[arg(long)]
     pub fov: Option<f32>,
-    /// Image size WIDTHxHEIGHT (default: a scene file's, else 1024x768).
-    #[arg(long, value_parser = parse_size)]
-    pub size: Option<(u32, u32)>,
     /// Blend of every object's colour with the reflection: env, add[:K], mix[:K], multiply.
     #[arg(long)]
     pub blend: Option<Blend>,
@@ -130,7 +127,8 @@ pub fn builtin_map(p: Procedural) -> mirrorball_core::EnvMap {
 }
 
 /// Loads everything `args` names.
-pub fn load(args: &SceneArgs, _quiet: bool) -> Result<Loaded> {
+/// `size` is the image size (default: a scene file's, else 1024 x 768).
+pub fn load(args: &SceneArgs, size: Option<(u32, u32)>) -> Result<Loaded> {
     let scene = match (&args.scene, &args.mesh) {
         (Some(path), _) if path.to_ascii_lowercase().ends_with(".toml") => {
             Scene::load(Path::new(path))?
@@ -183,7 +181,7 @@ pub fn load(args: &SceneArgs, _quiet: bool) -> Result<Loaded> {
         .scene
         .as_deref()
         .is_some_and(|p| p.to_ascii_lowercase().ends_with(".toml"));
-    let (w, h) = args.size.unwrap_or(if is_toml {
+    let (w, h) = size.unwrap_or(if is_toml {
         (scene.camera.width, scene.camera.height)
     } else {
         (1024, 768)

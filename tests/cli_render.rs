@@ -1,0 +1,468 @@
+//! `render`, `probe`, `compare` and `demo` through the real binary: golden images, bad scenes.
+//!
+//! Golden images are compared exactly (the CPU renderer is deterministic). To accept new
+//! ones after an intended change, run with `MIRRORBALL_BLESS=1`; a mismatch writes the actual
+//! image under `target/golden-mismatch/` and names it.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+fn run(args: &[&str], dir: &Path) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_mirrorball"))
+        .args(args)
+        .current_dir(dir)
+        .output()
+        .expect("run mirrorball")
+}
+
+fn ok(args: &[&str], dir: &Path) -> Output {
+    let out = run(args, dir);
+    assert!(
+        out.status.success(),
+        "mirrorball {args:?} failed: {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    out
+}
+
+fn bad(args: &[&str], dir: &Path, name: &str, what: &str) {
+    let out = run(args, dir);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "mirrorball {args:?}: {err}");
+    assert!(err.contains(name), "message should name {name}: {err}");
+    assert!(
+        err.to_lowercase().contains(&what.to_lowercase()),
+        "message should say '{what}': {err}"
+    );
+    assert!(!err.contains("panicked"), "{err}");
+}
+
+fn golden_dir() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/golden")
+}
+
+/// Compares `actual` (a PNG just rendered) with the golden image `name`.
+fn check_golden(actual: &Path, name: &str) {
+    let golden = golden_dir().join(name);
+    if std::env::var_os("MIRRORBALL_BLESS").is_some() {
+        std::fs::copy(actual, &golden).unwrap();
+        return;
+    }
+    let read = |p: &Path| mirrorball_io::read_image(p, 1 << 24).unwrap();
+    assert!(
+        golden.exists(),
+        "no golden image {}; run with MIRRORBALL_BLESS=1",
+        golden.display()
+    );
+    let (a, g) = (read(actual), read(&golden));
+    let same = a.width() == g.width()
+        && a.height() == g.height()
+        && a.texels().iter().zip(g.texels()).all(|(x, y)| x == y);
+    if !same {
+        let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("target/golden-mismatch");
+        std::fs::create_dir_all(&dir).unwrap();
+        let keep = dir.join(name);
+        std::fs::copy(actual, &keep).unwrap();
+        panic!(
+            "{name} differs from its golden image; the actual image is {}",
+            keep.display()
+        );
+    }
+}
+
+const SMALL: [&str; 4] = ["--size", "96x72", "--spp", "1"];
+
+#[test]
+fn default_render_needs_no_arguments() {
+    let dir = tempfile::tempdir().unwrap();
+    ok(&["render", "-q"], dir.path());
+    let img = mirrorball_io::read_image(&dir.path().join("render.png"), 1 << 24).unwrap();
+    assert_eq!((img.width(), img.height()), (1024, 768));
+    // a mirror teapot in the middle: the centre differs from the sky behind it
+    let s = img.stats();
+    assert!(s.max[0] > 0.5 && s.min[0] < 0.2, "{s:?}");
+}
+
+#[test]
+fn golden_images_of_every_mapping_and_blend() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let mut cases: Vec<(String, Vec<String>)> = vec![("default".into(), vec![])];
+    for m in ["sphere", "cube", "direct", "raytrace"] {
+        cases.push((format!("mapping_{m}"), vec!["--mapping".into(), m.into()]));
+    }
+    for m in ["sphere", "cube"] {
+        cases.push((
+            format!("mapping_{m}_per_vertex"),
+            vec![
+                "--mapping".into(),
+                m.into(),
+                "--per-vertex".into(),
+                "--mesh".into(),
+                "sphere:8".into(),
+            ],
+        ));
+    }
+    for (name, b) in [
+        ("env", "env"),
+        ("add", "add:0.4"),
+        ("mix", "mix:0.8"),
+        ("multiply", "multiply"),
+    ] {
+        cases.push((
+            format!("blend_{name}"),
+            vec![
+                "--blend".into(),
+                b.into(),
+                "--color".into(),
+                "0.8,0.3,0.1".into(),
+            ],
+        ));
+    }
+    cases.push((
+        "fresnel".into(),
+        vec!["--blend".into(), "mix:0.1".into(), "--fresnel".into()],
+    ));
+    ok(
+        &[
+            "convert",
+            "builtin:sky",
+            "matcap.png",
+            "--to",
+            "sphere",
+            "--size",
+            "64",
+            "-q",
+        ],
+        d,
+    );
+    cases.push((
+        "mapping_matcap".into(),
+        vec![
+            "--mapping".into(),
+            "matcap".into(),
+            "--env".into(),
+            "matcap.png".into(),
+            "--from".into(),
+            "sphere".into(),
+        ],
+    ));
+    for (name, extra) in &cases {
+        let out = format!("{name}.png");
+        let mut args: Vec<&str> = vec!["render", "-q", "-o", &out];
+        args.extend(SMALL);
+        args.extend(extra.iter().map(String::as_str));
+        ok(&args, d);
+        check_golden(&d.join(&out), &out);
+    }
+}
+
+#[test]
+fn renders_are_the_same_whatever_the_thread_count() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    for (threads, out) in [("1", "one.png"), ("2", "two.png")] {
+        let st = Command::new(env!("CARGO_BIN_EXE_mirrorball"))
+            .args([
+                "render",
+                "-q",
+                "--size",
+                "64x48",
+                "--spp",
+                "4",
+                "--mapping",
+                "raytrace",
+                "-o",
+                out,
+            ])
+            .env("RAYON_NUM_THREADS", threads)
+            .current_dir(d)
+            .status()
+            .unwrap();
+        assert!(st.success());
+    }
+    assert_eq!(
+        std::fs::read(d.join("one.png")).unwrap(),
+        std::fs::read(d.join("two.png")).unwrap()
+    );
+}
+
+#[test]
+fn scenes_load_from_toml_obj_and_gltf() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    std::fs::write(
+        d.join("tri.obj"),
+        "v -1 -1 0\nv 1 -1 0\nv 0 1 0\nvn 0 0 1\nvn 0 0 1\nvn 0 0 1\nf 1//1 2//2 3//3\n",
+    )
+    .unwrap();
+    std::fs::write(
+        d.join("scene.toml"),
+        "[camera]\neye = [0, 0, 4]\nwidth = 32\nheight = 24\n[[object]]\nmesh = \"tri.obj\"\n[object.material]\ncolor = [1, 0, 0]\nmirror = false\n",
+    )
+    .unwrap();
+    ok(
+        &[
+            "render",
+            "-q",
+            "--scene",
+            "scene.toml",
+            "--spp",
+            "1",
+            "--background",
+            "0,0,1",
+            "-o",
+            "s.png",
+        ],
+        d,
+    );
+    let img = mirrorball_io::read_image(&d.join("s.png"), 1 << 20).unwrap();
+    assert_eq!((img.width(), img.height()), (32, 24));
+    let centre = img.get(16, 12);
+    assert!(
+        centre.x > 0.9 && centre.z < 0.1,
+        "the red triangle is in the middle: {centre}"
+    );
+    assert!(
+        img.get(1, 1).z > 0.9,
+        "the corner shows the blue background"
+    );
+    ok(
+        &[
+            "render", "-q", "--mesh", "tri.obj", "--size", "16x16", "--spp", "1", "-o", "o.png",
+        ],
+        d,
+    );
+    // a minimal glTF: one triangle in an embedded buffer
+    let bytes: Vec<u8> = [-1f32, -1.0, 0.0, 1.0, -1.0, 0.0, 0.0, 1.0, 0.0]
+        .iter()
+        .flat_map(|v| v.to_le_bytes())
+        .collect();
+    let b64 = base64(&bytes);
+    let gltf = format!(
+        r#"{{"asset":{{"version":"2.0"}},"scenes":[{{"nodes":[0]}}],"scene":0,"nodes":[{{"mesh":0}}],
+"meshes":[{{"primitives":[{{"attributes":{{"POSITION":0}}}}]}}],
+"accessors":[{{"bufferView":0,"componentType":5126,"count":3,"type":"VEC3","min":[-1,-1,0],"max":[1,1,0]}}],
+"bufferViews":[{{"buffer":0,"byteLength":36}}],
+"buffers":[{{"byteLength":36,"uri":"data:application/octet-stream;base64,{b64}"}}]}}"#
+    );
+    std::fs::write(d.join("tri.gltf"), gltf).unwrap();
+    ok(
+        &[
+            "render", "-q", "--scene", "tri.gltf", "--size", "16x16", "--spp", "1", "-o", "g.png",
+        ],
+        d,
+    );
+}
+
+fn base64(data: &[u8]) -> String {
+    const T: &[u8; 64] = b"ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
+    let mut s = String::new();
+    for c in data.chunks(3) {
+        let n = (c[0] as u32) << 16
+            | (*c.get(1).unwrap_or(&0) as u32) << 8
+            | *c.get(2).unwrap_or(&0) as u32;
+        for k in 0..4 {
+            if k <= c.len() {
+                s.push(T[(n >> (18 - 6 * k) & 63) as usize] as char);
+            } else {
+                s.push('=');
+            }
+        }
+    }
+    s
+}
+
+#[test]
+fn bad_scenes_fail_cleanly() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    std::fs::write(d.join("empty.obj"), "v 0 0 0\nv 1 0 0\nv 0 1 0\n").unwrap();
+    std::fs::write(d.join("nan.obj"), "v nan 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n").unwrap();
+    std::fs::write(d.join("range.obj"), "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 9\n").unwrap();
+    std::fs::write(
+        d.join("tex.toml"),
+        "[[object]]\nmesh = \"sphere:8\"\n[object.material]\ntexture = \"missing.png\"\n",
+    )
+    .unwrap();
+    std::fs::write(
+        d.join("key.toml"),
+        "[[object]]\nmesh = \"teapot\"\ncolour = [1, 0, 0]\n",
+    )
+    .unwrap();
+    let before: Vec<_> = std::fs::read_dir(d)
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .collect();
+    bad(
+        &["render", "--mesh", "empty.obj", "-o", "a.png"],
+        d,
+        "empty.obj",
+        "no faces",
+    );
+    bad(
+        &["render", "--mesh", "nan.obj", "-o", "a.png"],
+        d,
+        "nan.obj",
+        "",
+    );
+    bad(
+        &["render", "--mesh", "range.obj", "-o", "a.png"],
+        d,
+        "range.obj",
+        "",
+    );
+    bad(
+        &["render", "--scene", "tex.toml", "-o", "a.png"],
+        d,
+        "missing.png",
+        "",
+    );
+    bad(
+        &["render", "--scene", "key.toml", "-o", "a.png"],
+        d,
+        "colour",
+        "",
+    );
+    bad(
+        &["render", "--mesh", "nothing.obj", "-o", "a.png"],
+        d,
+        "nothing.obj",
+        "",
+    );
+    bad(
+        &[
+            "render", "--mesh", "sphere:8", "--eye", "0,0,0", "--target", "0,0,0", "-o", "a.png",
+        ],
+        d,
+        "camera",
+        "",
+    );
+    bad(
+        &["render", "--mapping", "matcap", "-o", "a.png"],
+        d,
+        "matcap",
+        "square",
+    );
+    bad(
+        &[
+            "render",
+            "--mapping",
+            "raytrace",
+            "--per-vertex",
+            "-o",
+            "a.png",
+        ],
+        d,
+        "per-vertex",
+        "",
+    );
+    bad(&["render", "--spp", "0", "-o", "a.png"], d, "spp", "");
+    let after: Vec<_> = std::fs::read_dir(d)
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .collect();
+    assert_eq!(
+        before.len(),
+        after.len(),
+        "a failed render left a file behind"
+    );
+}
+
+#[test]
+fn probe_compare_and_demo_work_from_the_command_line() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    ok(
+        &[
+            "probe",
+            "-q",
+            "--mesh",
+            "teapot",
+            "--at",
+            "0,0,3",
+            "--to",
+            "cube",
+            "--size",
+            "16",
+            "-o",
+            "p_{face}.hdr",
+        ],
+        d,
+    );
+    assert!(d.join("p_posx.hdr").exists() && d.join("p_negz.hdr").exists());
+    ok(
+        &[
+            "probe", "-q", "--mesh", "teapot", "--at", "0,0,3", "--to", "sphere", "--size", "32",
+            "-o", "p.png",
+        ],
+        d,
+    );
+    ok(
+        &[
+            "convert",
+            "builtin:sky",
+            "a.png",
+            "--to",
+            "latlong",
+            "--size",
+            "32",
+            "-q",
+        ],
+        d,
+    );
+    let out = ok(&["compare", "a.png", "a.png", "--json"], d);
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(v["stats"]["max"], 0.0);
+    assert_eq!(v["flip"], 0.0);
+    ok(
+        &[
+            "convert",
+            "builtin:sky",
+            "b.png",
+            "--to",
+            "latlong",
+            "--size",
+            "32",
+            "--rotate",
+            "5,0,0",
+            "-q",
+        ],
+        d,
+    );
+    ok(&["compare", "a.png", "b.png", "-q", "-o", "c.png"], d);
+    assert!(d.join("c.png").exists());
+    let err = run(&["compare", "a.png", "p.png"], d);
+    assert_eq!(err.status.code(), Some(2), "sizes differ");
+    ok(
+        &["demo", "-q", "-o", "demo", "--size", "48x36", "--spp", "1"],
+        d,
+    );
+    let html = std::fs::read_to_string(d.join("demo/index.html")).unwrap();
+    for f in [
+        "raytraced.png",
+        "diff_cube.png",
+        "diff_sphere.png",
+        "diff_probe.png",
+    ] {
+        assert!(html.contains(f), "index.html lacks {f}");
+        assert!(d.join("demo").join(f).exists(), "{f} missing");
+    }
+    let res: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(d.join("demo/results.json")).unwrap())
+            .unwrap();
+    let err_of = |name: &str| {
+        res["results"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .find(|r| r["image"] == name)
+            .unwrap()["stats"]["mean_abs"]
+            .as_f64()
+            .unwrap()
+    };
+    assert!(
+        err_of("probe.png") < err_of("cube.png"),
+        "probes should beat the plain cube map"
+    );
+}
