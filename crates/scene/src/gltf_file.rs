@@ -18,7 +18,8 @@
 //!   (-Z of the node) and up (+Y of the node), `yfov` and aspect ratio.
 //!
 //! Not read: sparse accessors (an error), skins, morph targets, animations, other material
-//! properties and extensions.
+//! properties and extensions. Accessors are checked against their buffers before reading, so
+//! a broken file gives an error, not a panic.
 //!
 //! Errors name the file and the part: a missing buffer or texture file, an accessor outside
 //! its buffer, a triangle index out of range
@@ -198,15 +199,78 @@ impl Loader<'_> {
         Ok(())
     }
 
+    /// Checks that an accessor lies inside its buffer view and the view inside its buffer
+    /// (before the `gltf` reader does arithmetic on them), that it is not sparse and, when
+    /// `float_vec` is given, that it holds `f32` vectors of that many components.
+    fn check_accessor(
+        &self,
+        acc: &gltf::Accessor,
+        float_vec: Option<usize>,
+        name: &str,
+    ) -> Result<(), SceneError> {
+        let fail = |message: String| SceneError::Format {
+            path: name.into(),
+            message: format!("accessor {}: {message}", acc.index()),
+        };
+        if acc.sparse().is_some() {
+            return Err(fail("sparse accessors are not supported".into()));
+        }
+        if let Some(n) = float_vec {
+            if acc.data_type() != gltf::accessor::DataType::F32
+                || acc.dimensions().multiplicity() != n
+            {
+                return Err(fail(format!("expected {n} floats per vertex")));
+            }
+        }
+        let view = acc.view().ok_or_else(|| fail("no buffer view".into()))?;
+        let buffer_len = self.buffers.get(view.buffer().index()).map_or(0, Vec::len);
+        if view
+            .offset()
+            .checked_add(view.length())
+            .is_none_or(|end| end > buffer_len)
+        {
+            return Err(fail(format!(
+                "buffer view {} runs past the end of buffer {}",
+                view.index(),
+                view.buffer().index()
+            )));
+        }
+        if acc.count() == 0 {
+            return Err(fail("it is empty".into()));
+        }
+        let size = acc.size();
+        let stride = view.stride().unwrap_or(size);
+        let end = stride
+            .checked_mul(acc.count() - 1)
+            .and_then(|s| s.checked_add(acc.offset()))
+            .and_then(|s| s.checked_add(size));
+        if end.is_none_or(|e| e > view.length()) {
+            return Err(fail(format!(
+                "{} elements run past the end of buffer view {}",
+                acc.count(),
+                view.index()
+            )));
+        }
+        Ok(())
+    }
+
     /// Converts one primitive to a validated mesh.
     fn primitive(&self, prim: &gltf::Primitive, name: &str) -> Result<Mesh, SceneError> {
-        for (_, acc) in prim.attributes() {
-            if acc.sparse().is_some() {
-                return Err(self.err(format!(
-                    "{name}: accessor {} is sparse; sparse accessors are not supported",
-                    acc.index()
-                )));
+        use gltf::Semantic;
+        for (semantic, acc) in prim.attributes() {
+            let float_vec = match semantic {
+                Semantic::Positions | Semantic::Normals => Some(3),
+                _ => None,
+            };
+            if matches!(
+                semantic,
+                Semantic::Positions | Semantic::Normals | Semantic::TexCoords(0)
+            ) {
+                self.check_accessor(&acc, float_vec, name)?;
             }
+        }
+        if let Some(acc) = prim.indices() {
+            self.check_accessor(&acc, None, name)?;
         }
         let unreadable = |what: &str| SceneError::Format {
             path: name.into(),
@@ -239,19 +303,11 @@ impl Loader<'_> {
             None => Vec::new(),
         };
         let flat: Vec<u32> = match prim.indices() {
-            Some(acc) => {
-                if acc.sparse().is_some() {
-                    return Err(self.err(format!("{name}: sparse indices are not supported")));
-                }
-                if acc.count() == 0 {
-                    return Err(SceneError::NoFaces { name: name.into() });
-                }
-                reader
-                    .read_indices()
-                    .ok_or_else(|| unreadable("indices"))?
-                    .into_u32()
-                    .collect()
-            }
+            Some(_) => reader
+                .read_indices()
+                .ok_or_else(|| unreadable("indices"))?
+                .into_u32()
+                .collect(),
             None => (0..positions.len() as u32).collect(),
         };
         let indices = triangles(prim.mode(), &flat).map_err(|message| SceneError::Format {
@@ -301,7 +357,10 @@ impl Loader<'_> {
                 let bytes = self
                     .buffers
                     .get(view.buffer().index())
-                    .and_then(|b| b.get(view.offset()..view.offset() + view.length()))
+                    .and_then(|b| {
+                        let end = view.offset().checked_add(view.length())?;
+                        b.get(view.offset()..end)
+                    })
                     .ok_or_else(|| SceneError::Texture {
                         path: embedded.clone(),
                         message: format!("buffer view {} runs past its buffer", view.index()),

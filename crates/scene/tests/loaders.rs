@@ -346,6 +346,20 @@ fn gltf_errors_name_the_file_and_the_problem() {
         e.contains("buffer 0 holds 144 bytes, but the file says 4000"),
         "{e}"
     );
+    // An accessor longer than its buffer view.
+    let text = quad_gltf(&uri, bad.len(), &image).replace(
+        r#""componentType": 5126, "count": 4, "type": "VEC3", "min""#,
+        r#""componentType": 5126, "count": 40, "type": "VEC3", "min""#,
+    );
+    let path = write(dir.path(), "f.gltf", text);
+    let e = load_model(&path).unwrap_err().to_string();
+    assert_eq!(
+        e,
+        format!(
+            "{}: mesh 'Quad' primitive 0: accessor 0: 40 elements run past the end of buffer view 0",
+            path.display()
+        )
+    );
     // Not glTF at all.
     let path = write(dir.path(), "e.gltf", "{ not json");
     let e = load_model(&path).unwrap_err().to_string();
