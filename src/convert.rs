@@ -3,7 +3,7 @@
 use crate::common::{self, usage, EnvSource};
 use crate::progress::Progress;
 use anyhow::Result;
-use mirrorball_core::{resample, Filter, ResampleOptions};
+use mirrorball_core::{needs_mips, resample, Filter, ResampleOptions};
 use mirrorball_io::{ExrCompression, Layout, Tonemap, WriteOptions};
 
 /// Arguments of `mirrorball convert`.
@@ -104,7 +104,7 @@ pub fn run(a: Args, quiet: bool) -> Result<()> {
     let out = match source {
         EnvSource::Builtin(p) => p.render(to, size, 2, &orientation),
         EnvSource::Map(mut map) => {
-            if a.filter == Filter::Bilinear {
+            if needs_mips(&map, to, size, a.filter) {
                 map.build_mips();
             }
             lap("mips", t1);

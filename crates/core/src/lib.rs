@@ -36,7 +36,7 @@ pub use envmap::{EnvMap, ShapeError};
 pub use image::Image;
 pub use procedural::{sun_direction, Procedural};
 pub use projection::{Projection, TexCoord, UnknownProjection};
-pub use resample::{resample, ResampleOptions};
+pub use resample::{needs_mips, resample, ResampleOptions};
 pub use rotation::Orientation;
 pub use sample::Filter;
 pub use stats::ImageStats;

@@ -73,6 +73,17 @@ fn max_footprint(src: &EnvMap, to: Projection, w: u32, h: u32) -> f64 {
     (out / min_src).sqrt()
 }
 
+/// True when resampling `src` into `to` at `size` integrates over output texels somewhere,
+/// so that a mip chain of the source ([`EnvMap::build_mips`]) is worth building first; false
+/// when every output texel only interpolates.
+pub fn needs_mips(src: &EnvMap, to: Projection, size: u32, filter: Filter) -> bool {
+    let (w, h) = match to {
+        Projection::Cube => (size, size),
+        _ => to.image_size(size),
+    };
+    filter != Filter::Nearest && max_footprint(src, to, w, h) > std::f64::consts::SQRT_2
+}
+
 /// Calls `texel(face, i, j, w, h)` for every texel of a `to` map of `size`, rows in parallel,
 /// reporting finished rows to `progress`.
 pub(crate) fn fill_map(
@@ -124,11 +135,41 @@ pub fn resample(
     let interpolate_only = opts.filter == Filter::Nearest
         || max_footprint(src, to, ow, oh) <= std::f64::consts::SQRT_2;
     let source_coord = |d: DVec3| -> Option<TexCoord> {
-        let s = if identity { d } else { orient.source_dir(d) };
-        if identity {
-            from.unit_dir_to_coord(s)
+        let s = if identity {
+            d
         } else {
-            from.dir_to_coord(s)
+            orient.source_dir(d).normalize()
+        };
+        if from == Projection::LatLong {
+            let (u, v) = crate::latlong::dir_to_uv_fast(s);
+            Some(TexCoord::new(u, v))
+        } else {
+            from.unit_dir_to_coord(s)
+        }
+    };
+    // a lat-long output's texel centres from per-row and per-column sines and cosines
+    let (ow, oh) = to.image_size(size);
+    let (rows, cols): (Vec<(f64, f64)>, Vec<(f64, f64)>) = if to == Projection::LatLong {
+        (
+            (0..oh)
+                .map(|j| (std::f64::consts::PI * (j as f64 + 0.5) / oh as f64).sin_cos())
+                .collect(),
+            (0..ow)
+                .map(|i| {
+                    (2.0 * std::f64::consts::PI * ((i as f64 + 0.5) / ow as f64 - 0.5)).sin_cos()
+                })
+                .collect(),
+        )
+    } else {
+        (Vec::new(), Vec::new())
+    };
+    let centre_dir = |c: TexCoord, i: u32, j: u32| -> Option<DVec3> {
+        if to == Projection::LatLong {
+            let (st, ct) = rows[j as usize];
+            let (sp, cp) = cols[i as usize];
+            Some(DVec3::new(st * sp, ct, -st * cp))
+        } else {
+            to.coord_to_dir(c)
         }
     };
     fill_map(to, size, progress, |face, i, j, w, h| {
@@ -137,7 +178,7 @@ pub fn resample(
             u: (i as f64 + 0.5) / w as f64,
             v: (j as f64 + 0.5) / h as f64,
         };
-        let Some(d) = to.coord_to_dir(centre) else {
+        let Some(d) = centre_dir(centre, i, j) else {
             return Vec4::ZERO;
         };
         let Some(sc) = source_coord(d) else {
