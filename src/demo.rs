@@ -178,7 +178,8 @@ pub fn run(a: Args, quiet: bool) -> Result<()> {
             &loaded.environment,
             &s.opts,
             &|_| {},
-        )?;
+        )?
+        .image;
         mirrorball_io::write_image(&img, &dir.join(s.file), &wopts)?;
         images.push(img);
     }

@@ -94,6 +94,7 @@ pub fn run(a: Args, quiet: bool) -> Result<()> {
     }
     mirrorball_io::check_output_not_input(&a.output, &inputs)?;
     mirrorball_io::format_from_path(Path::new(&a.output))?;
+    let started = std::time::Instant::now();
     let loaded = scene_input::load(&a.scene, a.size)?;
     let camera = loaded.camera.clone();
     let sphere_from_view = a.sphere_from_eye.map(|eye| {
@@ -117,8 +118,9 @@ pub fn run(a: Args, quiet: bool) -> Result<()> {
         max_depth: a.max_depth,
         probe_at_centre: a.probe_at_centre,
     };
+    let load_seconds = started.elapsed().as_secs_f64();
     let bar = Progress::new(camera.height as u64, "rendering", quiet);
-    let image = mirrorball_cpu::render(
+    let done = mirrorball_cpu::render(
         &loaded.geometry,
         &camera,
         &loaded.environment,
@@ -126,6 +128,18 @@ pub fn run(a: Args, quiet: bool) -> Result<()> {
         &|n| bar.inc(n),
     )?;
     bar.finish();
+    if std::env::var_os("MIRRORBALL_TIMING").is_some() {
+        eprintln!(
+            "load {:.1} ms, prepare {:.1} ms, trace {:.1} ms, {} rays, {:.2} M rays/s, {} triangles",
+            load_seconds * 1e3,
+            done.prepare_seconds * 1e3,
+            done.trace_seconds * 1e3,
+            done.rays,
+            done.rays as f64 / done.trace_seconds / 1e6,
+            loaded.geometry.bvh().triangle_count(),
+        );
+    }
+    let image = done.image;
     let wopts = WriteOptions {
         exposure: a.exposure,
         tonemap: a.tonemap,

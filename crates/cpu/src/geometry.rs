@@ -1,8 +1,9 @@
-//! The objects of a render in world space, and the BVH over them.
+//! The objects of a render in world space: the scene crate's meshes and BVH, with each
+//! object's material.
 
 use crate::RenderError;
 use glam::{Vec2, Vec3};
-use mirrorball_scene::{Aabb, Bvh, Hit, Material, Mesh, Ray};
+use mirrorball_scene::{Aabb, Bvh, Hit, Material, Mesh, Ray, SceneGeometry};
 
 /// One object: a mesh already in world space and its material.
 #[derive(Clone, Debug)]
@@ -13,7 +14,7 @@ pub struct Object {
     pub material: Material,
 }
 
-/// The surface at a hit point.
+/// The surface at a hit point, normals turned towards the incoming ray.
 #[derive(Clone, Copy, Debug)]
 pub struct SurfacePoint {
     /// World position.
@@ -33,9 +34,8 @@ pub struct SurfacePoint {
 /// World-space objects and a BVH over all their triangles.
 #[derive(Debug)]
 pub struct Geometry {
-    objects: Vec<Object>,
-    bvh: Bvh,
-    bounds: Aabb,
+    scene: SceneGeometry,
+    materials: Vec<Material>,
 }
 
 impl Geometry {
@@ -44,81 +44,92 @@ impl Geometry {
         for (k, o) in objects.iter().enumerate() {
             o.mesh.validate(&name(k))?;
         }
-        let meshes: Vec<&Mesh> = objects.iter().map(|o| &o.mesh).collect();
-        let bvh = Bvh::from_meshes(&meshes);
-        let bounds = bvh.bounds();
+        let (meshes, materials) = objects.into_iter().map(|o| (o.mesh, o.material)).unzip();
         Ok(Geometry {
-            objects,
-            bvh,
-            bounds,
+            scene: SceneGeometry::new(meshes),
+            materials,
         })
     }
 
-    /// The objects, in the order given.
-    pub fn objects(&self) -> &[Object] {
-        &self.objects
+    /// Number of objects.
+    pub fn len(&self) -> usize {
+        self.materials.len()
+    }
+
+    /// True when there are no objects.
+    pub fn is_empty(&self) -> bool {
+        self.materials.is_empty()
+    }
+
+    /// Object `k`'s mesh, in world space.
+    #[inline]
+    pub fn mesh(&self, k: u32) -> &Mesh {
+        &self.scene.meshes[k as usize]
+    }
+
+    /// Object `k`'s material.
+    #[inline]
+    pub fn material(&self, k: u32) -> &Material {
+        &self.materials[k as usize]
+    }
+
+    /// Every object but `k`, as a scene of its own.
+    pub fn without(&self, k: u32) -> Geometry {
+        let (meshes, materials) = (0..self.len() as u32)
+            .filter(|&i| i != k)
+            .map(|i| (self.mesh(i).clone(), self.material(i).clone()))
+            .unzip();
+        Geometry {
+            scene: SceneGeometry::new(meshes),
+            materials,
+        }
     }
 
     /// The BVH.
     pub fn bvh(&self) -> &Bvh {
-        &self.bvh
+        &self.scene.bvh
     }
 
     /// Bounds of every triangle.
     pub fn bounds(&self) -> Aabb {
-        self.bounds
+        self.scene.bounds()
     }
 
     /// A distance to move ray origins off surfaces: 1e-4 of the scene's size.
     pub fn epsilon(&self) -> f32 {
-        if self.bounds.is_empty() {
+        let b = self.bounds();
+        if b.is_empty() {
             1e-4
         } else {
-            (self.bounds.radius() * 1e-4).max(1e-6)
+            (b.radius() * 1e-4).max(1e-6)
         }
     }
 
     /// The closest hit along `ray` beyond `t_min`.
     #[inline]
     pub fn intersect(&self, ray: &Ray, t_min: f32) -> Option<Hit> {
-        self.bvh.intersect(ray, t_min, f32::INFINITY)
+        self.scene.intersect(ray, t_min, f32::INFINITY)
     }
 
-    /// The surface at `hit`, normals turned to face `dir` (the incoming ray).
+    /// The surface at `hit`, normals turned to face the incoming ray.
     #[inline]
     pub fn surface(&self, ray: &Ray, hit: &Hit) -> SurfacePoint {
-        let mesh = &self.objects[hit.object as usize].mesh;
-        let [a, b, c] = mesh.indices[hit.triangle as usize].map(|i| i as usize);
-        let w = hit.weights();
-        let n = (mesh.normals[a] * w[0] + mesh.normals[b] * w[1] + mesh.normals[c] * w[2])
-            .normalize_or_zero();
-        let p = &mesh.positions;
-        let mut ng = (p[b] - p[a]).cross(p[c] - p[a]).normalize_or_zero();
-        let mut n = if n == Vec3::ZERO { ng } else { n };
-        let flipped = ng.dot(ray.dir) > 0.0;
-        if flipped {
-            ng = -ng;
-            n = -n;
-        }
-        let uv = if mesh.uvs.is_empty() {
-            Vec2::ZERO
-        } else {
-            mesh.uvs[a] * w[0] + mesh.uvs[b] * w[1] + mesh.uvs[c] * w[2]
-        };
+        let s = self.scene.surface(ray, hit);
+        let sign = if s.front_face { 1.0 } else { -1.0 };
         SurfacePoint {
-            position: ray.at(hit.t),
-            normal: n,
-            geometric: ng,
-            uv,
-            weights: w,
-            flipped,
+            position: s.position,
+            normal: s.normal * sign,
+            geometric: s.geometric_normal * sign,
+            uv: s.uv,
+            weights: hit.weights(),
+            flipped: !s.front_face,
         }
     }
 
     /// Barycentric weights (unclamped, possibly outside the triangle) of where `ray` meets the
     /// plane of triangle `t` of `object`; `None` when the ray runs parallel to it.
     pub fn plane_weights(&self, object: u32, t: u32, ray: &Ray) -> Option<[f32; 3]> {
-        let mesh = &self.objects[object as usize].mesh;
+        let mesh = self.mesh(object);
         let [a, b, c] = mesh.indices[t as usize].map(|i| mesh.positions[i as usize]);
         let (e1, e2) = (b - a, c - a);
         let n = e1.cross(e2);

@@ -12,7 +12,7 @@
 //! map's `(s, t)`; cube and direct mapping interpolate the world-space reflection vector.
 
 use crate::environment::Environment;
-use crate::geometry::{Geometry, Object, SurfacePoint};
+use crate::geometry::{Geometry, SurfacePoint};
 use crate::options::{Background, Mapping, RenderOptions};
 use crate::sampler::pixel_offset;
 use crate::RenderError;
@@ -46,6 +46,24 @@ struct Frame<'a> {
     eps: f32,
 }
 
+/// A finished render and what it cost.
+#[derive(Clone, Debug)]
+pub struct Rendered {
+    /// The picture, linear light, alpha 1.
+    pub image: Image,
+    /// Seconds spent making the maps the mapping reads (sphere map, cube map, probes).
+    pub prepare_seconds: f64,
+    /// Seconds spent tracing and shading the pixels.
+    pub trace_seconds: f64,
+    /// Rays cast: primary rays and reflection rays.
+    pub rays: u64,
+}
+
+thread_local! {
+    /// Reflection rays cast by this thread since its last row was counted.
+    static REFLECTION_RAYS: std::cell::Cell<u64> = const { std::cell::Cell::new(0) };
+}
+
 /// Renders `geo` seen by `camera` reflecting `env`. `progress` receives finished rows.
 pub fn render(
     geo: &Geometry,
@@ -53,12 +71,16 @@ pub fn render(
     env: &Environment,
     opts: &RenderOptions,
     progress: &(dyn Fn(u64) + Sync),
-) -> Result<Image, RenderError> {
+) -> Result<Rendered, RenderError> {
     camera.validate("camera")?;
     if opts.spp == 0 {
         return Err(RenderError::Options("--spp must be at least 1".into()));
     }
+    let start = std::time::Instant::now();
     let frame = Frame::new(geo, camera, env, opts)?;
+    let prepared = std::time::Instant::now();
+    let reflections = std::sync::atomic::AtomicU64::new(0);
+    let differentials = opts.trilinear && opts.mapping == Mapping::Cube;
     let rays = camera.primary_rays();
     let (w, h) = (camera.width, camera.height);
     let mut data = vec![Vec4::ZERO; w as usize * h as usize];
@@ -73,14 +95,24 @@ pub fn render(
                     let (ox, oy) = pixel_offset(i, j, s, opts.spp, opts.seed);
                     let (px, py) = (i as f32 + ox, j as f32 + oy);
                     let ray = rays.ray(px, py);
-                    let diff = [rays.ray(px + 1.0, py), rays.ray(px, py + 1.0)];
-                    sum += frame.primary(&ray, &diff);
+                    // the neighbours' rays, for the footprint of trilinear lookups only
+                    let diff =
+                        differentials.then(|| [rays.ray(px + 1.0, py), rays.ray(px, py + 1.0)]);
+                    sum += frame.primary(&ray, diff.as_ref());
                 }
                 *out = (sum / opts.spp as f32).extend(1.0);
             }
+            let n = REFLECTION_RAYS.with(|c| c.replace(0));
+            reflections.fetch_add(n, std::sync::atomic::Ordering::Relaxed);
             progress(1);
         });
-    Ok(Image::from_texels(w, h, data).expect("size matches"))
+    let done = std::time::Instant::now();
+    Ok(Rendered {
+        image: Image::from_texels(w, h, data).expect("size matches"),
+        prepare_seconds: (prepared - start).as_secs_f64(),
+        trace_seconds: (done - prepared).as_secs_f64(),
+        rays: w as u64 * h as u64 * opts.spp as u64 + reflections.into_inner(),
+    })
 }
 
 /// A cube map seen from `at` in the scene, each texel ray traced from there (up to
@@ -160,23 +192,11 @@ pub fn probe(
 
 /// One cube map per object, seen from the centre of its bounds with the object itself left
 /// out: reflections of the other objects at the cost of environment mapping.
-fn object_probes(
-    geo: &Geometry,
-    env: &Environment,
-    opts: &RenderOptions,
-) -> Result<Vec<EnvMap>, RenderError> {
-    let n = geo.objects().len();
-    (0..n)
+fn object_probes(geo: &Geometry, env: &Environment, opts: &RenderOptions) -> Vec<EnvMap> {
+    (0..geo.len() as u32)
         .map(|k| {
-            let others: Vec<Object> = geo
-                .objects()
-                .iter()
-                .enumerate()
-                .filter(|(i, _)| *i != k)
-                .map(|(_, o)| o.clone())
-                .collect();
-            let sub = Geometry::new(others, |i| format!("object {i}"))?;
-            let centre = geo.objects()[k].mesh.bounds().center();
+            let sub = geo.without(k);
+            let centre = geo.mesh(k).bounds().center();
             let size = opts.cube_size.max(1);
             let map = probe(
                 &sub,
@@ -188,7 +208,7 @@ fn object_probes(
                 opts.max_depth,
                 &|_| {},
             );
-            Ok(map.with_mips())
+            map.with_mips()
         })
         .collect()
 }
@@ -241,7 +261,7 @@ impl<'a> Frame<'a> {
             }
         };
         let probes = if opts.probe_at_centre {
-            object_probes(geo, env, opts)?
+            object_probes(geo, env, opts)
         } else {
             Vec::new()
         };
@@ -264,11 +284,10 @@ impl<'a> Frame<'a> {
 
     fn per_vertex_data(&self) -> Vec<Vec<Vec3>> {
         let efw = self.eye_from_world;
-        self.geo
-            .objects()
-            .par_iter()
-            .map(|o| {
-                let m = &o.mesh;
+        (0..self.geo.len() as u32)
+            .into_par_iter()
+            .map(|k| {
+                let m = self.geo.mesh(k);
                 m.positions
                     .iter()
                     .zip(&m.normals)
@@ -293,8 +312,8 @@ impl<'a> Frame<'a> {
     /// The interpolated per-vertex quantity of the hit triangle at barycentric weights `w`.
     #[inline]
     fn vertex_value(&self, hit: &Hit, w: [f32; 3]) -> Vec3 {
-        let o = &self.geo.objects()[hit.object as usize];
-        let [a, b, c] = o.mesh.indices[hit.triangle as usize].map(|i| i as usize);
+        let mesh = self.geo.mesh(hit.object);
+        let [a, b, c] = mesh.indices[hit.triangle as usize].map(|i| i as usize);
         let d = &self.vertex_data[hit.object as usize];
         d[a] * w[0] + d[b] * w[1] + d[c] * w[2]
     }
@@ -306,10 +325,10 @@ impl<'a> Frame<'a> {
         }
     }
 
-    fn primary(&self, ray: &Ray, diff: &[Ray; 2]) -> Vec3 {
+    fn primary(&self, ray: &Ray, diff: Option<&[Ray; 2]>) -> Vec3 {
         match self.geo.intersect(ray, 0.0) {
             None => self.background(ray.dir),
-            Some(hit) => self.shade(ray, &hit, 0, Some(diff)),
+            Some(hit) => self.shade(ray, &hit, 0, diff),
         }
     }
 
@@ -380,6 +399,7 @@ impl<'a> Frame<'a> {
                 }
                 let origin = sp.position + sp.geometric * self.eps;
                 let next = Ray::new(origin, q.normalize_or_zero());
+                REFLECTION_RAYS.with(|c| c.set(c.get() + 1));
                 match self.geo.intersect(&next, 0.0) {
                     None => self.env.lookup(next.dir).truncate(),
                     Some(h2) => self.shade(&next, &h2, depth + 1, None),
@@ -408,7 +428,7 @@ impl<'a> Frame<'a> {
             let r2 = if self.opts.per_vertex {
                 self.vertex_value(hit, w)
             } else {
-                let mesh = &self.geo.objects()[hit.object as usize].mesh;
+                let mesh = self.geo.mesh(hit.object);
                 let [a, b, c] = mesh.indices[hit.triangle as usize].map(|i| i as usize);
                 let mut n =
                     (mesh.normals[a] * w[0] + mesh.normals[b] * w[1] + mesh.normals[c] * w[2])
@@ -430,7 +450,7 @@ impl<'a> Frame<'a> {
 
     fn shade(&self, ray: &Ray, hit: &Hit, depth: u32, diff: Option<&[Ray; 2]>) -> Vec3 {
         let sp = self.geo.surface(ray, hit);
-        let material = &self.geo.objects()[hit.object as usize].material;
+        let material = self.geo.material(hit.object);
         let env = if material.mirror {
             self.env_colour(ray, hit, &sp, diff, depth)
         } else {

@@ -119,7 +119,8 @@ fn direct_mirror_sphere_matches_the_analytic_answer() {
         &opts(Mapping::Direct),
         &|_| {},
     )
-    .unwrap();
+    .unwrap()
+    .image;
     let pixels = analytic_pixels(&cam, 0.1);
     assert!(pixels.len() > 5000, "{} pixels on the sphere", pixels.len());
     let e = mean_abs(&img, &pixels);
@@ -134,8 +135,12 @@ fn direct_mirror_sphere_matches_the_analytic_answer() {
 fn raytrace_of_one_convex_mirror_equals_direct() {
     let cam = camera(Vec3::new(0.0, 0.8, 4.0));
     let (g, e) = (mirror_sphere(64), env());
-    let a = render(&g, &cam, &e, &opts(Mapping::Direct), &|_| {}).unwrap();
-    let b = render(&g, &cam, &e, &opts(Mapping::Raytrace), &|_| {}).unwrap();
+    let a = render(&g, &cam, &e, &opts(Mapping::Direct), &|_| {})
+        .unwrap()
+        .image;
+    let b = render(&g, &cam, &e, &opts(Mapping::Raytrace), &|_| {})
+        .unwrap()
+        .image;
     let pixels: Vec<_> = (0..a.len()).map(|k| (k, Vec3::ZERO)).collect();
     let d = mean_abs_between(&a, &b, &pixels);
     assert!(d <= 1e-4, "raytrace differs from direct by {d}");
@@ -146,8 +151,12 @@ fn sphere_mapping_is_right_for_its_view_and_wrong_for_another() {
     let cam = camera(Vec3::new(0.0, 0.8, 4.0));
     let (g, e) = (mirror_sphere(256), env());
     let pixels = analytic_pixels(&cam, 0.3);
-    let direct = render(&g, &cam, &e, &opts(Mapping::Direct), &|_| {}).unwrap();
-    let sphere = render(&g, &cam, &e, &opts(Mapping::Sphere), &|_| {}).unwrap();
+    let direct = render(&g, &cam, &e, &opts(Mapping::Direct), &|_| {})
+        .unwrap()
+        .image;
+    let sphere = render(&g, &cam, &e, &opts(Mapping::Sphere), &|_| {})
+        .unwrap()
+        .image;
     let same = mean_abs_between(&direct, &sphere, &pixels);
     println!("sphere mapping, own view: {same:e}");
     assert!(
@@ -156,7 +165,7 @@ fn sphere_mapping_is_right_for_its_view_and_wrong_for_another() {
     );
     let mut stale = opts(Mapping::Sphere);
     stale.sphere_from_view = Some(camera(Vec3::new(4.0, 0.0, 0.5)));
-    let moved = render(&g, &cam, &e, &stale, &|_| {}).unwrap();
+    let moved = render(&g, &cam, &e, &stale, &|_| {}).unwrap().image;
     let wrong = mean_abs_between(&direct, &moved, &pixels);
     println!("sphere mapping, map made for another view: {wrong:e}");
     assert!(
@@ -170,15 +179,17 @@ fn cube_mapping_matches_direct_within_bilinear_error() {
     let cam = camera(Vec3::new(0.3, 0.8, 4.0));
     let (g, e) = (mirror_sphere(256), env());
     let pixels = analytic_pixels(&cam, 0.1);
-    let direct = render(&g, &cam, &e, &opts(Mapping::Direct), &|_| {}).unwrap();
+    let direct = render(&g, &cam, &e, &opts(Mapping::Direct), &|_| {})
+        .unwrap()
+        .image;
     let mut o = opts(Mapping::Cube);
     o.cube_size = 256;
-    let cube = render(&g, &cam, &e, &o, &|_| {}).unwrap();
+    let cube = render(&g, &cam, &e, &o, &|_| {}).unwrap().image;
     let d = mean_abs_between(&direct, &cube, &pixels);
     println!("cube vs direct: {d:e}");
     assert!(d < 1e-3, "cube mapping differs from direct by {d}");
     o.trilinear = true;
-    let tri = render(&g, &cam, &e, &o, &|_| {}).unwrap();
+    let tri = render(&g, &cam, &e, &o, &|_| {}).unwrap().image;
     let d = mean_abs_between(&direct, &tri, &pixels);
     assert!(
         d < 5e-3,
@@ -195,10 +206,10 @@ fn per_vertex_converges_to_per_pixel() {
     for (k, rings) in [8u32, 16, 32, 64].into_iter().enumerate() {
         let g = mirror_sphere(rings);
         for mapping in [Mapping::Sphere, Mapping::Cube] {
-            let pp = render(&g, &cam, &e, &opts(mapping), &|_| {}).unwrap();
+            let pp = render(&g, &cam, &e, &opts(mapping), &|_| {}).unwrap().image;
             let mut pv_opts = opts(mapping);
             pv_opts.per_vertex = true;
-            let pv = render(&g, &cam, &e, &pv_opts, &|_| {}).unwrap();
+            let pv = render(&g, &cam, &e, &pv_opts, &|_| {}).unwrap().image;
             let d = mean_abs_between(&pp, &pv, &pixels);
             println!("{mapping} {rings} rings: per vertex vs per pixel {d:e}");
             if mapping == Mapping::Cube {
@@ -230,7 +241,7 @@ fn output_does_not_depend_on_thread_count() {
             .num_threads(n)
             .build()
             .unwrap()
-            .install(|| render(&g, &cam, &e, &o, &|_| {}).unwrap())
+            .install(|| render(&g, &cam, &e, &o, &|_| {}).unwrap().image)
     };
     let (a, b) = (run(1), run(3));
     let bits = |img: &Image| -> Vec<u32> {

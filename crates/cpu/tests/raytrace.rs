@@ -116,7 +116,7 @@ fn render_with(geo: &Geometry, e: &Environment, mapping: Mapping, probes: bool) 
         cube_size: 128,
         ..RenderOptions::default()
     };
-    render(geo, &camera(), e, &opts, &|_| {}).unwrap()
+    render(geo, &camera(), e, &opts, &|_| {}).unwrap().image
 }
 
 fn err(a: &Image, b: &Image, k: usize) -> f32 {
