@@ -4,38 +4,10 @@
 //! ones after an intended change, run with `MIRRORBALL_BLESS=1`; a mismatch writes the actual
 //! image under `target/golden-mismatch/` and names it.
 
+mod common;
+
+use common::{bad, bin, ok, run};
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
-
-fn run(args: &[&str], dir: &Path) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_mirrorball"))
-        .args(args)
-        .current_dir(dir)
-        .output()
-        .expect("run mirrorball")
-}
-
-fn ok(args: &[&str], dir: &Path) -> Output {
-    let out = run(args, dir);
-    assert!(
-        out.status.success(),
-        "mirrorball {args:?} failed: {}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    out
-}
-
-fn bad(args: &[&str], dir: &Path, name: &str, what: &str) {
-    let out = run(args, dir);
-    let err = String::from_utf8_lossy(&out.stderr);
-    assert_eq!(out.status.code(), Some(2), "mirrorball {args:?}: {err}");
-    assert!(err.contains(name), "message should name {name}: {err}");
-    assert!(
-        err.to_lowercase().contains(&what.to_lowercase()),
-        "message should say '{what}': {err}"
-    );
-    assert!(!err.contains("panicked"), "{err}");
-}
 
 fn golden_dir() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/golden")
@@ -162,7 +134,7 @@ fn renders_are_the_same_whatever_the_thread_count() {
     let dir = tempfile::tempdir().unwrap();
     let d = dir.path();
     for (threads, out) in [("1", "one.png"), ("2", "two.png")] {
-        let st = Command::new(env!("CARGO_BIN_EXE_mirrorball"))
+        let st = bin()
             .args([
                 "render",
                 "-q",

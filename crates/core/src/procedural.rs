@@ -8,7 +8,7 @@
 //! - `grid`: colour by direction with lines every 15 degrees of latitude and longitude, for
 //!   checking orientation and seams.
 
-use crate::resample::fill_map;
+use crate::resample::{fill_map, integrate_texel};
 use crate::{EnvMap, Orientation, Projection, TexCoord};
 use glam::{DVec3, Vec4};
 use std::f64::consts::PI;
@@ -143,8 +143,6 @@ impl Procedural {
     ) -> EnvMap {
         let k = samples.max(1);
         fill_map(to, size, &|_| {}, |face, i, j, w, h| {
-            let mut sum = Vec4::ZERO;
-            let mut wsum = 0.0f64;
             let centre = TexCoord {
                 face,
                 u: (i as f64 + 0.5) / w as f64,
@@ -153,20 +151,9 @@ impl Procedural {
             if to.coord_to_dir(centre).is_none() {
                 return Vec4::ZERO;
             }
-            for b in 0..k {
-                for a in 0..k {
-                    let c = TexCoord {
-                        face,
-                        u: (i as f64 + (a as f64 + 0.5) / k as f64) / w as f64,
-                        v: (j as f64 + (b as f64 + 0.5) / k as f64) / h as f64,
-                    };
-                    if let Some(d) = to.coord_to_dir(c) {
-                        let wgt = to.density(c).max(1e-12);
-                        sum += self.eval(orientation.source_dir(d)) * wgt as f32;
-                        wsum += wgt;
-                    }
-                }
-            }
+            let (sum, wsum) = integrate_texel(to, face, i, j, w, h, k, |d| {
+                Some(self.eval(orientation.source_dir(d)))
+            });
             sum / wsum as f32
         })
     }

@@ -84,6 +84,40 @@ pub fn needs_mips(src: &EnvMap, to: Projection, size: u32, filter: Filter) -> bo
     filter != Filter::Nearest && max_footprint(src, to, w, h) > std::f64::consts::SQRT_2
 }
 
+/// The solid-angle-weighted sum of `f` over `k` x `k` cell centres of texel `(i, j)` of
+/// `face` (faces `w` x `h`), and the sum of the weights. Cells outside a disc map's disc, or
+/// where `f` gives nothing, are left out.
+#[allow(clippy::too_many_arguments)]
+pub(crate) fn integrate_texel(
+    to: Projection,
+    face: u8,
+    i: u32,
+    j: u32,
+    w: u32,
+    h: u32,
+    k: u32,
+    f: impl Fn(DVec3) -> Option<Vec4>,
+) -> (Vec4, f64) {
+    let mut sum = Vec4::ZERO;
+    let mut wsum = 0.0f64;
+    for b in 0..k {
+        for a in 0..k {
+            let c = TexCoord {
+                face,
+                u: (i as f64 + (a as f64 + 0.5) / k as f64) / w as f64,
+                v: (j as f64 + (b as f64 + 0.5) / k as f64) / h as f64,
+            };
+            let Some(value) = to.coord_to_dir(c).and_then(&f) else {
+                continue;
+            };
+            let wgt = to.density(c).max(1e-12);
+            sum += value * wgt as f32;
+            wsum += wgt;
+        }
+    }
+    (sum, wsum)
+}
+
 /// Calls `texel(face, i, j, w, h)` for every texel of a `to` map of `size`, rows in parallel,
 /// reporting finished rows to `progress`.
 pub(crate) fn fill_map(
@@ -196,26 +230,9 @@ pub fn resample(
         } else {
             let level = ((l / 4.0).log2().ceil().max(0.0) as usize).min(top);
             let k = ((l / (1u64 << level) as f64).ceil() as u32).clamp(2, 16);
-            let mut sum = Vec4::ZERO;
-            let mut wsum = 0.0f64;
-            for b in 0..k {
-                for a in 0..k {
-                    let c = TexCoord {
-                        face,
-                        u: (i as f64 + (a as f64 + 0.5) / k as f64) / w as f64,
-                        v: (j as f64 + (b as f64 + 0.5) / k as f64) / h as f64,
-                    };
-                    let Some(dd) = to.coord_to_dir(c) else {
-                        continue;
-                    };
-                    let Some(scc) = source_coord(dd) else {
-                        continue;
-                    };
-                    let wgt = to.density(c);
-                    sum += src.sample_coord(scc, level, Filter::Bilinear) * wgt as f32;
-                    wsum += wgt;
-                }
-            }
+            let (sum, wsum) = integrate_texel(to, face, i, j, w, h, k, |d| {
+                source_coord(d).map(|c| src.sample_coord(c, level, Filter::Bilinear))
+            });
             value = if wsum > 0.0 {
                 sum / wsum as f32
             } else {
