@@ -114,6 +114,19 @@ impl Projection {
         })
     }
 
+    /// [`Projection::unit_dir_to_coord`] with lat-long coordinates from a single-precision
+    /// polynomial arctangent (within 1e-6 of the exact ones, see
+    /// [`crate::latlong::dir_to_uv_fast`]): what sampling uses.
+    #[inline]
+    pub fn unit_dir_to_coord_fast(self, d: DVec3) -> Option<TexCoord> {
+        if self == Projection::LatLong {
+            let (u, v) = latlong::dir_to_uv_fast(d);
+            Some(TexCoord::new(u, v))
+        } else {
+            self.unit_dir_to_coord(d)
+        }
+    }
+
     /// The unit direction at a texture coordinate; `None` outside a disc map's disc.
     #[inline]
     pub fn coord_to_dir(self, c: TexCoord) -> Option<DVec3> {

@@ -174,12 +174,7 @@ pub fn resample(
         } else {
             orient.source_dir(d).normalize()
         };
-        if from == Projection::LatLong {
-            let (u, v) = crate::latlong::dir_to_uv_fast(s);
-            Some(TexCoord::new(u, v))
-        } else {
-            from.unit_dir_to_coord(s)
-        }
+        from.unit_dir_to_coord_fast(s)
     };
     // a lat-long output's texel centres from per-row and per-column sines and cosines
     let (ow, oh) = to.image_size(size);

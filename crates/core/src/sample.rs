@@ -254,7 +254,10 @@ impl EnvMap {
     /// Samples direction `d` at a fractional mip level `lod`, blending the two nearest levels
     /// (trilinear with a bilinear filter). `lod` is clamped to the levels present.
     pub fn sample_lod(&self, d: DVec3, filter: Filter, lod: f32) -> Vec4 {
-        let c = match self.projection().dir_to_coord(d) {
+        let c = match d
+            .try_normalize()
+            .and_then(|d| self.projection().unit_dir_to_coord_fast(d))
+        {
             Some(c) => c,
             None => {
                 if d.is_finite() && d != DVec3::ZERO {
