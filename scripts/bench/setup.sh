@@ -4,9 +4,11 @@
 #   bash scripts/bench/setup.sh          (as root, or with sudo available)
 #
 # apt: libfilament-tools (cmgen), openexr (exrenvmap), openimageio-tools (oiiotool, iinfo,
-#      idiff), hyperfine.
-# venv scripts/bench/.venv: py360convert skylibs numpy imageio, and opencv-python-headless
-#      when it installs (py360convert then uses cv2.remap instead of scipy).
+#      idiff), hyperfine, libegl1 + libgl1-mesa-dri (Mesa llvmpipe through EGL, for
+#      render_llvmpipe.py), linux-perf (perf, for rays.sh).
+# venv scripts/bench/.venv: py360convert skylibs numpy imageio moderngl (with glcontext), and
+#      opencv-python-headless when it installs (py360convert then uses cv2.remap instead of
+#      scipy).
 # Then writes the test inputs (scripts/bench/data/) with make_input.py.
 # Set PIN=1 to install the exact versions recorded in BENCHMARKS.md (pip packages only).
 set -euo pipefail
@@ -15,7 +17,7 @@ BENCH="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
 SUDO=""
 if [ "$(id -u)" != 0 ]; then SUDO="sudo"; fi
 
-APT_PKGS=(libfilament-tools openexr openimageio-tools hyperfine)
+APT_PKGS=(libfilament-tools openexr openimageio-tools hyperfine libegl1 libgl1-mesa-dri linux-perf)
 missing=()
 for p in "${APT_PKGS[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
@@ -37,25 +39,33 @@ if [ ! -x "$BENCH/.venv/bin/python" ]; then
 fi
 PIP="$BENCH/.venv/bin/pip"
 if [ "${PIN:-0}" = 1 ]; then
-  "$PIP" install py360convert==1.0.4 skylibs==0.7.7 numpy==2.4.6 imageio==2.38.2 scipy==1.17.1
+  "$PIP" install py360convert==1.0.4 skylibs==0.7.7 numpy==2.4.6 imageio==2.38.2 scipy==1.17.1 \
+    moderngl==5.13.0 glcontext==3.1.0
   "$PIP" install opencv-python-headless==5.1.0.95 ||
     echo "warning: opencv-python-headless did not install; py360convert will use scipy" >&2
 else
-  "$PIP" install py360convert skylibs numpy imageio
+  "$PIP" install py360convert skylibs numpy imageio moderngl
   "$PIP" install opencv-python-headless ||
     echo "warning: opencv-python-headless did not install; py360convert will use scipy" >&2
 fi
 "$BENCH/.venv/bin/python" - <<'EOF'
 import importlib.metadata as md
 import py360convert.utils as pu
-for p in ["py360convert", "skylibs", "numpy", "scipy", "imageio", "opencv-python-headless"]:
+for p in ["py360convert", "skylibs", "numpy", "scipy", "imageio", "opencv-python-headless",
+          "moderngl", "glcontext"]:
     try:
         print("%-24s %s" % (p, md.version(p)))
     except md.PackageNotFoundError:
         print("%-24s (not installed)" % p)
 print("py360convert resamples with", "cv2.remap" if pu.cv2 is not None else "scipy map_coordinates")
+try:
+    import moderngl
+    ctx = moderngl.create_standalone_context(backend="egl")
+    print("OpenGL through EGL:", ctx.info["GL_RENDERER"], "|", ctx.info["GL_VERSION"])
+except Exception as e:  # render.sh then stops with a message
+    print("warning: no EGL OpenGL context (render_llvmpipe.py will not run):", e)
 EOF
-for t in cmgen exrenvmap oiiotool iinfo idiff hyperfine; do
+for t in cmgen exrenvmap oiiotool iinfo idiff hyperfine perf; do
   printf '%-10s %s\n' "$t" "$(command -v "$t" || echo MISSING)"
 done
 
