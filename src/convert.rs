@@ -71,6 +71,7 @@ pub struct Args {
 
 /// Runs the conversion.
 pub fn run(a: Args, quiet: bool) -> Result<()> {
+    let t0 = std::time::Instant::now();
     if a.exposure.is_nan() || a.exposure.is_infinite() {
         return usage("--exposure must be a finite number of stops");
     }
@@ -88,7 +89,6 @@ pub fn run(a: Args, quiet: bool) -> Result<()> {
         ));
     }
     mirrorball_io::format_from_path(std::path::Path::new(&a.output.replace("{face}", "posx")))?;
-    let t0 = std::time::Instant::now();
     let timing = std::env::var_os("MIRRORBALL_TIMING").is_some();
     let lap = |what: &str, since: std::time::Instant| {
         if timing {
@@ -131,6 +131,7 @@ pub fn run(a: Args, quiet: bool) -> Result<()> {
     let t2 = std::time::Instant::now();
     let written = mirrorball_io::write_env(&out, &a.output, a.to, &wopts)?;
     lap("write", t2);
+    lap("total", t0);
     if !quiet {
         for p in written {
             eprintln!("wrote {}", p.display());

@@ -85,6 +85,19 @@ pub fn face_ab_to_dir(face: u8, a: f64, b: f64) -> DVec3 {
     }
 }
 
+/// [`face_ab_to_dir`] in single precision.
+#[inline(always)]
+pub fn face_ab_to_dir_f32(face: u8, a: f32, b: f32) -> [f32; 3] {
+    match face {
+        0 => [1.0, -b, -a],
+        1 => [-1.0, -b, a],
+        2 => [a, 1.0, b],
+        3 => [a, -1.0, -b],
+        4 => [a, -b, 1.0],
+        _ => [-a, -b, -1.0],
+    }
+}
+
 /// The unit direction at `(s, t)` of a face.
 #[inline]
 pub fn face_st_to_dir(face: u8, s: f64, t: f64) -> DVec3 {

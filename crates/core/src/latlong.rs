@@ -32,23 +32,17 @@ pub fn fast_atan2_f32(y: f32, x: f32) -> f32 {
         -0.033_604_16,
         0.006_811_77,
     ];
+    // branch-free (selects only), so that loops over many directions vectorise
     let (ax, ay) = (x.abs(), y.abs());
-    let (lo, hi) = if ax < ay { (ax, ay) } else { (ay, ax) };
-    if hi == 0.0 {
-        return 0.0;
-    }
-    let a = lo / hi;
+    let (lo, hi) = (ax.min(ay), ax.max(ay));
+    let a = if hi > 0.0 { lo / hi } else { 0.0 };
     let t = a * a;
     let t2 = t * t;
     let p =
         (C[0] + C[1] * t) + (C[2] + C[3] * t) * t2 + ((C[4] + C[5] * t) + C[6] * t2) * (t2 * t2);
-    let mut r = a * p;
-    if ay > ax {
-        r = FRAC_PI_2 - r;
-    }
-    if x < 0.0 {
-        r = PI - r;
-    }
+    let r = a * p;
+    let r = if ay > ax { FRAC_PI_2 - r } else { r };
+    let r = if x < 0.0 { PI - r } else { r };
     if y < 0.0 {
         -r
     } else {
@@ -56,14 +50,20 @@ pub fn fast_atan2_f32(y: f32, x: f32) -> f32 {
     }
 }
 
+/// [`dir_to_uv_fast`] of the direction `(x, y, z)` (unit) in single precision.
+#[inline(always)]
+pub fn dir_to_uv_f32(x: f32, y: f32, z: f32) -> (f32, f32) {
+    use std::f32::consts::FRAC_1_PI;
+    let u = 0.5 + fast_atan2_f32(x, -z) * (0.5 * FRAC_1_PI);
+    let v = fast_atan2_f32((x * x + z * z).sqrt(), y) * FRAC_1_PI;
+    (u, v)
+}
+
 /// [`dir_to_uv`] computed in single precision with a polynomial arctangent: within 1e-6 of
 /// the exact coordinates (a thousandth of a texel of an 8K lat-long). The resampler's fast path.
 #[inline]
 pub fn dir_to_uv_fast(d: DVec3) -> (f64, f64) {
-    use std::f32::consts::FRAC_1_PI;
-    let (x, y, z) = (d.x as f32, d.y as f32, d.z as f32);
-    let u = 0.5 + fast_atan2_f32(x, -z) * (0.5 * FRAC_1_PI);
-    let v = fast_atan2_f32((x * x + z * z).sqrt(), y) * FRAC_1_PI;
+    let (u, v) = dir_to_uv_f32(d.x as f32, d.y as f32, d.z as f32);
     (u as f64, v as f64)
 }
 

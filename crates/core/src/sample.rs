@@ -58,7 +58,7 @@ impl FromStr for Filter {
 /// `x.floor()` for the range texel coordinates take, without a libm call on CPUs lacking
 /// SSE4.1's rounding instruction.
 #[inline(always)]
-fn fast_floor(x: f64) -> f64 {
+pub(crate) fn fast_floor(x: f64) -> f64 {
     let t = x as i64 as f64;
     if t > x {
         t - 1.0
