@@ -297,29 +297,9 @@ fn latlong_rows(
         for i in 0..n {
             (u[i], v[i]) = crate::latlong::dir_to_uv_f32(x[i], y[i], z[i]);
         }
-        let img = &src.levels()[0];
-        let (sw, sh) = (img.width() as i64, img.height() as i64);
-        let texels = img.texels();
         for i in 0..n {
             if valid[i] {
-                let c = TexCoord::new(u[i] as f64, v[i] as f64);
-                // the taps of sample_bilinear, read directly away from the poles' rows
-                let fx = c.u * sw as f64 - 0.5;
-                let fy = c.v * sh as f64 - 0.5;
-                let (x0, y0) = (crate::sample::fast_floor(fx), crate::sample::fast_floor(fy));
-                let (i0, j0) = (x0 as i64, y0 as i64);
-                let mut t = if j0 >= 0 && j0 + 1 < sh {
-                    let (ax, ay) = ((fx - x0) as f32, (fy - y0) as f32);
-                    let c0 = i0.rem_euclid(sw) as usize;
-                    let c1 = (i0 + 1).rem_euclid(sw) as usize;
-                    let r0 = j0 as usize * sw as usize;
-                    let r1 = r0 + sw as usize;
-                    let top = texels[r0 + c0] + (texels[r0 + c1] - texels[r0 + c0]) * ax;
-                    let bottom = texels[r1 + c0] + (texels[r1 + c1] - texels[r1 + c0]) * ax;
-                    top + (bottom - top) * ay
-                } else {
-                    src.sample_bilinear(c, 0)
-                };
+                let mut t = src.sample_latlong_uv(u[i], v[i]);
                 if to.is_disc() && t.w <= 0.0 {
                     t.w = 1.0;
                 }

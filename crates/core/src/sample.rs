@@ -134,6 +134,40 @@ impl EnvMap {
         }
     }
 
+    /// Bilinear interpolation of level 0 of a lat-long map at `(u, v)`: the taps of
+    /// [`EnvMap::sample_bilinear`], read directly away from the rows next to the poles.
+    #[inline]
+    pub fn sample_latlong_uv(&self, u: f32, v: f32) -> Vec4 {
+        debug_assert_eq!(self.projection(), Projection::LatLong);
+        let img = &self.levels()[0];
+        let (sw, sh) = (img.width() as i64, img.height() as i64);
+        let c = TexCoord::new(u as f64, v as f64);
+        let fx = c.u * sw as f64 - 0.5;
+        let fy = c.v * sh as f64 - 0.5;
+        let (x0, y0) = (fast_floor(fx), fast_floor(fy));
+        let (i0, j0) = (x0 as i64, y0 as i64);
+        if j0 < 0 || j0 + 1 >= sh {
+            return self.sample_bilinear(c, 0);
+        }
+        let texels = img.texels();
+        let (ax, ay) = ((fx - x0) as f32, (fy - y0) as f32);
+        let c0 = i0.rem_euclid(sw) as usize;
+        let c1 = (i0 + 1).rem_euclid(sw) as usize;
+        let r0 = j0 as usize * sw as usize;
+        let r1 = r0 + sw as usize;
+        let top = texels[r0 + c0] + (texels[r0 + c1] - texels[r0 + c0]) * ax;
+        let bottom = texels[r1 + c0] + (texels[r1 + c1] - texels[r1 + c0]) * ax;
+        top + (bottom - top) * ay
+    }
+
+    /// Level 0 of a lat-long map in the unit direction `d`, bilinear, computed in single
+    /// precision (coordinates within 1e-6 of the exact ones): the renderer's environment lookup.
+    #[inline]
+    pub fn sample_latlong_dir(&self, d: glam::Vec3) -> Vec4 {
+        let (u, v) = crate::latlong::dir_to_uv_f32(d.x, d.y, d.z);
+        self.sample_latlong_uv(u, v)
+    }
+
     /// Bilinear interpolation inside one cube face, taps clamped to the face.
     fn bilinear_in_face(&self, level: usize, face: u8, s: f64, t: f64) -> Vec4 {
         let n = self.face_size(level).0 as i64;

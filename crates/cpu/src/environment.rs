@@ -14,6 +14,9 @@ use mirrorball_scene::Camera;
 pub struct Environment {
     map: EnvMap,
     orientation: Orientation,
+    /// `source_from_world` in single precision (mirroring included), for lookups.
+    source_from_world: Mat3,
+    identity: bool,
 }
 
 impl Environment {
@@ -22,7 +25,16 @@ impl Environment {
         if map.levels().len() == 1 {
             map.build_mips();
         }
-        Environment { map, orientation }
+        let mut m = orientation.rotation.transpose().as_mat3();
+        if orientation.mirror_x {
+            m = Mat3::from_diagonal(Vec3::new(-1.0, 1.0, 1.0)) * m;
+        }
+        Environment {
+            map,
+            orientation,
+            source_from_world: m,
+            identity: orientation.is_identity(),
+        }
     }
 
     /// The source map.
@@ -38,6 +50,14 @@ impl Environment {
     /// Radiance arriving from world direction `d` (bilinear, no intermediate map).
     #[inline]
     pub fn lookup(&self, d: Vec3) -> Vec4 {
+        if self.map.projection() == Projection::LatLong {
+            let s = if self.identity {
+                d
+            } else {
+                self.source_from_world * d
+            };
+            return self.map.sample_latlong_dir(s.normalize_or_zero());
+        }
         let s = self.orientation.source_dir(d.as_dvec3());
         self.map.sample(s, Filter::Bilinear)
     }
