@@ -25,7 +25,8 @@ Blends: env (perfect mirror), add:K (colour + env*K), mix:K (mix(colour, env, K)
 Examples:
   mirrorball render --mapping sphere --per-vertex --mesh sphere:8 -o coarse.png
   mirrorball render --env studio.hdr --mesh bunny.obj --blend mix:0.8 --color 0.8,0.2,0.1
-  mirrorball render --mapping sphere --sphere-from-eye 4,0,0 -o stale.png
+  mirrorball render --mapping sphere --sphere-from-view 4,0,0 -o stale.png
+  mirrorball render --scene demo/scene.toml --mapping cube --probe-at centre
   mirrorball render --scene demo.toml --mapping raytrace --spp 16 -o traced.exr")]
 pub struct Args {
     #[command(flatten)]
@@ -58,17 +59,18 @@ pub struct Args {
     /// Cube lookups trilinear, the mip level chosen from each reflected ray's footprint.
     #[arg(long)]
     pub trilinear: bool,
-    /// Make the sphere map for a camera at this eye position (looking at the same target)
-    /// instead of the rendering camera: shows how a sphere map goes stale when the view turns.
+    /// Make the sphere map for the view from this eye position x,y,z (looking at the same
+    /// target) instead of the rendering camera's, and reuse it: shows how a sphere map goes
+    /// stale when the view turns.
     #[arg(long, value_parser = scene_input::parse_vec3, allow_hyphen_values = true)]
-    pub sphere_from_eye: Option<glam::Vec3>,
+    pub sphere_from_view: Option<glam::Vec3>,
     /// Reflection bounces for --mapping raytrace.
     #[arg(long, default_value_t = 8)]
     pub max_depth: u32,
-    /// With --mapping cube: give each object its own cube map ray traced from its centre,
-    /// itself left out (brings back reflections of the other objects).
-    #[arg(long)]
-    pub probe_at_centre: bool,
+    /// With --mapping cube and `centre`: give each object its own cube map ray traced from the
+    /// centre of its bounds, itself left out (brings back reflections of the other objects).
+    #[arg(long, value_parser = parse_probe_at)]
+    pub probe_at: Option<ProbeAt>,
     /// Output image (PNG and JPEG tone-mapped, HDR and EXR linear).
     #[arg(short, long, default_value = "render.png")]
     pub output: String,
@@ -78,6 +80,20 @@ pub struct Args {
     /// Tone curve for PNG and JPEG: none, reinhard or aces.
     #[arg(long, default_value = "none")]
     pub tonemap: Tonemap,
+}
+
+/// Where `--probe-at` takes its probes.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum ProbeAt {
+    /// The centre of each object's bounds.
+    Centre,
+}
+
+fn parse_probe_at(s: &str) -> Result<ProbeAt, String> {
+    match s {
+        "centre" | "center" => Ok(ProbeAt::Centre),
+        _ => Err(format!("expected centre, got '{s}'")),
+    }
 }
 
 /// Runs the render.
@@ -97,13 +113,13 @@ pub fn run(a: Args, quiet: bool) -> Result<()> {
     let started = std::time::Instant::now();
     let loaded = scene_input::load(&a.scene, a.size)?;
     let camera = loaded.camera.clone();
-    let sphere_from_view = a.sphere_from_eye.map(|eye| {
+    let sphere_from_view = a.sphere_from_view.map(|eye| {
         let mut c = loaded.camera.clone();
         c.eye = eye;
         c
     });
     if let Some(c) = &sphere_from_view {
-        c.validate("--sphere-from-eye")?;
+        c.validate("--sphere-from-view")?;
     }
     let opts = RenderOptions {
         mapping: a.mapping,
@@ -116,7 +132,7 @@ pub fn run(a: Args, quiet: bool) -> Result<()> {
         trilinear: a.trilinear,
         sphere_from_view,
         max_depth: a.max_depth,
-        probe_at_centre: a.probe_at_centre,
+        probe_at_centre: a.probe_at == Some(ProbeAt::Centre),
     };
     let load_seconds = started.elapsed().as_secs_f64();
     let bar = Progress::new(camera.height as u64, "rendering", quiet);

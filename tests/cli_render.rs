@@ -410,6 +410,44 @@ fn probe_compare_and_demo_work_from_the_command_line() {
         &["demo", "-q", "-o", "demo", "--size", "48x36", "--spp", "1"],
         d,
     );
+    // the demo's scene, rendered with probes from each object's centre and with a sphere map
+    // made for another view: both differ from the plain mappings
+    let scene = d.join("demo/scene.toml").display().to_string();
+    let base = [
+        "render",
+        "-q",
+        "--scene",
+        scene.as_str(),
+        "--size",
+        "48x36",
+        "--spp",
+        "1",
+    ];
+    for (out, extra) in [
+        ("cube.png", vec!["--mapping", "cube"]),
+        (
+            "probe.png",
+            vec!["--mapping", "cube", "--probe-at", "centre"],
+        ),
+        ("sphere.png", vec!["--mapping", "sphere"]),
+        (
+            "stale.png",
+            vec!["--mapping", "sphere", "--sphere-from-view", "5,1.6,0"],
+        ),
+    ] {
+        let mut args = base.to_vec();
+        args.extend(extra);
+        args.extend(["-o", out]);
+        ok(&args, d);
+    }
+    let differs = |a: &str, b: &str| {
+        let out = ok(&["compare", a, b, "--json"], d);
+        let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+        v["stats"]["mean_abs"].as_f64().unwrap()
+    };
+    assert!(differs("cube.png", "probe.png") > 0.001);
+    assert!(differs("sphere.png", "stale.png") > 0.001);
+    bad(&["render", "--probe-at", "middle"], d, "middle", "centre");
     let html = std::fs::read_to_string(d.join("demo/index.html")).unwrap();
     for f in [
         "raytraced.png",
