@@ -35,7 +35,7 @@ mod write;
 pub use error::{IoError, LayoutError, UnknownName};
 pub use layout::{detect_layout, env_to_image, image_to_env, Layout};
 pub use openexr::ExrCompression;
-pub use read::{expand_faces, read_env, read_image, ReadOptions};
+pub use read::{decode_image, expand_faces, read_env, read_image, ReadOptions};
 pub use tonemap::Tonemap;
 pub use write::{
     check_output_not_input, format_from_path, write_env, write_image, Format, WriteOptions,

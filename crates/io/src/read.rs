@@ -113,12 +113,30 @@ pub fn read_image(path: &Path, max_texels: u64) -> Result<Image, IoError> {
     };
     let mut bytes = head;
     file.read_to_end(&mut bytes).map_err(read_error)?;
+    decode_kind(kind, &bytes, path, max_texels)
+}
+
+fn decode_kind(kind: Kind, bytes: &[u8], path: &Path, max_texels: u64) -> Result<Image, IoError> {
     match kind {
-        Kind::Hdr => hdr::read(&bytes, path, max_texels),
-        Kind::Png => ldr::read_png(&bytes, path, max_texels),
-        Kind::Jpeg => ldr::read_jpeg(&bytes, path, max_texels),
-        Kind::Exr => openexr::read(&bytes, path, max_texels),
+        Kind::Hdr => hdr::read(bytes, path, max_texels),
+        Kind::Png => ldr::read_png(bytes, path, max_texels),
+        Kind::Jpeg => ldr::read_jpeg(bytes, path, max_texels),
+        Kind::Exr => openexr::read(bytes, path, max_texels),
     }
+}
+
+/// Decodes an image held in memory (HDR, EXR, PNG or JPEG, told by its content; `name` is
+/// where it came from, for messages and as the extension to fall back on), exactly as
+/// [`read_image`] decodes a file.
+pub fn decode_image(bytes: &[u8], name: &Path, max_texels: u64) -> Result<Image, IoError> {
+    if bytes.is_empty() {
+        return Err(IoError::corrupt(name, "the image is empty"));
+    }
+    let kind = kind_of(bytes, name).ok_or_else(|| IoError::UnknownFormat {
+        path: name.to_path_buf(),
+        message: "not an HDR, EXR, PNG or JPEG image".to_string(),
+    })?;
+    decode_kind(kind, bytes, name, max_texels)
 }
 
 /// Reads an environment map: six cube faces through a `{face}` pattern, or one image in

@@ -37,68 +37,10 @@ pub fn load_texture(path: &Path) -> Result<Image, SceneError> {
 }
 
 /// Decodes a PNG or JPEG held in memory (`name` says where it came from, for errors) to a
-/// linear-light image: 8- and 16-bit colour through the sRGB curve, alpha linear.
+/// linear-light image, as `mirrorball_io` decodes files: 8- and 16-bit colour through the
+/// sRGB curve, alpha linear.
 pub fn decode_texture(bytes: &[u8], name: &Path) -> Result<Image, SceneError> {
-    let fail = |message: String| SceneError::Texture {
-        path: name.to_path_buf(),
-        message,
-    };
-    let format =
-        image::guess_format(bytes).map_err(|_| fail("not a PNG or JPEG image".to_string()))?;
-    if !matches!(format, image::ImageFormat::Png | image::ImageFormat::Jpeg) {
-        return Err(fail(format!(
-            "{format:?} images are not supported (PNG or JPEG only)"
-        )));
-    }
-    let mut reader = image::ImageReader::with_format(std::io::Cursor::new(bytes), format);
-    let mut limits = image::Limits::default();
-    limits.max_image_width = Some(1 << 16);
-    limits.max_image_height = Some(1 << 16);
-    limits.max_alloc = Some(MAX_TEXTURE_TEXELS * 8);
-    reader.limits(limits);
-    let img = reader.decode().map_err(|e| fail(e.to_string()))?;
-    let (w, h) = (img.width(), img.height());
-    if w as u64 * h as u64 > MAX_TEXTURE_TEXELS {
-        return Err(fail(format!(
-            "{w}x{h} texels is over the limit of {MAX_TEXTURE_TEXELS}"
-        )));
-    }
-    let texels: Vec<Vec4> = if matches!(
-        img.color(),
-        image::ColorType::L16
-            | image::ColorType::La16
-            | image::ColorType::Rgb16
-            | image::ColorType::Rgba16
-    ) {
-        let lut = mirrorball_io::srgb::lut16();
-        img.into_rgba16()
-            .pixels()
-            .map(|p| {
-                let [r, g, b, a] = p.0;
-                Vec4::new(
-                    lut[r as usize],
-                    lut[g as usize],
-                    lut[b as usize],
-                    a as f32 / 65535.0,
-                )
-            })
-            .collect()
-    } else {
-        let lut = mirrorball_io::srgb::lut8();
-        img.into_rgba8()
-            .pixels()
-            .map(|p| {
-                let [r, g, b, a] = p.0;
-                Vec4::new(
-                    lut[r as usize],
-                    lut[g as usize],
-                    lut[b as usize],
-                    a as f32 / 255.0,
-                )
-            })
-            .collect()
-    };
-    Image::from_texels(w, h, texels).ok_or_else(|| fail("decoded size mismatch".to_string()))
+    mirrorball_io::decode_image(bytes, name, MAX_TEXTURE_TEXELS).map_err(SceneError::Image)
 }
 
 /// The bilinear, repeating sample of `image` at `uv` (`v = 0` the top row; see the module
@@ -214,6 +156,10 @@ mod tests {
         assert!((t.y - 0.2158605).abs() < 1e-5, "{t}"); // sRGB 128 -> 0.2158605
         assert!((d.get(1, 0).w - 128.0 / 255.0).abs() < 1e-6);
         let e = decode_texture(b"not an image", Path::new("m.glb#image1")).unwrap_err();
-        assert!(e.to_string().starts_with("texture m.glb#image1: "), "{e}");
+        let e = e.to_string();
+        assert!(
+            e.starts_with("m.glb#image1: not an HDR, EXR, PNG or JPEG"),
+            "{e}"
+        );
     }
 }
