@@ -121,9 +121,10 @@ pub fn load_environment(
     Ok(Environment::new(map, orientation))
 }
 
-/// A built-in environment as a 2048 x 1024 lat-long (2 x 2 samples per texel).
+/// A built-in environment as a 2048 x 1024 lat-long, sampled at the texel centres (the
+/// built-ins' edges are soft enough for that).
 pub fn builtin_map(p: Procedural) -> mirrorball_core::EnvMap {
-    p.render(Projection::LatLong, 1024, 2, &Orientation::default())
+    p.render(Projection::LatLong, 1024, 1, &Orientation::default())
 }
 
 /// Loads everything `args` names.

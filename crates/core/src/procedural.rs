@@ -36,6 +36,33 @@ fn smoothstep(e0: f64, e1: f64, x: f64) -> f64 {
     t * t * (3.0 - 2.0 * t)
 }
 
+/// A checker of unit squares, 1 where `floor(x) + floor(z)` is even and 0 where it is odd,
+/// averaged over a `w` x `w` box (the integral of the square wave in closed form).
+fn filtered_checker(x: f64, z: f64, w: f64) -> f64 {
+    // the integral of the square wave s(t) = +1 on [0, 1), -1 on [1, 2), period 2, is the
+    // triangle wave tri(t) = 1 - |((t mod 2) - 1)| ... shifted; box average over [t - w/2, t + w/2]
+    let tri = |t: f64| {
+        let m = t.rem_euclid(2.0);
+        if m < 1.0 {
+            m
+        } else {
+            2.0 - m
+        }
+    };
+    let avg = |t: f64| {
+        if w < 1e-9 {
+            if t.rem_euclid(2.0) < 1.0 {
+                1.0
+            } else {
+                -1.0
+            }
+        } else {
+            (tri(t + w * 0.5) - tri(t - w * 0.5)) / w
+        }
+    };
+    0.5 + 0.5 * avg(x) * avg(z)
+}
+
 fn sky(d: DVec3) -> DVec3 {
     let horizon = DVec3::new(0.85, 0.9, 1.0);
     let zenith = DVec3::new(0.18, 0.36, 0.85);
@@ -46,13 +73,14 @@ fn sky(d: DVec3) -> DVec3 {
         horizon.lerp(zenith, t)
     } else {
         // ground plane one unit below the viewer, in 1 x 1 checks, fading into haze far away
-        let p = d * (-1.0 / d.y.min(-1e-9));
-        let check = ((p.x.floor() + p.z.floor()) as i64).rem_euclid(2) == 0;
-        let ground = if check {
-            DVec3::new(0.30, 0.22, 0.14)
-        } else {
-            DVec3::new(0.12, 0.10, 0.08)
-        };
+        let dy = d.y.min(-1e-9);
+        let p = d * (-1.0 / dy);
+        // the checker box-filtered over about one texel of a 2048-wide lat-long (0.003 rad
+        // seen at distance 1/|dy|, stretched by 1/|dy| along the view), so that sampling it
+        // once per texel does not alias
+        let w = (0.003 / (dy * dy)).min(1e3);
+        let a = filtered_checker(p.x, p.z, w);
+        let ground = DVec3::new(0.12, 0.10, 0.08).lerp(DVec3::new(0.30, 0.22, 0.14), a);
         let haze = smoothstep(0.0, 0.25, -d.y);
         DVec3::new(0.35, 0.35, 0.38).lerp(ground, haze)
     };
@@ -68,11 +96,16 @@ fn sky(d: DVec3) -> DVec3 {
         if da > PI {
             da = 2.0 * PI - da;
         }
-        if da < 8f64.to_radians()
-            && elevation > -0.5f64.to_radians()
-            && elevation < 14f64.to_radians()
-        {
-            c = col;
+        // edges 0.2 degrees soft (about a texel of a 2048-wide lat-long), so one sample per
+        // texel does not alias them
+        let soft = 0.2f64.to_radians();
+        let inside = |x: f64, lo: f64, hi: f64| {
+            smoothstep(lo - soft, lo, x) * (1.0 - smoothstep(hi, hi + soft, x))
+        };
+        let w = inside(-da, -8f64.to_radians(), 8f64.to_radians())
+            * inside(elevation, -0.5f64.to_radians(), 14f64.to_radians());
+        if w > 0.0 {
+            c = c.lerp(col, w);
         }
     }
     // sun: a 2-degree disc with a soft edge, plus a glow
@@ -156,6 +189,24 @@ impl Procedural {
             });
             sum / wsum as f32
         })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn filtered_checker_is_the_checker_when_sharp_and_grey_when_wide() {
+        for (x, z) in [(0.5, 0.5), (1.5, 0.5), (0.5, 1.5), (-0.5, 0.5), (2.3, -3.7)] {
+            let even = ((f64::floor(x) + f64::floor(z)) as i64).rem_euclid(2) == 0;
+            let c = filtered_checker(x, z, 1e-4);
+            assert!(
+                (c - if even { 1.0 } else { 0.0 }).abs() < 1e-9,
+                "({x}, {z}) -> {c}"
+            );
+            assert!((filtered_checker(x, z, 40.0) - 0.5).abs() < 0.05);
+        }
     }
 }
 
