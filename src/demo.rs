@@ -133,7 +133,7 @@ pub fn run(a: Args, quiet: bool) -> Result<()> {
         background: Background::Env,
         ..RenderOptions::default()
     };
-    let mut stale_view = loaded.camera.clone();
+    let mut stale_view = loaded.camera;
     stale_view.eye = Vec3::new(5.2, 1.6, 0.0);
     let shots = [
         Shot {

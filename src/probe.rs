@@ -67,16 +67,16 @@ pub fn run(a: Args, quiet: bool) -> Result<()> {
     let to = a.to.projection();
     let rows = to.image_size(a.size).1 as u64;
     let bar = Progress::new(rows, "probing", quiet);
-    let map = mirrorball_cpu::probe(
-        &loaded.geometry,
-        &loaded.environment,
+    let spec = mirrorball_cpu::ProbeSpec {
         at,
-        to,
-        a.size,
-        a.spp,
-        a.max_depth,
-        &|n| bar.inc(n),
-    );
+        projection: to,
+        size: a.size,
+        spp: a.spp,
+        max_depth: a.max_depth,
+    };
+    let map = mirrorball_cpu::probe(&loaded.geometry, &loaded.environment, &spec, &|n| {
+        bar.inc(n)
+    });
     bar.finish();
     let wopts = WriteOptions {
         exposure: a.exposure,

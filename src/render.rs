@@ -112,9 +112,9 @@ pub fn run(a: Args, quiet: bool) -> Result<()> {
     mirrorball_io::format_from_path(Path::new(&a.output))?;
     let started = std::time::Instant::now();
     let loaded = scene_input::load(&a.scene, a.size)?;
-    let camera = loaded.camera.clone();
+    let camera = loaded.camera;
     let sphere_from_view = a.sphere_from_view.map(|eye| {
-        let mut c = loaded.camera.clone();
+        let mut c = loaded.camera;
         c.eye = eye;
         c
     });

@@ -197,7 +197,7 @@ pub fn load(args: &SceneArgs, size: Option<(u32, u32)>) -> Result<Loaded> {
         // no camera in the files: frame the scene for the image's own aspect ratio
         Camera::framing(&geometry.bounds(), args.fov.unwrap_or(40.0), w, h)
     } else {
-        scene.camera.clone()
+        scene.camera
     };
     camera.width = w;
     camera.height = h;

@@ -192,24 +192,6 @@ impl Procedural {
     }
 }
 
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn filtered_checker_is_the_checker_when_sharp_and_grey_when_wide() {
-        for (x, z) in [(0.5, 0.5), (1.5, 0.5), (0.5, 1.5), (-0.5, 0.5), (2.3, -3.7)] {
-            let even = ((f64::floor(x) + f64::floor(z)) as i64).rem_euclid(2) == 0;
-            let c = filtered_checker(x, z, 1e-4);
-            assert!(
-                (c - if even { 1.0 } else { 0.0 }).abs() < 1e-9,
-                "({x}, {z}) -> {c}"
-            );
-            assert!((filtered_checker(x, z, 40.0) - 0.5).abs() < 0.05);
-        }
-    }
-}
-
 impl fmt::Display for Procedural {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         write!(f, "builtin:{}", self.name())
@@ -225,5 +207,23 @@ impl FromStr for Procedural {
             .into_iter()
             .find(|p| p.name() == name)
             .ok_or_else(|| format!("unknown built-in environment '{s}' (expected builtin:sky, builtin:smooth or builtin:grid)"))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn filtered_checker_is_the_checker_when_sharp_and_grey_when_wide() {
+        for (x, z) in [(0.5, 0.5), (1.5, 0.5), (0.5, 1.5), (-0.5, 0.5), (2.3, -3.7)] {
+            let even = ((f64::floor(x) + f64::floor(z)) as i64).rem_euclid(2) == 0;
+            let c = filtered_checker(x, z, 1e-4);
+            assert!(
+                (c - if even { 1.0 } else { 0.0 }).abs() < 1e-9,
+                "({x}, {z}) -> {c}"
+            );
+            assert!((filtered_checker(x, z, 40.0) - 0.5).abs() < 0.05);
+        }
     }
 }

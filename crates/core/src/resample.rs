@@ -178,7 +178,8 @@ pub fn resample(
     };
     // a lat-long output's texel centres from per-row and per-column sines and cosines
     let (ow, oh) = to.image_size(size);
-    let (rows, cols): (Vec<(f64, f64)>, Vec<(f64, f64)>) = if to == Projection::LatLong {
+    type SinCos = Vec<(f64, f64)>;
+    let (rows, cols): (SinCos, SinCos) = if to == Projection::LatLong {
         (
             (0..oh)
                 .map(|j| (std::f64::consts::PI * (j as f64 + 0.5) / oh as f64).sin_cos())

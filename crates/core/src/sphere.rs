@@ -21,7 +21,7 @@ use glam::DVec3;
 #[inline]
 pub fn dir_to_st(r: DVec3) -> Option<(f64, f64)> {
     let q = r.x * r.x + r.y * r.y + (r.z + 1.0) * (r.z + 1.0);
-    if !(q > 0.0) {
+    if q.is_nan() || q <= 0.0 {
         return None;
     }
     let m = 2.0 * q.sqrt();

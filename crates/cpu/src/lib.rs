@@ -22,4 +22,4 @@ pub use environment::Environment;
 pub use error::RenderError;
 pub use geometry::{Geometry, Object, SurfacePoint};
 pub use options::{Background, Mapping, RenderOptions};
-pub use render::{probe, render, Rendered};
+pub use render::{probe, render, ProbeSpec, Rendered};

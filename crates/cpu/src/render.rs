@@ -115,20 +115,37 @@ pub fn render(
     })
 }
 
-/// A cube map seen from `at` in the scene, each texel ray traced from there (up to
-/// `max_depth` bounces): the lecture's "cube map rendered from the centre of the object",
-/// generalised to every projection. `spp` stratified rays per texel (1: the exact centre).
-/// Texels outside a disc map's disc are black with alpha 0.
+/// What [`probe`] makes.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ProbeSpec {
+    /// Where the probe sits.
+    pub at: Vec3,
+    /// Its projection.
+    pub projection: Projection,
+    /// Its size (face edge, lat-long height, square edge).
+    pub size: u32,
+    /// Stratified rays per texel (1: each texel's exact centre).
+    pub spp: u32,
+    /// Reflection bounces of the rays.
+    pub max_depth: u32,
+}
+
+/// An environment map seen from `spec.at` in the scene, each texel ray traced from there: the
+/// lecture's "cube map rendered from the centre of the object", in any projection. Texels
+/// outside a disc map's disc are black with alpha 0.
 pub fn probe(
     geo: &Geometry,
     env: &Environment,
-    at: Vec3,
-    to: Projection,
-    size: u32,
-    spp: u32,
-    max_depth: u32,
+    spec: &ProbeSpec,
     progress: &(dyn Fn(u64) + Sync),
 ) -> EnvMap {
+    let ProbeSpec {
+        at,
+        projection: to,
+        size,
+        spp,
+        max_depth,
+    } = *spec;
     let opts = RenderOptions {
         mapping: Mapping::Raytrace,
         max_depth,
@@ -198,16 +215,14 @@ fn object_probes(geo: &Geometry, env: &Environment, opts: &RenderOptions) -> Vec
             let sub = geo.without(k);
             let centre = geo.mesh(k).bounds().center();
             let size = opts.cube_size.max(1);
-            let map = probe(
-                &sub,
-                env,
-                centre,
-                Projection::Cube,
+            let spec = ProbeSpec {
+                at: centre,
+                projection: Projection::Cube,
                 size,
-                1,
-                opts.max_depth,
-                &|_| {},
-            );
+                spp: 1,
+                max_depth: opts.max_depth,
+            };
+            let map = probe(&sub, env, &spec, &|_| {});
             map.with_mips()
         })
         .collect()

@@ -6,9 +6,19 @@ use mirrorball_core::{
     ResampleOptions, TexCoord,
 };
 use mirrorball_cpu::{
-    probe, render, Background, Environment, Geometry, Mapping, Object, RenderOptions,
+    probe, render, Background, Environment, Geometry, Mapping, Object, ProbeSpec, RenderOptions,
 };
 use mirrorball_scene::{primitives, Camera, Material};
+
+fn spec(at: Vec3, projection: Projection, size: u32, spp: u32) -> ProbeSpec {
+    ProbeSpec {
+        at,
+        projection,
+        size,
+        spp,
+        max_depth: 8,
+    }
+}
 
 fn env() -> Environment {
     let map = Procedural::Smooth.render(Projection::LatLong, 512, 1, &Orientation::default());
@@ -184,7 +194,7 @@ fn probe_of_an_empty_scene_is_the_converted_environment() {
         (Projection::Sphere, 512),
         (Projection::LatLong, 512),
     ] {
-        let p = probe(&geo, &e, Vec3::ZERO, to, size, 1, 8, &|_| {});
+        let p = probe(&geo, &e, &spec(Vec3::ZERO, to, size, 1), &|_| {});
         let c = resample(e.map(), to, size, &ResampleOptions::default(), &|_| {});
         let worst = p
             .base()
@@ -242,7 +252,7 @@ fn probe_inside_a_box_sees_the_walls() {
     let geo = Geometry::new(objects, |k| format!("wall {k}")).unwrap();
     let at = Vec3::new(1.0, 2.0, -0.5);
     let n = 32;
-    let p = probe(&geo, &env(), at, Projection::Cube, n, 1, 8, &|_| {});
+    let p = probe(&geo, &env(), &spec(at, Projection::Cube, n, 1), &|_| {});
     let mut wrong = 0;
     for face in 0..6u8 {
         for j in 0..n {
@@ -291,11 +301,7 @@ fn disc_probes_leave_the_outside_empty() {
     let p = probe(
         &geo,
         &env(),
-        Vec3::ZERO,
-        Projection::Angular,
-        16,
-        4,
-        8,
+        &spec(Vec3::ZERO, Projection::Angular, 16, 4),
         &|_| {},
     );
     assert_eq!(p.base().get(0, 0), Vec4::ZERO);
