@@ -1,0 +1,94 @@
+//! Opening a headless GPU device.
+
+use thiserror::Error;
+
+/// What stops GPU work.
+#[derive(Debug, Error)]
+pub enum GpuError {
+    /// No adapter: no Vulkan or OpenGL driver that wgpu can use.
+    #[error(
+        "no GPU adapter found (no Vulkan or OpenGL driver wgpu can use): render on the CPU \
+         (leave out --gpu), or install Mesa's software Vulkan driver lavapipe (Debian: \
+         apt-get install mesa-vulkan-drivers)"
+    )]
+    NoAdapter(#[source] wgpu::RequestAdapterError),
+    /// The adapter refused to open a device.
+    #[error("the GPU adapter {adapter} refused to open a device: {source}")]
+    Device {
+        /// The adapter's name.
+        adapter: String,
+        /// Why.
+        #[source]
+        source: wgpu::RequestDeviceError,
+    },
+    /// The work does not fit the device.
+    #[error("{0}")]
+    Limits(String),
+    /// The device was lost or a wait failed.
+    #[error("the GPU device failed: {0}")]
+    Lost(String),
+}
+
+/// A headless GPU device and its queue.
+pub struct Gpu {
+    /// The device.
+    pub device: wgpu::Device,
+    /// Its queue.
+    pub queue: wgpu::Queue,
+    /// What the adapter says of itself.
+    pub info: wgpu::AdapterInfo,
+}
+
+impl Gpu {
+    /// Opens the first adapter wgpu finds, Vulkan before OpenGL, preferring a real GPU.
+    pub fn new() -> Result<Gpu, GpuError> {
+        // Vulkan first; OpenGL (through EGL) only when no Vulkan adapter answers
+        let mut last = None;
+        let mut found = None;
+        for backends in [wgpu::Backends::VULKAN, wgpu::Backends::GL] {
+            let mut desc = wgpu::InstanceDescriptor::new_without_display_handle();
+            desc.backends = backends;
+            let instance = wgpu::Instance::new(desc);
+            let options = wgpu::RequestAdapterOptions {
+                power_preference: wgpu::PowerPreference::HighPerformance,
+                ..wgpu::RequestAdapterOptions::default()
+            };
+            match pollster::block_on(instance.request_adapter(&options)) {
+                Ok(a) => {
+                    found = Some(a);
+                    break;
+                }
+                Err(e) => last = Some(e),
+            }
+        }
+        let adapter = match (found, last) {
+            (Some(a), _) => a,
+            (None, Some(e)) => return Err(GpuError::NoAdapter(e)),
+            (None, None) => unreachable!("two backends were tried"),
+        };
+        let info = adapter.get_info();
+        let (device, queue) = pollster::block_on(adapter.request_device(&wgpu::DeviceDescriptor {
+            label: Some("mirrorball"),
+            required_features: wgpu::Features::empty(),
+            required_limits: wgpu::Limits::downlevel_defaults().using_resolution(adapter.limits()),
+            ..wgpu::DeviceDescriptor::default()
+        }))
+        .map_err(|source| GpuError::Device {
+            adapter: info.name.clone(),
+            source,
+        })?;
+        Ok(Gpu {
+            device,
+            queue,
+            info,
+        })
+    }
+
+    /// Blocks until the queue's work is done.
+    pub fn wait(&self) -> Result<(), GpuError> {
+        self.device
+            .poll(wgpu::PollType::wait_indefinitely())
+            .map(|_| ())
+            .map_err(|e| GpuError::Lost(e.to_string()))
+    }
+}

@@ -1,0 +1,15 @@
+//! mirrorball-gpu: environment mapping on the GPU through wgpu.
+//!
+//! [`Gpu`] opens a headless device (Vulkan, or OpenGL through EGL) without a window; with no
+//! adapter at all it says so and suggests the CPU renderer or Mesa's lavapipe. [`CubeSampler`]
+//! uploads a cube map exactly as mirrorball stores it (faces +X, -X, +Y, -Y, +Z, -Z as the six
+//! layers of a cube texture, rows top first) and samples it in directions with the GPU's own
+//! cube sampler: the check that mirrorball's face table is the one GPUs use.
+
+#![deny(missing_docs)]
+
+mod cube_sampler;
+mod device;
+
+pub use cube_sampler::CubeSampler;
+pub use device::{Gpu, GpuError};
