@@ -49,6 +49,9 @@ pub fn report(e: &anyhow::Error) -> ExitCode {
             // every scene and render error is about the files and options given
             || c.downcast_ref::<mirrorball_scene::SceneError>().is_some()
             || c.downcast_ref::<mirrorball_cpu::RenderError>().is_some()
+            || c.downcast_ref::<mirrorball_gpu::GpuError>().is_some_and(|g| {
+                matches!(g, mirrorball_gpu::GpuError::Limits(_))
+            })
     });
     ExitCode::from(if bad_input { 2 } else { 1 })
 }

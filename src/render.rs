@@ -71,6 +71,11 @@ pub struct Args {
     /// centre of its bounds, itself left out (brings back reflections of the other objects).
     #[arg(long, value_parser = parse_probe_at)]
     pub probe_at: Option<ProbeAt>,
+    /// Draw on the GPU through wgpu with the lecture's GLSL shaders (sphere and cube mapping,
+    /// per vertex or per pixel; one sample per pixel, --spp is not used) instead of the CPU ray
+    /// caster.
+    #[arg(long)]
+    pub gpu: bool,
     /// Output image (PNG and JPEG tone-mapped, HDR and EXR linear).
     #[arg(short, long, default_value = "render.png")]
     pub output: String,
@@ -80,6 +85,95 @@ pub struct Args {
     /// Tone curve for PNG and JPEG: none, reinhard or aces.
     #[arg(long, default_value = "none")]
     pub tonemap: Tonemap,
+}
+
+/// `render --gpu`: the same scene, camera and maps drawn by the GPU renderer; pixels no object
+/// covers get the same background as on the CPU.
+fn render_gpu(
+    a: &Args,
+    loaded: &scene_input::Loaded,
+    opts: &RenderOptions,
+    quiet: bool,
+) -> Result<()> {
+    use mirrorball_gpu::{GpuMapping, GpuRenderOptions};
+    let mapping = match opts.mapping {
+        Mapping::Sphere => GpuMapping::Sphere,
+        Mapping::Cube => GpuMapping::Cube,
+        m => {
+            return usage(format!(
+                "--gpu draws sphere and cube mapping; --mapping {m} renders on the CPU (leave out --gpu)"
+            ))
+        }
+    };
+    if opts.probe_at_centre || opts.trilinear {
+        return usage("--gpu draws without probes or trilinear lookups (leave out --gpu for them)");
+    }
+    let gpu = mirrorball_gpu::Gpu::new()?;
+    let camera = loaded.camera;
+    let env = &loaded.environment;
+    let map = match mapping {
+        GpuMapping::Sphere => env.sphere_map_for(
+            opts.sphere_from_view.as_ref().unwrap_or(&camera),
+            opts.sphere_size,
+        ),
+        GpuMapping::Cube => env.cube_map(opts.cube_size),
+    };
+    let objects: Vec<_> = (0..loaded.geometry.len() as u32)
+        .map(|k| (loaded.geometry.mesh(k), loaded.geometry.material(k)))
+        .collect();
+    let background = match opts.background {
+        Background::Color(c) => Some(c),
+        Background::Env => None,
+    };
+    let started = std::time::Instant::now();
+    let mut image = mirrorball_gpu::render(
+        &gpu,
+        &objects,
+        &camera,
+        &map,
+        &GpuRenderOptions {
+            mapping,
+            per_vertex: opts.per_vertex,
+            background,
+        },
+    )?;
+    if background.is_none() {
+        let rays = camera.primary_rays();
+        for j in 0..camera.height {
+            for i in 0..camera.width {
+                if image.get(i, j).w == 0.0 {
+                    let d = rays.ray(i as f32 + 0.5, j as f32 + 0.5).dir;
+                    image.set(i, j, env.lookup(d).truncate().extend(1.0));
+                }
+            }
+        }
+    }
+    if std::env::var_os("MIRRORBALL_TIMING").is_some() {
+        eprintln!(
+            "gpu {} ({:?}): frame and read back {:.1} ms",
+            gpu.info.name,
+            gpu.info.backend,
+            started.elapsed().as_secs_f64() * 1e3
+        );
+    }
+    let wopts = WriteOptions {
+        exposure: a.exposure,
+        tonemap: a.tonemap,
+        ..WriteOptions::default()
+    };
+    mirrorball_io::write_image(&image, Path::new(&a.output), &wopts)?;
+    if !quiet {
+        eprintln!(
+            "wrote {} ({}x{}, {} mapping{} on the GPU: {})",
+            a.output,
+            camera.width,
+            camera.height,
+            opts.mapping,
+            if opts.per_vertex { " per vertex" } else { "" },
+            gpu.info.name
+        );
+    }
+    Ok(())
 }
 
 /// Where `--probe-at` takes its probes.
@@ -135,6 +229,9 @@ pub fn run(a: Args, quiet: bool) -> Result<()> {
         probe_at_centre: a.probe_at == Some(ProbeAt::Centre),
     };
     let load_seconds = started.elapsed().as_secs_f64();
+    if a.gpu {
+        return render_gpu(&a, &loaded, &opts, quiet);
+    }
     let bar = Progress::new(camera.height as u64, "rendering", quiet);
     let done = mirrorball_cpu::render(
         &loaded.geometry,

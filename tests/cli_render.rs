@@ -476,3 +476,40 @@ fn probe_compare_and_demo_work_from_the_command_line() {
         "probes should beat the plain cube map"
     );
 }
+
+#[test]
+fn gpu_render_matches_the_cpu_render() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    if mirrorball_gpu::Gpu::new().is_err() && std::env::var_os("CI").is_none() {
+        eprintln!("skipping: no GPU adapter");
+        return;
+    }
+    for mapping in [
+        ["--mapping", "cube", "", ""],
+        ["--mapping", "sphere", "--per-vertex", ""],
+    ] {
+        let extra: Vec<&str> = mapping.iter().copied().filter(|s| !s.is_empty()).collect();
+        let mut cpu = vec![
+            "render", "-q", "--size", "96x72", "--spp", "1", "-o", "cpu.png",
+        ];
+        cpu.extend(&extra);
+        ok(&cpu, d);
+        let mut gpu = vec!["render", "-q", "--size", "96x72", "--gpu", "-o", "gpu.png"];
+        gpu.extend(&extra);
+        ok(&gpu, d);
+        let out = ok(&["compare", "cpu.png", "gpu.png", "--json"], d);
+        let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+        let mean = v["stats"]["mean_abs"].as_f64().unwrap();
+        assert!(
+            mean <= 1.0 / 255.0,
+            "{mapping:?}: GPU differs from CPU by {mean}"
+        );
+    }
+    bad(
+        &["render", "--gpu", "--mapping", "raytrace", "-o", "x.png"],
+        d,
+        "--gpu",
+        "raytrace",
+    );
+}

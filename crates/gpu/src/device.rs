@@ -37,6 +37,8 @@ pub struct Gpu {
     pub queue: wgpu::Queue,
     /// What the adapter says of itself.
     pub info: wgpu::AdapterInfo,
+    /// Whether 32-bit float textures can be filtered (otherwise maps are uploaded as 16-bit).
+    pub float32_filterable: bool,
 }
 
 impl Gpu {
@@ -67,9 +69,17 @@ impl Gpu {
             (None, None) => unreachable!("two backends were tried"),
         };
         let info = adapter.get_info();
+        let float32_filterable = adapter
+            .features()
+            .contains(wgpu::Features::FLOAT32_FILTERABLE);
+        let features = if float32_filterable {
+            wgpu::Features::FLOAT32_FILTERABLE
+        } else {
+            wgpu::Features::empty()
+        };
         let (device, queue) = pollster::block_on(adapter.request_device(&wgpu::DeviceDescriptor {
             label: Some("mirrorball"),
-            required_features: wgpu::Features::empty(),
+            required_features: features,
             required_limits: wgpu::Limits::downlevel_defaults().using_resolution(adapter.limits()),
             ..wgpu::DeviceDescriptor::default()
         }))
@@ -81,6 +91,7 @@ impl Gpu {
             device,
             queue,
             info,
+            float32_filterable,
         })
     }
 

@@ -10,6 +10,8 @@
 
 mod cube_sampler;
 mod device;
+mod renderer;
 
 pub use cube_sampler::CubeSampler;
 pub use device::{Gpu, GpuError};
+pub use renderer::{render, GpuMapping, GpuRenderOptions};

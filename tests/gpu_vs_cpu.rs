@@ -1,0 +1,156 @@
+//! The GPU renderer (the lecture's GLSL shaders through wgpu, on Mesa's lavapipe in CI) against
+//! the CPU renderer: the same scene, camera and maps give the same picture within 1/255 on the
+//! display-encoded output (silhouettes differ between rasterizing and ray casting).
+
+use glam::{Vec3, Vec4};
+use mirrorball_core::compare::{diff_stats, linear_to_srgb};
+use mirrorball_core::{Image, Orientation, Procedural, Projection};
+use mirrorball_cpu::{render, Background, Environment, Geometry, Mapping, Object, RenderOptions};
+use mirrorball_gpu::{Gpu, GpuMapping, GpuRenderOptions};
+use mirrorball_scene::{primitives, Blend, Camera, Material};
+
+fn gpu() -> Option<Gpu> {
+    match Gpu::new() {
+        Ok(g) => Some(g),
+        Err(e) if std::env::var_os("CI").is_none() => {
+            eprintln!("skipping the GPU test: {e}");
+            None
+        }
+        Err(e) => panic!("CI needs a GPU adapter (lavapipe): {e}"),
+    }
+}
+
+fn srgb(img: &Image) -> Image {
+    Image::from_fn(img.width(), img.height(), |i, j| {
+        let c = linear_to_srgb(img.get(i, j).truncate());
+        // 8-bit, as a PNG would hold it
+        (c * 255.0).round().extend(255.0) / 255.0
+    })
+}
+
+#[test]
+fn gpu_matches_cpu_for_each_mapping_and_blend() {
+    let Some(gpu) = gpu() else { return };
+    let map = Procedural::Sky.render(Projection::LatLong, 512, 1, &Orientation::default());
+    let env = Environment::new(map, Orientation::default());
+    let camera = Camera {
+        eye: Vec3::new(0.3, 0.8, 3.6),
+        target: Vec3::ZERO,
+        up: Vec3::Y,
+        fov_y_deg: 40.0,
+        width: 160,
+        height: 120,
+    };
+    let cube = env.cube_map(256);
+    let sphere = env.sphere_map_for(&camera, 256);
+    let mesh = primitives::sphere(64);
+    let blends = [
+        Blend::Env,
+        Blend::Add(0.4),
+        Blend::Mix(0.8),
+        Blend::Multiply,
+    ];
+    for (mapping, per_vertex) in [
+        (GpuMapping::Cube, false),
+        (GpuMapping::Cube, true),
+        (GpuMapping::Sphere, true),
+        (GpuMapping::Sphere, false),
+    ] {
+        for blend in blends {
+            let material = Material {
+                base_color: Vec4::new(0.8, 0.3, 0.1, 1.0),
+                blend,
+                ..Material::default()
+            };
+            let geo = Geometry::new(
+                vec![Object {
+                    mesh: mesh.clone(),
+                    material: material.clone(),
+                }],
+                |_| "sphere".into(),
+            )
+            .unwrap();
+            let opts = RenderOptions {
+                mapping: match mapping {
+                    GpuMapping::Cube => Mapping::Cube,
+                    GpuMapping::Sphere => Mapping::Sphere,
+                },
+                per_vertex,
+                background: Background::Color(Vec3::ZERO),
+                cube_size: 256,
+                sphere_size: 256,
+                ..RenderOptions::default()
+            };
+            let cpu = render(&geo, &camera, &env, &opts, &|_| {}).unwrap().image;
+            let map = match mapping {
+                GpuMapping::Cube => &cube,
+                GpuMapping::Sphere => &sphere,
+            };
+            let gpu_img = mirrorball_gpu::render(
+                &gpu,
+                &[(&mesh, &material)],
+                &camera,
+                map,
+                &GpuRenderOptions {
+                    mapping,
+                    per_vertex,
+                    background: Some(Vec3::ZERO),
+                },
+            )
+            .unwrap();
+            let s = diff_stats(&srgb(&cpu), &srgb(&gpu_img), 0.1, None).unwrap();
+            println!(
+                "{mapping:?} per vertex {per_vertex} {blend}: mean {:.5} ({:.2}/255), max {:.3}, over 0.1 {:.4}%",
+                s.mean_abs,
+                s.mean_abs * 255.0,
+                s.max,
+                s.over_threshold * 100.0
+            );
+            assert!(
+                s.mean_abs <= 1.0 / 255.0,
+                "{mapping:?} {per_vertex} {blend}: mean {}",
+                s.mean_abs
+            );
+            // silhouette pixels only: a rasterizer and a ray caster disagree on coverage there
+            assert!(
+                s.over_threshold < 0.02,
+                "{mapping:?} {per_vertex} {blend}: {s:?}"
+            );
+        }
+    }
+}
+
+#[test]
+fn gpu_picture_is_not_empty() {
+    let Some(gpu) = gpu() else { return };
+    let map = Procedural::Sky.render(Projection::LatLong, 256, 1, &Orientation::default());
+    let env = Environment::new(map, Orientation::default());
+    let camera = Camera {
+        eye: Vec3::new(0.0, 0.5, 3.6),
+        target: Vec3::ZERO,
+        up: Vec3::Y,
+        fov_y_deg: 40.0,
+        width: 96,
+        height: 64,
+    };
+    let mesh = primitives::sphere(32);
+    let img = mirrorball_gpu::render(
+        &gpu,
+        &[(&mesh, &Material::default())],
+        &camera,
+        &env.cube_map(64),
+        &GpuRenderOptions {
+            mapping: GpuMapping::Cube,
+            per_vertex: false,
+            background: Some(Vec3::new(1.0, 0.0, 1.0)),
+        },
+    )
+    .unwrap();
+    if let Ok(dir) = std::env::var("MIRRORBALL_GPU_PICTURE") {
+        mirrorball_io::write_image(&img, std::path::Path::new(&dir), &Default::default()).unwrap();
+    }
+    // the corner shows the clear colour, the centre the sphere's reflection of the sky
+    assert_eq!(img.get(0, 0), Vec4::new(1.0, 0.0, 1.0, 1.0));
+    let c = img.get(48, 32);
+    assert!(c.z > 0.2 && c.x < 0.9, "centre {c}");
+}
