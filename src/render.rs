@@ -76,6 +76,10 @@ pub struct Args {
     /// caster.
     #[arg(long)]
     pub gpu: bool,
+    /// With --gpu --mapping cube: compute the reflection in eye space and turn it to world
+    /// space (the lecture's first cube-mapping shader) instead of computing it in world space.
+    #[arg(long, requires = "gpu")]
+    pub cube_eye_space: bool,
     /// Output image (PNG and JPEG tone-mapped, HDR and EXR linear).
     #[arg(short, long, default_value = "render.png")]
     pub output: String,
@@ -98,6 +102,7 @@ fn render_gpu(
     use mirrorball_gpu::{GpuMapping, GpuRenderOptions};
     let mapping = match opts.mapping {
         Mapping::Sphere => GpuMapping::Sphere,
+        Mapping::Cube if a.cube_eye_space => GpuMapping::CubeEyeSpace,
         Mapping::Cube => GpuMapping::Cube,
         m => {
             return usage(format!(
@@ -116,7 +121,7 @@ fn render_gpu(
             opts.sphere_from_view.as_ref().unwrap_or(&camera),
             opts.sphere_size,
         ),
-        GpuMapping::Cube => env.cube_map(opts.cube_size),
+        GpuMapping::Cube | GpuMapping::CubeEyeSpace => env.cube_map(opts.cube_size),
     };
     let objects: Vec<_> = (0..loaded.geometry.len() as u32)
         .map(|k| (loaded.geometry.mesh(k), loaded.geometry.material(k)))

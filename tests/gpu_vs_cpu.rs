@@ -53,13 +53,20 @@ fn gpu_matches_cpu_for_each_mapping_and_blend() {
     for (mapping, per_vertex) in [
         (GpuMapping::Cube, false),
         (GpuMapping::Cube, true),
+        (GpuMapping::CubeEyeSpace, false),
+        (GpuMapping::CubeEyeSpace, true),
         (GpuMapping::Sphere, true),
         (GpuMapping::Sphere, false),
     ] {
-        for blend in blends {
+        for (blend, fresnel) in blends
+            .iter()
+            .map(|&b| (b, false))
+            .chain([(Blend::Mix(0.2), true)])
+        {
             let material = Material {
                 base_color: Vec4::new(0.8, 0.3, 0.1, 1.0),
                 blend,
+                fresnel,
                 ..Material::default()
             };
             let geo = Geometry::new(
@@ -72,7 +79,7 @@ fn gpu_matches_cpu_for_each_mapping_and_blend() {
             .unwrap();
             let opts = RenderOptions {
                 mapping: match mapping {
-                    GpuMapping::Cube => Mapping::Cube,
+                    GpuMapping::Cube | GpuMapping::CubeEyeSpace => Mapping::Cube,
                     GpuMapping::Sphere => Mapping::Sphere,
                 },
                 per_vertex,
@@ -83,7 +90,7 @@ fn gpu_matches_cpu_for_each_mapping_and_blend() {
             };
             let cpu = render(&geo, &camera, &env, &opts, &|_| {}).unwrap().image;
             let map = match mapping {
-                GpuMapping::Cube => &cube,
+                GpuMapping::Cube | GpuMapping::CubeEyeSpace => &cube,
                 GpuMapping::Sphere => &sphere,
             };
             let gpu_img = mirrorball_gpu::render(
@@ -100,7 +107,7 @@ fn gpu_matches_cpu_for_each_mapping_and_blend() {
             .unwrap();
             let s = diff_stats(&srgb(&cpu), &srgb(&gpu_img), 0.1, None).unwrap();
             println!(
-                "{mapping:?} per vertex {per_vertex} {blend}: mean {:.5} ({:.2}/255), max {:.3}, over 0.1 {:.4}%",
+                "{mapping:?} per vertex {per_vertex} {blend} fresnel {fresnel}: mean {:.2e} ({:.4}/255), max {:.3}, over 0.1 {:.4}%",
                 s.mean_abs,
                 s.mean_abs * 255.0,
                 s.max,
@@ -153,4 +160,40 @@ fn gpu_picture_is_not_empty() {
     assert_eq!(img.get(0, 0), Vec4::new(1.0, 0.0, 1.0, 1.0));
     let c = img.get(48, 32);
     assert!(c.z > 0.2 && c.x < 0.9, "centre {c}");
+}
+
+#[test]
+fn sizes_over_the_gpu_limits_are_clear_errors() {
+    let Some(gpu) = gpu() else { return };
+    let max = gpu.device.limits().max_texture_dimension_2d;
+    let map = Procedural::Smooth.render(Projection::Cube, 4, 1, &Orientation::default());
+    let camera = Camera {
+        eye: Vec3::new(0.0, 0.0, 3.0),
+        target: Vec3::ZERO,
+        up: Vec3::Y,
+        fov_y_deg: 40.0,
+        width: max + 1,
+        height: 8,
+    };
+    let mesh = primitives::sphere(8);
+    let opts = GpuRenderOptions {
+        mapping: GpuMapping::Cube,
+        per_vertex: false,
+        background: None,
+    };
+    let e = mirrorball_gpu::render(&gpu, &[(&mesh, &Material::default())], &camera, &map, &opts)
+        .expect_err("an image wider than the GPU allows");
+    assert!(e.to_string().contains("over this GPU's limit"), "{e}");
+    // a sphere map where a cube map is needed
+    let sphere = Procedural::Smooth.render(Projection::Sphere, 8, 1, &Orientation::default());
+    let camera = Camera { width: 8, ..camera };
+    let e = mirrorball_gpu::render(
+        &gpu,
+        &[(&mesh, &Material::default())],
+        &camera,
+        &sphere,
+        &opts,
+    )
+    .expect_err("cube mapping with a sphere map");
+    assert!(e.to_string().contains("needs a cube map"), "{e}");
 }

@@ -95,10 +95,14 @@ impl Gpu {
         })
     }
 
-    /// Blocks until the queue's work is done.
+    /// Blocks until the queue's work is done; a device that is lost, or takes over two minutes,
+    /// is an error rather than a hang.
     pub fn wait(&self) -> Result<(), GpuError> {
         self.device
-            .poll(wgpu::PollType::wait_indefinitely())
+            .poll(wgpu::PollType::Wait {
+                submission_index: None,
+                timeout: Some(std::time::Duration::from_secs(120)),
+            })
             .map(|_| ())
             .map_err(|e| GpuError::Lost(e.to_string()))
     }

@@ -16,8 +16,11 @@ use wgpu::util::DeviceExt;
 pub enum GpuMapping {
     /// The eye-space reflection into a sphere map.
     Sphere,
-    /// The world-space reflection into a cube map.
+    /// The world-space reflection into a cube map (the camera position from the view matrix).
     Cube,
+    /// The reflection computed in eye space and turned to world space before the cube lookup,
+    /// as the lecture's first cube-mapping shader does.
+    CubeEyeSpace,
 }
 
 /// Options of [`render`].
@@ -159,7 +162,7 @@ pub fn render(
 ) -> Result<Image, GpuError> {
     let want = match opts.mapping {
         GpuMapping::Sphere => Projection::Sphere,
-        GpuMapping::Cube => Projection::Cube,
+        GpuMapping::Cube | GpuMapping::CubeEyeSpace => Projection::Cube,
     };
     if env.projection() != want {
         return Err(GpuError::Limits(format!(
@@ -186,7 +189,7 @@ pub fn render(
     )?;
     let (sphere_view, cube_view) = match opts.mapping {
         GpuMapping::Sphere => (view(&env_tex, false), view(&dummy_cube, true)),
-        GpuMapping::Cube => (view(&dummy, false), view(&env_tex, true)),
+        GpuMapping::Cube | GpuMapping::CubeEyeSpace => (view(&dummy, false), view(&env_tex, true)),
     };
     let sampler = dev.create_sampler(&wgpu::SamplerDescriptor {
         label: Some("mirrorball bilinear"),

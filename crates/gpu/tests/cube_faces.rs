@@ -108,8 +108,8 @@ fn gpu_cube_sampling_follows_the_face_table() {
 fn a_cube_map_that_is_not_one_is_refused() {
     let Some(gpu) = gpu() else { return };
     let ll = EnvMap::new(Projection::LatLong, Image::new(8, 4, Vec4::ONE)).unwrap();
-    let e = CubeSampler::new(&gpu, &ll)
-        .err()
-        .expect("a lat-long is no cube map");
+    let Err(e) = CubeSampler::new(&gpu, &ll) else {
+        panic!("a lat-long is no cube map")
+    };
     assert!(e.to_string().contains("needs a cube map"), "{e}");
 }

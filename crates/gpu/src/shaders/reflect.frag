@@ -52,7 +52,17 @@ void main() {
         vec3 N = normalize(world_normal);
         if (dot(N, E) > 0.0) N = -N;
         cos_theta = -dot(N, E);
-        vec3 r = per_vertex ? reflected : reflect(E, N);
+        vec3 r;
+        if (per_vertex) {
+            r = reflected;
+        } else if (params.x > 1.5) {
+            vec3 e = normalize(eye_pos);
+            vec3 n = normalize(eye_normal);
+            if (dot(n, e) > 0.0) n = -n;
+            r = vec3(inverse(ViewMatrix) * vec4(reflect(e, n), 0.0));
+        } else {
+            r = reflect(E, N);
+        }
         env = textureLod(samplerCube(cubeMap, linearSampler), r, 0.0).rgb;
     }
     float k = params.w;

@@ -13,7 +13,8 @@ layout(set = 0, binding = 0) uniform Frame {
     mat4 NormalMatrix;      // inverse(transpose(mat3(ModelViewMatrix))), in a mat4
     mat4 ViewMatrix;
     vec4 base_color;
-    vec4 params;            // x: mapping (0 sphere, 1 cube), y: per vertex, z: blend, w: k
+    vec4 params;            // x: mapping (0 sphere, 1 cube in world space, 2 cube via eye
+                            // space), y: per vertex, z: blend, w: k
     vec4 flags;             // x: fresnel, y: mirror
 };
 
@@ -41,6 +42,14 @@ void main() {
         sphere_coord.s = r.x / m + 0.5;
         sphere_coord.t = r.y / m + 0.5;
         reflected = r;
+    } else if (params.x > 1.5) {
+        // cube mapping, the seed's first shader: the reflection in eye coordinates, then
+        // turned to world coordinates
+        vec3 e = normalize(eye_pos);
+        vec3 n = normalize(eye_normal);
+        reflected = reflect(e, n);
+        reflected = vec3(inverse(ViewMatrix) * vec4(reflected, 0.0));
+        sphere_coord = vec2(0.0);
     } else {
         // cube mapping in world space: camera position from the view matrix
         vec3 CameraPosition = -ViewMatrix[3].xyz * mat3(ViewMatrix);
