@@ -91,8 +91,8 @@ pub struct Args {
     pub tonemap: Tonemap,
 }
 
-/// `render --gpu`: the same scene, camera and maps drawn by the GPU renderer; pixels no object
-/// covers get the same background as on the CPU.
+/// `render --gpu`: the same scene, camera and maps drawn by the GPU renderer, the environment
+/// behind the objects drawn as a skybox from its cube map.
 fn render_gpu(
     a: &Args,
     loaded: &scene_input::Loaded,
@@ -131,28 +131,30 @@ fn render_gpu(
         Background::Env => None,
     };
     let started = std::time::Instant::now();
-    let mut image = mirrorball_gpu::render(
+    // the sky behind the objects: the environment's cube map (the one reflected, when cube
+    // mapping)
+    let sky = match (background, mapping) {
+        (Some(_), _) => None,
+        (None, GpuMapping::Sphere) => Some(env.cube_map(opts.cube_size)),
+        (None, _) => None,
+    };
+    let sky_map = match (background, mapping) {
+        (Some(_), _) => None,
+        (None, GpuMapping::Sphere) => sky.as_ref(),
+        (None, _) => Some(&map),
+    };
+    let image = mirrorball_gpu::render(
         &gpu,
         &objects,
         &camera,
         &map,
+        sky_map,
         &GpuRenderOptions {
             mapping,
             per_vertex: opts.per_vertex,
             background,
         },
     )?;
-    if background.is_none() {
-        let rays = camera.primary_rays();
-        for j in 0..camera.height {
-            for i in 0..camera.width {
-                if image.get(i, j).w == 0.0 {
-                    let d = rays.ray(i as f32 + 0.5, j as f32 + 0.5).dir;
-                    image.set(i, j, env.lookup(d).truncate().extend(1.0));
-                }
-            }
-        }
-    }
     if std::env::var_os("MIRRORBALL_TIMING").is_some() {
         eprintln!(
             "gpu {} ({:?}): frame and read back {:.1} ms",

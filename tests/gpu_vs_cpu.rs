@@ -98,6 +98,7 @@ fn gpu_matches_cpu_for_each_mapping_and_blend() {
                 &[(&mesh, &material)],
                 &camera,
                 map,
+                None,
                 &GpuRenderOptions {
                     mapping,
                     per_vertex,
@@ -146,6 +147,7 @@ fn gpu_picture_is_not_empty() {
         &[(&mesh, &Material::default())],
         &camera,
         &env.cube_map(64),
+        None,
         &GpuRenderOptions {
             mapping: GpuMapping::Cube,
             per_vertex: false,
@@ -181,8 +183,15 @@ fn sizes_over_the_gpu_limits_are_clear_errors() {
         per_vertex: false,
         background: None,
     };
-    let e = mirrorball_gpu::render(&gpu, &[(&mesh, &Material::default())], &camera, &map, &opts)
-        .expect_err("an image wider than the GPU allows");
+    let e = mirrorball_gpu::render(
+        &gpu,
+        &[(&mesh, &Material::default())],
+        &camera,
+        &map,
+        None,
+        &opts,
+    )
+    .expect_err("an image wider than the GPU allows");
     assert!(e.to_string().contains("over this GPU's limit"), "{e}");
     // a sphere map where a cube map is needed
     let sphere = Procedural::Smooth.render(Projection::Sphere, 8, 1, &Orientation::default());
@@ -192,6 +201,7 @@ fn sizes_over_the_gpu_limits_are_clear_errors() {
         &[(&mesh, &Material::default())],
         &camera,
         &sphere,
+        None,
         &opts,
     )
     .expect_err("cube mapping with a sphere map");

@@ -151,15 +151,33 @@ fn blend_code(b: Blend) -> (f32, f32) {
     }
 }
 
+#[repr(C)]
+#[derive(Clone, Copy, bytemuck::Pod, bytemuck::Zeroable)]
+struct SkyUniforms {
+    world_from_clip: [[f32; 4]; 4],
+    camera_position: [f32; 4],
+}
+
 /// Draws `objects` (world-space meshes and their materials) seen by `camera`, reflecting `env`:
-/// an eye-space sphere map made for the camera, or a world-space cube map.
+/// an eye-space sphere map made for the camera, or a world-space cube map. Pixels no object
+/// covers show `sky` (a world-space cube map of the environment) when given, else
+/// `opts.background`.
 pub fn render(
     gpu: &Gpu,
     objects: &[(&Mesh, &Material)],
     camera: &Camera,
     env: &EnvMap,
+    sky: Option<&EnvMap>,
     opts: &GpuRenderOptions,
 ) -> Result<Image, GpuError> {
+    if let Some(s) = sky {
+        if s.projection() != Projection::Cube {
+            return Err(GpuError::Limits(format!(
+                "the skybox needs a cube map, got a {} map",
+                s.projection()
+            )));
+        }
+    }
     let want = match opts.mapping {
         GpuMapping::Sphere => Projection::Sphere,
         GpuMapping::Cube | GpuMapping::CubeEyeSpace => Projection::Cube,
@@ -300,6 +318,10 @@ pub fn render(
         multiview_mask: None,
         cache: None,
     });
+    let sky_pass = match sky {
+        Some(sky_map) => Some(sky_pipeline(gpu, sky_map, camera, &sampler, target_format)?),
+        None => None,
+    };
     let color = dev.create_texture(&wgpu::TextureDescriptor {
         label: Some("mirrorball frame colour"),
         size: wgpu::Extent3d {
@@ -485,6 +507,11 @@ pub fn render(
             occlusion_query_set: None,
             multiview_mask: None,
         });
+        if let Some((sky_pipeline, sky_bind, _)) = &sky_pass {
+            pass.set_pipeline(sky_pipeline);
+            pass.set_bind_group(0, sky_bind, &[]);
+            pass.draw(0..3, 0..1);
+        }
         pass.set_pipeline(&pipeline);
         for d in &draws {
             pass.set_bind_group(0, &d.bind, &[]);
@@ -532,4 +559,126 @@ pub fn render(
         texels.extend_from_slice(bytemuck::cast_slice::<u8, Vec4>(row));
     }
     Ok(Image::from_texels(w, h, texels).expect("size matches"))
+}
+
+/// The skybox: a full-frame triangle drawn first (no depth writes), each pixel's world direction
+/// looked up in `sky`.
+fn sky_pipeline(
+    gpu: &Gpu,
+    sky: &EnvMap,
+    camera: &Camera,
+    sampler: &wgpu::Sampler,
+    format: wgpu::TextureFormat,
+) -> Result<(wgpu::RenderPipeline, wgpu::BindGroup, wgpu::Texture), GpuError> {
+    let dev = &gpu.device;
+    let texture = upload_map(gpu, sky, "mirrorball sky")?;
+    let sky_view = view(&texture, true);
+    let proj = camera.proj_matrix(0.1, 10.0);
+    let u = SkyUniforms {
+        world_from_clip: (proj * camera.view_matrix()).inverse().to_cols_array_2d(),
+        camera_position: camera.eye.extend(1.0).to_array(),
+    };
+    let ubuf = dev.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+        label: Some("mirrorball sky uniforms"),
+        contents: bytemuck::bytes_of(&u),
+        usage: wgpu::BufferUsages::UNIFORM,
+    });
+    let layout = dev.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+        label: Some("mirrorball sky"),
+        entries: &[
+            wgpu::BindGroupLayoutEntry {
+                binding: 0,
+                visibility: wgpu::ShaderStages::FRAGMENT,
+                ty: wgpu::BindingType::Buffer {
+                    ty: wgpu::BufferBindingType::Uniform,
+                    has_dynamic_offset: false,
+                    min_binding_size: None,
+                },
+                count: None,
+            },
+            wgpu::BindGroupLayoutEntry {
+                binding: 1,
+                visibility: wgpu::ShaderStages::FRAGMENT,
+                ty: wgpu::BindingType::Texture {
+                    sample_type: wgpu::TextureSampleType::Float { filterable: true },
+                    view_dimension: wgpu::TextureViewDimension::Cube,
+                    multisampled: false,
+                },
+                count: None,
+            },
+            wgpu::BindGroupLayoutEntry {
+                binding: 2,
+                visibility: wgpu::ShaderStages::FRAGMENT,
+                ty: wgpu::BindingType::Sampler(wgpu::SamplerBindingType::Filtering),
+                count: None,
+            },
+        ],
+    });
+    let bind = dev.create_bind_group(&wgpu::BindGroupDescriptor {
+        label: Some("mirrorball sky"),
+        layout: &layout,
+        entries: &[
+            wgpu::BindGroupEntry {
+                binding: 0,
+                resource: ubuf.as_entire_binding(),
+            },
+            wgpu::BindGroupEntry {
+                binding: 1,
+                resource: wgpu::BindingResource::TextureView(&sky_view),
+            },
+            wgpu::BindGroupEntry {
+                binding: 2,
+                resource: wgpu::BindingResource::Sampler(sampler),
+            },
+        ],
+    });
+    let vs = shader(
+        gpu,
+        include_str!("shaders/sky.vert"),
+        wgpu::naga::ShaderStage::Vertex,
+        "mirrorball sky.vert",
+    );
+    let fs = shader(
+        gpu,
+        include_str!("shaders/sky.frag"),
+        wgpu::naga::ShaderStage::Fragment,
+        "mirrorball sky.frag",
+    );
+    let pipeline_layout = dev.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+        label: Some("mirrorball sky"),
+        bind_group_layouts: &[Some(&layout)],
+        immediate_size: 0,
+    });
+    let pipeline = dev.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
+        label: Some("mirrorball sky"),
+        layout: Some(&pipeline_layout),
+        vertex: wgpu::VertexState {
+            module: &vs,
+            entry_point: Some("main"),
+            compilation_options: wgpu::PipelineCompilationOptions::default(),
+            buffers: &[],
+        },
+        primitive: wgpu::PrimitiveState::default(),
+        depth_stencil: Some(wgpu::DepthStencilState {
+            format: wgpu::TextureFormat::Depth32Float,
+            depth_write_enabled: Some(false),
+            depth_compare: Some(wgpu::CompareFunction::Always),
+            stencil: wgpu::StencilState::default(),
+            bias: wgpu::DepthBiasState::default(),
+        }),
+        multisample: wgpu::MultisampleState::default(),
+        fragment: Some(wgpu::FragmentState {
+            module: &fs,
+            entry_point: Some("main"),
+            compilation_options: wgpu::PipelineCompilationOptions::default(),
+            targets: &[Some(wgpu::ColorTargetState {
+                format,
+                blend: None,
+                write_mask: wgpu::ColorWrites::ALL,
+            })],
+        }),
+        multiview_mask: None,
+        cache: None,
+    });
+    Ok((pipeline, bind, texture))
 }
