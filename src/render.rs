@@ -20,6 +20,8 @@ Mappings (the lecture's methods, and the references they approximate):
   direct    world-space reflection -> the source map itself (the ideal)
   matcap    eye-space normal -> uv = n.xy/2 + 1/2 in a matcap image (--env ball.png --from sphere)
   raytrace  real reflection rays, inter-object and self reflection (--max-depth bounces)
+  dynamic-cube  each object reflects its own cube map seen from its centre, itself left out
+            (drawn per frame with --gpu; ray traced probes on the CPU)
 Blends: env (perfect mirror), add:K (colour + env*K), mix:K (mix(colour, env, K)), multiply.
 
 Examples:
@@ -34,7 +36,7 @@ pub struct Args {
     /// Image size WIDTHxHEIGHT (default: a scene file's, else 1024x768).
     #[arg(long, value_parser = scene_input::parse_size)]
     pub size: Option<(u32, u32)>,
-    /// How reflections are looked up: sphere, cube, direct, matcap or raytrace.
+    /// How reflections are looked up: sphere, cube, direct, matcap, raytrace or dynamic-cube.
     #[arg(long, default_value = "cube")]
     pub mapping: Mapping,
     /// Compute reflection vectors (and sphere-map coordinates) per vertex and interpolate them,
@@ -102,8 +104,8 @@ fn render_gpu(
     use mirrorball_gpu::{GpuMapping, GpuRenderOptions};
     let mapping = match opts.mapping {
         Mapping::Sphere => GpuMapping::Sphere,
-        Mapping::Cube if a.cube_eye_space => GpuMapping::CubeEyeSpace,
-        Mapping::Cube => GpuMapping::Cube,
+        Mapping::Cube | Mapping::DynamicCube if a.cube_eye_space => GpuMapping::CubeEyeSpace,
+        Mapping::Cube | Mapping::DynamicCube => GpuMapping::Cube,
         m => {
             return usage(format!(
                 "--gpu draws sphere and cube mapping; --mapping {m} renders on the CPU (leave out --gpu)"
@@ -143,11 +145,22 @@ fn render_gpu(
         (None, GpuMapping::Sphere) => sky.as_ref(),
         (None, _) => Some(&map),
     };
-    let image = mirrorball_gpu::render(
+    // dynamic cube mapping: every mirror's own cube map, drawn from its centre first
+    let dynamic = if opts.mapping == Mapping::DynamicCube {
+        mirrorball_gpu::dynamic_cubes(&gpu, &objects, &map, opts.cube_size, opts.per_vertex)?
+    } else {
+        Vec::new()
+    };
+    let envs: Vec<&mirrorball_core::EnvMap> = if dynamic.is_empty() {
+        vec![&map; objects.len()]
+    } else {
+        dynamic.iter().collect()
+    };
+    let image = mirrorball_gpu::render_each(
         &gpu,
         &objects,
         &camera,
-        &map,
+        &envs,
         sky_map,
         &GpuRenderOptions {
             mapping,

@@ -512,4 +512,34 @@ fn gpu_render_matches_the_cpu_render() {
         "--gpu",
         "raytrace",
     );
+    // two mirror spheres on a floor: the GPU's dynamic cube maps bring its picture towards the
+    // CPU's ray-traced one
+    std::fs::write(
+        d.join("two.toml"),
+        "[camera]\neye = [0, 0.5, 4.5]\nwidth = 160\nheight = 120\n\
+         [[object]]\nmesh = \"sphere:48\"\ntranslate = [-1.1, 0, 0]\n\
+         [[object]]\nmesh = \"sphere:48\"\ntranslate = [1.1, 0, 0]\n\
+         [[object]]\nmesh = \"plane\"\ntranslate = [0, -1, 0]\nscale = 4\n\
+         [object.material]\ncolor = [0.5, 0.5, 0.5]\nmirror = false\n",
+    )
+    .unwrap();
+    let base = ["render", "-q", "--scene", "two.toml"];
+    let mut rt = base.to_vec();
+    rt.extend(["--mapping", "raytrace", "--spp", "1", "-o", "rt.png"]);
+    ok(&rt, d);
+    let error_of = |mapping: &str| {
+        let out = format!("gpu_{mapping}.png");
+        let mut g = base.to_vec();
+        g.extend(["--gpu", "--mapping", mapping, "-o", out.as_str()]);
+        ok(&g, d);
+        let o = ok(&["compare", "rt.png", out.as_str(), "--json"], d);
+        let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+        v["stats"]["mean_abs"].as_f64().unwrap()
+    };
+    let (cube, dynamic) = (error_of("cube"), error_of("dynamic-cube"));
+    println!("GPU against CPU ray tracing: cube {cube:.4}, dynamic cube {dynamic:.4}");
+    assert!(
+        dynamic < 0.5 * cube,
+        "dynamic cube {dynamic} vs cube {cube}"
+    );
 }

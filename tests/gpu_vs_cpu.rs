@@ -207,3 +207,21 @@ fn sizes_over_the_gpu_limits_are_clear_errors() {
     .expect_err("cube mapping with a sphere map");
     assert!(e.to_string().contains("needs a cube map"), "{e}");
 }
+
+#[test]
+fn dynamic_cube_of_a_lone_object_is_the_sky() {
+    let Some(gpu) = gpu() else { return };
+    let map = Procedural::Sky.render(Projection::LatLong, 256, 1, &Orientation::default());
+    let env = Environment::new(map, Orientation::default());
+    let sky = env.cube_map(32);
+    let mesh = primitives::sphere(16);
+    let material = Material::default();
+    let cubes =
+        mirrorball_gpu::dynamic_cubes(&gpu, &[(&mesh, &material)], &sky, 32, false).unwrap();
+    // every texel of the dynamic cube is the sky's texel in the same direction
+    let mut worst = 0.0f32;
+    for (a, b) in cubes[0].base().texels().iter().zip(sky.base().texels()) {
+        worst = worst.max((*a - *b).truncate().abs().max_element());
+    }
+    assert!(worst < 1e-3, "dynamic cube differs from the sky by {worst}");
+}

@@ -21,16 +21,20 @@ pub enum Mapping {
     Matcap,
     /// Real reflection rays: inter-object and self reflection, up to `max_depth` bounces.
     Raytrace,
+    /// Cube mapping where every object reflects its own cube map seen from its centre, the
+    /// object left out (on the CPU the probes are ray traced; on the GPU they are drawn).
+    DynamicCube,
 }
 
 impl Mapping {
     /// Every mapping, in a fixed order.
-    pub const ALL: [Mapping; 5] = [
+    pub const ALL: [Mapping; 6] = [
         Mapping::Sphere,
         Mapping::Cube,
         Mapping::Direct,
         Mapping::Matcap,
         Mapping::Raytrace,
+        Mapping::DynamicCube,
     ];
 
     /// The name as the command line spells it.
@@ -41,6 +45,7 @@ impl Mapping {
             Mapping::Direct => "direct",
             Mapping::Matcap => "matcap",
             Mapping::Raytrace => "raytrace",
+            Mapping::DynamicCube => "dynamic-cube",
         }
     }
 }
@@ -58,7 +63,7 @@ impl FromStr for Mapping {
             .into_iter()
             .find(|m| m.name() == s.to_ascii_lowercase())
             .ok_or_else(|| {
-                format!("unknown mapping '{s}' (expected sphere, cube, direct, matcap or raytrace)")
+                format!("unknown mapping '{s}' (expected sphere, cube, direct, matcap, raytrace or dynamic-cube)")
             })
     }
 }

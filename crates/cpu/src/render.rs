@@ -80,7 +80,8 @@ pub fn render(
     let frame = Frame::new(geo, camera, env, opts)?;
     let prepared = std::time::Instant::now();
     let reflections = std::sync::atomic::AtomicU64::new(0);
-    let differentials = opts.trilinear && opts.mapping == Mapping::Cube;
+    let differentials =
+        opts.trilinear && matches!(opts.mapping, Mapping::Cube | Mapping::DynamicCube);
     let rays = camera.primary_rays();
     let (w, h) = (camera.width, camera.height);
     let mut data = vec![Vec4::ZERO; w as usize * h as usize];
@@ -240,7 +241,7 @@ impl<'a> Frame<'a> {
                 "--per-vertex interpolates environment lookups; ray tracing has none".into(),
             ));
         }
-        if opts.probe_at_centre && opts.mapping != Mapping::Cube {
+        if opts.probe_at_centre && !matches!(opts.mapping, Mapping::Cube | Mapping::DynamicCube) {
             return Err(RenderError::Options(
                 "probes from the objects' centres are cube maps: use them with --mapping cube"
                     .into(),
@@ -250,7 +251,7 @@ impl<'a> Frame<'a> {
         let lookup = match opts.mapping {
             Mapping::Direct => Lookup::Direct,
             Mapping::Raytrace => Lookup::Raytrace,
-            Mapping::Cube => {
+            Mapping::Cube | Mapping::DynamicCube => {
                 let size = opts.cube_size.max(1);
                 let map = env.cube_map(size);
                 let n = map.face_size(0).0;
@@ -275,7 +276,7 @@ impl<'a> Frame<'a> {
                 Lookup::Matcap
             }
         };
-        let probes = if opts.probe_at_centre {
+        let probes = if opts.probe_at_centre || opts.mapping == Mapping::DynamicCube {
             object_probes(geo, env, opts)
         } else {
             Vec::new()

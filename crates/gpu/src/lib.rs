@@ -14,4 +14,4 @@ mod renderer;
 
 pub use cube_sampler::CubeSampler;
 pub use device::{Gpu, GpuError};
-pub use renderer::{render, GpuMapping, GpuRenderOptions};
+pub use renderer::{dynamic_cubes, render, render_each, GpuMapping, GpuRenderOptions};

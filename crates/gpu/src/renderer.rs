@@ -170,6 +170,22 @@ pub fn render(
     sky: Option<&EnvMap>,
     opts: &GpuRenderOptions,
 ) -> Result<Image, GpuError> {
+    let envs = vec![env; objects.len()];
+    render_each(gpu, objects, camera, &envs, sky, opts)
+}
+
+/// [`render`] with each object reflecting its own map (`envs[k]` for object `k`, all of one
+/// projection).
+pub fn render_each(
+    gpu: &Gpu,
+    objects: &[(&Mesh, &Material)],
+    camera: &Camera,
+    envs: &[&EnvMap],
+    sky: Option<&EnvMap>,
+    opts: &GpuRenderOptions,
+) -> Result<Image, GpuError> {
+    assert_eq!(envs.len(), objects.len(), "one map per object");
+
     if let Some(s) = sky {
         if s.projection() != Projection::Cube {
             return Err(GpuError::Limits(format!(
@@ -182,7 +198,7 @@ pub fn render(
         GpuMapping::Sphere => Projection::Sphere,
         GpuMapping::Cube | GpuMapping::CubeEyeSpace => Projection::Cube,
     };
-    if env.projection() != want {
+    if let Some(env) = envs.iter().find(|e| e.projection() != want) {
         return Err(GpuError::Limits(format!(
             "{:?} mapping needs a {want} map, got a {} map",
             opts.mapping,
@@ -197,7 +213,6 @@ pub fn render(
         )));
     }
     let dev = &gpu.device;
-    let env_tex = upload_map(gpu, env, "mirrorball environment")?;
     let one = EnvMap::new(Projection::Sphere, Image::new(1, 1, Vec4::ONE)).expect("1x1");
     let dummy = upload_map(gpu, &one, "mirrorball white")?;
     let dummy_cube = upload_map(
@@ -205,10 +220,22 @@ pub fn render(
         &EnvMap::new(Projection::Cube, Image::new(1, 6, Vec4::ONE)).expect("1x6"),
         "mirrorball white cube",
     )?;
-    let (sphere_view, cube_view) = match opts.mapping {
-        GpuMapping::Sphere => (view(&env_tex, false), view(&dummy_cube, true)),
-        GpuMapping::Cube | GpuMapping::CubeEyeSpace => (view(&dummy, false), view(&env_tex, true)),
+    // every distinct map once
+    let mut uploaded: Vec<(*const EnvMap, wgpu::TextureView)> = Vec::new();
+    for env in envs {
+        if uploaded.iter().all(|(p, _)| !std::ptr::eq(*p, *env)) {
+            let tex = upload_map(gpu, env, "mirrorball environment")?;
+            uploaded.push((*env as *const EnvMap, view(&tex, want == Projection::Cube)));
+        }
+    }
+    let env_view = |k: usize| {
+        &uploaded
+            .iter()
+            .find(|(p, _)| std::ptr::eq(*p, envs[k]))
+            .expect("uploaded")
+            .1
     };
+    let (dummy_view, dummy_cube_view) = (view(&dummy, false), view(&dummy_cube, true));
     let sampler = dev.create_sampler(&wgpu::SamplerDescriptor {
         label: Some("mirrorball bilinear"),
         address_mode_u: wgpu::AddressMode::ClampToEdge,
@@ -368,7 +395,11 @@ pub fn render(
         _texture: wgpu::Texture,
     }
     let mut draws = Vec::new();
-    for (mesh, material) in objects {
+    for (k, (mesh, material)) in objects.iter().enumerate() {
+        let (sphere_view, cube_view) = match opts.mapping {
+            GpuMapping::Sphere => (env_view(k), &dummy_cube_view),
+            _ => (&dummy_view, env_view(k)),
+        };
         let verts: Vec<Vertex> = (0..mesh.positions.len())
             .map(|k| Vertex {
                 position: mesh.positions[k].to_array(),
@@ -398,10 +429,10 @@ pub fn render(
             view: view_m.to_cols_array_2d(),
             base_color: material.base_color.to_array(),
             params: [
-                if opts.mapping == GpuMapping::Sphere {
-                    0.0
-                } else {
-                    1.0
+                match opts.mapping {
+                    GpuMapping::Sphere => 0.0,
+                    GpuMapping::Cube => 1.0,
+                    GpuMapping::CubeEyeSpace => 2.0,
                 },
                 if opts.per_vertex { 1.0 } else { 0.0 },
                 blend,
@@ -438,11 +469,11 @@ pub fn render(
                 },
                 wgpu::BindGroupEntry {
                     binding: 1,
-                    resource: wgpu::BindingResource::TextureView(&sphere_view),
+                    resource: wgpu::BindingResource::TextureView(sphere_view),
                 },
                 wgpu::BindGroupEntry {
                     binding: 2,
-                    resource: wgpu::BindingResource::TextureView(&cube_view),
+                    resource: wgpu::BindingResource::TextureView(cube_view),
                 },
                 wgpu::BindGroupEntry {
                     binding: 3,
@@ -681,4 +712,63 @@ fn sky_pipeline(
         cache: None,
     });
     Ok((pipeline, bind, texture))
+}
+
+/// Per object, the cube map it sees from the centre of its bounds, drawn on the GPU: the other
+/// objects (themselves cube mapped with `env`) in front of the sky (`env`). Objects that are not
+/// mirrors keep `env`. Face `f`'s texel `(i, j)` looks along the face table's direction for it,
+/// so the result is a cube map like any other: the lecture's "cube map rendered from the centre
+/// of the object", remade whenever the scene is drawn.
+pub fn dynamic_cubes(
+    gpu: &Gpu,
+    objects: &[(&Mesh, &Material)],
+    env: &EnvMap,
+    size: u32,
+    per_vertex: bool,
+) -> Result<Vec<EnvMap>, GpuError> {
+    use mirrorball_core::cube::face_ab_to_dir;
+    let mut out = Vec::with_capacity(objects.len());
+    for (k, (mesh, material)) in objects.iter().enumerate() {
+        if !material.mirror {
+            out.push(env.clone());
+            continue;
+        }
+        let centre = mesh.bounds().center();
+        let others: Vec<(&Mesh, &Material)> = objects
+            .iter()
+            .enumerate()
+            .filter(|(i, _)| *i != k)
+            .map(|(_, o)| *o)
+            .collect();
+        let mut faces = Vec::with_capacity(6);
+        for f in 0..6u8 {
+            let forward = face_ab_to_dir(f, 0.0, 0.0).as_vec3();
+            let down = face_ab_to_dir(f, 0.0, 1.0).as_vec3() - forward;
+            let camera = Camera {
+                eye: centre,
+                target: centre + forward,
+                up: -down,
+                fov_y_deg: 90.0,
+                width: size,
+                height: size,
+            };
+            let opts = GpuRenderOptions {
+                mapping: GpuMapping::Cube,
+                per_vertex,
+                background: None,
+            };
+            let img = render(gpu, &others, &camera, env, Some(env), &opts)?;
+            // a right-handed camera sees the face mirrored left to right (the cube is seen
+            // from inside): turn it back to the face table's layout
+            let n = size;
+            faces.push(Image::from_fn(n, n, |i, j| img.get(n - 1 - i, j)));
+        }
+        let faces: [Image; 6] = faces.try_into().expect("six faces");
+        out.push(
+            EnvMap::from_faces(&faces)
+                .expect("square faces")
+                .with_mips(),
+        );
+    }
+    Ok(out)
 }
