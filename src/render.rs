@@ -118,12 +118,16 @@ fn render_gpu(
     let gpu = mirrorball_gpu::Gpu::new()?;
     let camera = loaded.camera;
     let env = &loaded.environment;
+    // sphere mapping: the sphere map for this view, made on the GPU from the cube map
+    let cube = env.cube_map(opts.cube_size);
     let map = match mapping {
-        GpuMapping::Sphere => env.sphere_map_for(
+        GpuMapping::Sphere => mirrorball_gpu::sphere_map_for(
+            &gpu,
+            &cube,
             opts.sphere_from_view.as_ref().unwrap_or(&camera),
             opts.sphere_size,
-        ),
-        GpuMapping::Cube | GpuMapping::CubeEyeSpace => env.cube_map(opts.cube_size),
+        )?,
+        GpuMapping::Cube | GpuMapping::CubeEyeSpace => cube.clone(),
     };
     let objects: Vec<_> = (0..loaded.geometry.len() as u32)
         .map(|k| (loaded.geometry.mesh(k), loaded.geometry.material(k)))
@@ -135,19 +139,10 @@ fn render_gpu(
     let started = std::time::Instant::now();
     // the sky behind the objects: the environment's cube map (the one reflected, when cube
     // mapping)
-    let sky = match (background, mapping) {
-        (Some(_), _) => None,
-        (None, GpuMapping::Sphere) => Some(env.cube_map(opts.cube_size)),
-        (None, _) => None,
-    };
-    let sky_map = match (background, mapping) {
-        (Some(_), _) => None,
-        (None, GpuMapping::Sphere) => sky.as_ref(),
-        (None, _) => Some(&map),
-    };
+    let sky_map = background.is_none().then_some(&cube);
     // dynamic cube mapping: every mirror's own cube map, drawn from its centre first
     let dynamic = if opts.mapping == Mapping::DynamicCube {
-        mirrorball_gpu::dynamic_cubes(&gpu, &objects, &map, opts.cube_size, opts.per_vertex)?
+        mirrorball_gpu::dynamic_cubes(&gpu, &objects, &cube, opts.cube_size, opts.per_vertex)?
     } else {
         Vec::new()
     };

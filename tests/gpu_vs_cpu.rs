@@ -225,3 +225,41 @@ fn dynamic_cube_of_a_lone_object_is_the_sky() {
     }
     assert!(worst < 1e-3, "dynamic cube differs from the sky by {worst}");
 }
+
+#[test]
+fn gpu_sphere_map_per_view_matches_the_cpu_one() {
+    let Some(gpu) = gpu() else { return };
+    let map = Procedural::Smooth.render(Projection::Cube, 256, 1, &Orientation::default());
+    let env = Environment::new(map.clone(), Orientation::default());
+    let camera = Camera {
+        eye: Vec3::new(3.0, 1.0, 2.0),
+        target: Vec3::ZERO,
+        up: Vec3::Y,
+        fov_y_deg: 40.0,
+        width: 64,
+        height: 64,
+    };
+    let cpu = env.sphere_map_for(&camera, 512);
+    let gpu_map = mirrorball_gpu::sphere_map_for(&gpu, &map, &camera, 512).unwrap();
+    let (mut sum, mut n, mut worst) = (0.0f64, 0usize, 0.0f32);
+    for (a, b) in cpu.base().texels().iter().zip(gpu_map.base().texels()) {
+        if a.w == 0.0 || b.w == 0.0 {
+            assert_eq!(a.w, b.w, "the disc's edge differs");
+            continue;
+        }
+        let e = (*a - *b).truncate().abs().max_element();
+        worst = worst.max(e);
+        sum += e as f64;
+        n += 1;
+    }
+    println!(
+        "GPU sphere map vs CPU: mean {:.2e}, worst {worst:.2e} over {n} texels",
+        sum / n as f64
+    );
+    // the largest differences sit on the rim, where the map squeezes the back hemisphere
+    assert!(
+        sum / (n as f64) < 1e-4 && worst < 0.05,
+        "mean {} worst {worst}",
+        sum / n as f64
+    );
+}

@@ -14,4 +14,6 @@ mod renderer;
 
 pub use cube_sampler::CubeSampler;
 pub use device::{Gpu, GpuError};
-pub use renderer::{dynamic_cubes, render, render_each, GpuMapping, GpuRenderOptions};
+pub use renderer::{
+    dynamic_cubes, render, render_each, sphere_map_for, GpuMapping, GpuRenderOptions,
+};

@@ -601,14 +601,33 @@ fn sky_pipeline(
     sampler: &wgpu::Sampler,
     format: wgpu::TextureFormat,
 ) -> Result<(wgpu::RenderPipeline, wgpu::BindGroup, wgpu::Texture), GpuError> {
-    let dev = &gpu.device;
-    let texture = upload_map(gpu, sky, "mirrorball sky")?;
-    let sky_view = view(&texture, true);
     let proj = camera.proj_matrix(0.1, 10.0);
     let u = SkyUniforms {
         world_from_clip: (proj * camera.view_matrix()).inverse().to_cols_array_2d(),
         camera_position: camera.eye.extend(1.0).to_array(),
     };
+    fullscreen_pipeline(
+        gpu,
+        sky,
+        u,
+        include_str!("shaders/sky.frag"),
+        sampler,
+        format,
+    )
+}
+
+/// A full-frame triangle whose fragment shader `frag` reads the cube map `sky` with uniforms `u`.
+fn fullscreen_pipeline(
+    gpu: &Gpu,
+    sky: &EnvMap,
+    u: SkyUniforms,
+    frag: &str,
+    sampler: &wgpu::Sampler,
+    format: wgpu::TextureFormat,
+) -> Result<(wgpu::RenderPipeline, wgpu::BindGroup, wgpu::Texture), GpuError> {
+    let dev = &gpu.device;
+    let texture = upload_map(gpu, sky, "mirrorball sky")?;
+    let sky_view = view(&texture, true);
     let ubuf = dev.create_buffer_init(&wgpu::util::BufferInitDescriptor {
         label: Some("mirrorball sky uniforms"),
         contents: bytemuck::bytes_of(&u),
@@ -671,7 +690,7 @@ fn sky_pipeline(
     );
     let fs = shader(
         gpu,
-        include_str!("shaders/sky.frag"),
+        frag,
         wgpu::naga::ShaderStage::Fragment,
         "mirrorball sky.frag",
     );
@@ -771,4 +790,164 @@ pub fn dynamic_cubes(
         );
     }
     Ok(out)
+}
+
+/// The sphere map of `cube` (a world-space cube map) for `camera`'s orientation, `size` texels
+/// square, made on the GPU by a pass applying the inverse of the sphere-map formula to every
+/// texel: sphere mapping stays right when the camera turns.
+pub fn sphere_map_for(
+    gpu: &Gpu,
+    cube: &EnvMap,
+    camera: &Camera,
+    size: u32,
+) -> Result<EnvMap, GpuError> {
+    if cube.projection() != Projection::Cube {
+        return Err(GpuError::Limits(format!(
+            "a sphere map is made from a cube map, got a {} map",
+            cube.projection()
+        )));
+    }
+    let dev = &gpu.device;
+    let sampler = dev.create_sampler(&wgpu::SamplerDescriptor {
+        label: Some("mirrorball bilinear"),
+        mag_filter: wgpu::FilterMode::Linear,
+        min_filter: wgpu::FilterMode::Linear,
+        ..wgpu::SamplerDescriptor::default()
+    });
+    let u = SkyUniforms {
+        world_from_clip: camera.world_from_eye().to_cols_array_2d(),
+        camera_position: [0.0; 4],
+    };
+    let format = wgpu::TextureFormat::Rgba32Float;
+    let (pipeline, bind, _tex) = fullscreen_pipeline(
+        gpu,
+        cube,
+        u,
+        include_str!("shaders/sphere_from_cube.frag"),
+        &sampler,
+        format,
+    )?;
+    let img = draw_and_read(gpu, size, size, format, |pass| {
+        pass.set_pipeline(&pipeline);
+        pass.set_bind_group(0, &bind, &[]);
+        pass.draw(0..3, 0..1);
+    })?;
+    Ok(EnvMap::new(Projection::Sphere, img).expect("square"))
+}
+
+/// Runs one render pass (cleared to transparent, with a depth buffer) into a `w` x `h` target
+/// and reads the picture back.
+fn draw_and_read(
+    gpu: &Gpu,
+    w: u32,
+    h: u32,
+    format: wgpu::TextureFormat,
+    draw: impl FnOnce(&mut wgpu::RenderPass<'_>),
+) -> Result<Image, GpuError> {
+    let dev = &gpu.device;
+    let color = dev.create_texture(&wgpu::TextureDescriptor {
+        label: Some("mirrorball pass colour"),
+        size: wgpu::Extent3d {
+            width: w,
+            height: h,
+            depth_or_array_layers: 1,
+        },
+        mip_level_count: 1,
+        sample_count: 1,
+        dimension: wgpu::TextureDimension::D2,
+        format,
+        usage: wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::COPY_SRC,
+        view_formats: &[],
+    });
+    let depth = dev.create_texture(&wgpu::TextureDescriptor {
+        label: Some("mirrorball pass depth"),
+        size: wgpu::Extent3d {
+            width: w,
+            height: h,
+            depth_or_array_layers: 1,
+        },
+        mip_level_count: 1,
+        sample_count: 1,
+        dimension: wgpu::TextureDimension::D2,
+        format: wgpu::TextureFormat::Depth32Float,
+        usage: wgpu::TextureUsages::RENDER_ATTACHMENT,
+        view_formats: &[],
+    });
+    let (cv, dv) = (view(&color, false), view(&depth, false));
+    let row_bytes = w * 16;
+    let padded = row_bytes.div_ceil(256) * 256;
+    let readback = dev.create_buffer(&wgpu::BufferDescriptor {
+        label: Some("mirrorball pass read back"),
+        size: padded as u64 * h as u64,
+        usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
+        mapped_at_creation: false,
+    });
+    let mut encoder = dev.create_command_encoder(&wgpu::CommandEncoderDescriptor {
+        label: Some("mirrorball pass"),
+    });
+    {
+        let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
+            label: Some("mirrorball pass"),
+            color_attachments: &[Some(wgpu::RenderPassColorAttachment {
+                view: &cv,
+                depth_slice: None,
+                resolve_target: None,
+                ops: wgpu::Operations {
+                    load: wgpu::LoadOp::Clear(wgpu::Color::TRANSPARENT),
+                    store: wgpu::StoreOp::Store,
+                },
+            })],
+            depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
+                view: &dv,
+                depth_ops: Some(wgpu::Operations {
+                    load: wgpu::LoadOp::Clear(1.0),
+                    store: wgpu::StoreOp::Store,
+                }),
+                stencil_ops: None,
+            }),
+            timestamp_writes: None,
+            occlusion_query_set: None,
+            multiview_mask: None,
+        });
+        draw(&mut pass);
+    }
+    encoder.copy_texture_to_buffer(
+        wgpu::TexelCopyTextureInfo {
+            texture: &color,
+            mip_level: 0,
+            origin: wgpu::Origin3d::ZERO,
+            aspect: wgpu::TextureAspect::All,
+        },
+        wgpu::TexelCopyBufferInfo {
+            buffer: &readback,
+            layout: wgpu::TexelCopyBufferLayout {
+                offset: 0,
+                bytes_per_row: Some(padded),
+                rows_per_image: Some(h),
+            },
+        },
+        wgpu::Extent3d {
+            width: w,
+            height: h,
+            depth_or_array_layers: 1,
+        },
+    );
+    gpu.queue.submit([encoder.finish()]);
+    let (tx, rx) = std::sync::mpsc::channel();
+    readback.map_async(wgpu::MapMode::Read, .., move |r| {
+        let _ = tx.send(r);
+    });
+    gpu.wait()?;
+    rx.recv()
+        .map_err(|e| GpuError::Lost(e.to_string()))?
+        .map_err(|e| GpuError::Lost(e.to_string()))?;
+    let data = readback
+        .get_mapped_range(..)
+        .map_err(|e| GpuError::Lost(e.to_string()))?;
+    let mut texels = Vec::with_capacity((w * h) as usize);
+    for j in 0..h as usize {
+        let row = &data[j * padded as usize..j * padded as usize + row_bytes as usize];
+        texels.extend_from_slice(bytemuck::cast_slice::<u8, Vec4>(row));
+    }
+    Ok(Image::from_texels(w, h, texels).expect("size matches"))
 }
