@@ -218,6 +218,9 @@ pub fn stats_json(s: &DiffStats) -> serde_json::Value {
 
 /// Runs the comparison.
 pub fn run(a: Args, quiet: bool) -> Result<()> {
+    use std::io::Write;
+    // written with `?`: a closed pipe ends the command quietly instead of panicking
+    let mut out = std::io::stdout().lock();
     if let Some(out) = &a.output {
         mirrorball_io::check_output_not_input(out, &[a.a.as_str(), a.b.as_str()])?;
         mirrorball_io::format_from_path(Path::new(out))?;
@@ -259,18 +262,19 @@ pub fn run(a: Args, quiet: bool) -> Result<()> {
             "flip": flip,
             "scale": scale,
         });
-        println!("{}", serde_json::to_string_pretty(&v)?);
+        writeln!(out, "{}", serde_json::to_string_pretty(&v)?)?;
     } else {
-        println!("mean abs   {:.6}", stats.mean_abs);
-        println!("rmse       {:.6}", stats.rmse);
-        println!("psnr       {:.2} dB", stats.psnr);
-        println!("max        {:.6}", stats.max);
-        println!(
+        writeln!(out, "mean abs   {:.6}", stats.mean_abs)?;
+        writeln!(out, "rmse       {:.6}", stats.rmse)?;
+        writeln!(out, "psnr       {:.2} dB", stats.psnr)?;
+        writeln!(out, "max        {:.6}", stats.max)?;
+        writeln!(
+            out,
             "over {:<6} {:.4}%",
             stats.threshold,
             stats.over_threshold * 100.0
-        );
-        println!("flip       {flip:.6}");
+        )?;
+        writeln!(out, "flip       {flip:.6}")?;
     }
     if let Some(out) = &a.output {
         mirrorball_io::write_image(

@@ -52,6 +52,9 @@ fn stats_json(s: &ImageStats) -> serde_json::Value {
 
 /// Prints the report.
 pub fn run(a: Args) -> Result<()> {
+    use std::io::Write;
+    // written with `?`: a closed pipe ends the command quietly instead of panicking
+    let mut out = std::io::stdout().lock();
     let pattern = a.file.contains("{face}");
     let img = if pattern {
         let opts = mirrorball_io::ReadOptions {
@@ -75,21 +78,22 @@ pub fn run(a: Args) -> Result<()> {
             "layout_text": text,
             "stats": stats_json(&s),
         });
-        println!("{}", serde_json::to_string_pretty(&v)?);
+        writeln!(out, "{}", serde_json::to_string_pretty(&v)?)?;
         return Ok(());
     }
-    println!("file:      {}", a.file);
-    println!("size:      {} x {}", img.width(), img.height());
-    println!("layout:    {text}");
-    println!("texels:    {}", s.texels);
+    writeln!(out, "file:      {}", a.file)?;
+    writeln!(out, "size:      {} x {}", img.width(), img.height())?;
+    writeln!(out, "layout:    {text}")?;
+    writeln!(out, "texels:    {}", s.texels)?;
     for (k, name) in ["red", "green", "blue", "alpha"].iter().enumerate() {
-        println!(
+        writeln!(
+            out,
             "{name:<6}     min {:<12.6} max {:<12.6} mean {:.6}",
             s.min[k], s.max[k], s.mean[k]
-        );
+        )?;
     }
-    println!("NaN:       {}", s.nan);
-    println!("infinite:  {}", s.inf);
-    println!("negative:  {}", s.negative);
+    writeln!(out, "NaN:       {}", s.nan)?;
+    writeln!(out, "infinite:  {}", s.inf)?;
+    writeln!(out, "negative:  {}", s.negative)?;
     Ok(())
 }

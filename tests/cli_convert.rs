@@ -477,3 +477,37 @@ fn ldr_output_takes_exposure_and_tonemap() {
     let (a, b) = (mean("a.png"), mean("b.png"));
     assert!(b < a * 0.5, "exposure -2 should darken: {a} -> {b}");
 }
+
+#[test]
+fn a_closed_pipe_ends_quietly() {
+    // regression: `mirrorball compare a b | head -1` panicked in println! on the broken pipe
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    ok(
+        &[
+            "convert",
+            "builtin:sky",
+            "a.png",
+            "--to",
+            "latlong",
+            "--size",
+            "64",
+            "-q",
+        ],
+        d,
+    );
+    for args in [vec!["compare", "a.png", "a.png"], vec!["info", "a.png"]] {
+        let mut child = common::bin()
+            .args(&args)
+            .current_dir(d)
+            .stdout(std::process::Stdio::piped())
+            .stderr(std::process::Stdio::piped())
+            .spawn()
+            .unwrap();
+        drop(child.stdout.take()); // the reader goes away before anything is written
+        let out = child.wait_with_output().unwrap();
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert!(!err.contains("panicked"), "{args:?}: {err}");
+        assert_eq!(out.status.code(), Some(0), "{args:?}: {err}");
+    }
+}
