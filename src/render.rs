@@ -171,24 +171,7 @@ fn render_gpu(
             started.elapsed().as_secs_f64() * 1e3
         );
     }
-    let wopts = WriteOptions {
-        exposure: a.exposure,
-        tonemap: a.tonemap,
-        ..WriteOptions::default()
-    };
-    mirrorball_io::write_image(&image, Path::new(&a.output), &wopts)?;
-    if !quiet {
-        eprintln!(
-            "wrote {} ({}x{}, {} mapping{} on the GPU: {})",
-            a.output,
-            camera.width,
-            camera.height,
-            opts.mapping,
-            if opts.per_vertex { " per vertex" } else { "" },
-            gpu.info.name
-        );
-    }
-    Ok(())
+    write_output(a, &image, quiet, &format!("on the GPU: {}", gpu.info.name))
 }
 
 /// Where `--probe-at` takes its probes.
@@ -267,22 +250,25 @@ pub fn run(a: Args, quiet: bool) -> Result<()> {
             loaded.geometry.bvh().triangle_count(),
         );
     }
-    let image = done.image;
+    write_output(&a, &done.image, quiet, &format!("{} spp", a.spp))
+}
+
+/// Writes the picture (PNG and JPEG tone-mapped, HDR and EXR linear) and says what it is.
+fn write_output(a: &Args, image: &mirrorball_core::Image, quiet: bool, how: &str) -> Result<()> {
     let wopts = WriteOptions {
         exposure: a.exposure,
         tonemap: a.tonemap,
         ..WriteOptions::default()
     };
-    mirrorball_io::write_image(&image, Path::new(&a.output), &wopts)?;
+    mirrorball_io::write_image(image, Path::new(&a.output), &wopts)?;
     if !quiet {
         eprintln!(
-            "wrote {} ({}x{}, {} mapping{}, {} spp)",
+            "wrote {} ({}x{}, {} mapping{}, {how})",
             a.output,
-            camera.width,
-            camera.height,
+            image.width(),
+            image.height(),
             a.mapping,
             if a.per_vertex { " per vertex" } else { "" },
-            a.spp
         );
     }
     Ok(())

@@ -349,35 +349,6 @@ pub fn render_each(
         Some(sky_map) => Some(sky_pipeline(gpu, sky_map, camera, &sampler, target_format)?),
         None => None,
     };
-    let color = dev.create_texture(&wgpu::TextureDescriptor {
-        label: Some("mirrorball frame colour"),
-        size: wgpu::Extent3d {
-            width: w,
-            height: h,
-            depth_or_array_layers: 1,
-        },
-        mip_level_count: 1,
-        sample_count: 1,
-        dimension: wgpu::TextureDimension::D2,
-        format: target_format,
-        usage: wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::COPY_SRC,
-        view_formats: &[],
-    });
-    let depth = dev.create_texture(&wgpu::TextureDescriptor {
-        label: Some("mirrorball frame depth"),
-        size: wgpu::Extent3d {
-            width: w,
-            height: h,
-            depth_or_array_layers: 1,
-        },
-        mip_level_count: 1,
-        sample_count: 1,
-        dimension: wgpu::TextureDimension::D2,
-        format: wgpu::TextureFormat::Depth32Float,
-        usage: wgpu::TextureUsages::RENDER_ATTACHMENT,
-        view_formats: &[],
-    });
-    let (color_view, depth_view) = (view(&color, false), view(&depth, false));
     // the scene's extent sets the depth range
     let mut bounds = mirrorball_scene::Aabb::EMPTY;
     for (m, _) in objects {
@@ -497,47 +468,8 @@ pub fn render_each(
             _texture: texture,
         });
     }
-    let row_bytes = w * 16;
-    let padded = row_bytes.div_ceil(256) * 256;
-    let readback = dev.create_buffer(&wgpu::BufferDescriptor {
-        label: Some("mirrorball frame read back"),
-        size: padded as u64 * h as u64,
-        usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
-        mapped_at_creation: false,
-    });
-    let mut encoder = dev.create_command_encoder(&wgpu::CommandEncoderDescriptor {
-        label: Some("mirrorball frame"),
-    });
-    {
-        let bg = opts.background.map_or(Vec4::ZERO, |c| c.extend(1.0));
-        let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
-            label: Some("mirrorball frame"),
-            color_attachments: &[Some(wgpu::RenderPassColorAttachment {
-                view: &color_view,
-                depth_slice: None,
-                resolve_target: None,
-                ops: wgpu::Operations {
-                    load: wgpu::LoadOp::Clear(wgpu::Color {
-                        r: bg.x as f64,
-                        g: bg.y as f64,
-                        b: bg.z as f64,
-                        a: bg.w as f64,
-                    }),
-                    store: wgpu::StoreOp::Store,
-                },
-            })],
-            depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
-                view: &depth_view,
-                depth_ops: Some(wgpu::Operations {
-                    load: wgpu::LoadOp::Clear(1.0),
-                    store: wgpu::StoreOp::Store,
-                }),
-                stencil_ops: None,
-            }),
-            timestamp_writes: None,
-            occlusion_query_set: None,
-            multiview_mask: None,
-        });
+    let clear = opts.background.map_or(Vec4::ZERO, |c| c.extend(1.0));
+    draw_and_read(gpu, w, h, target_format, clear, |pass| {
         if let Some((sky_pipeline, sky_bind, _)) = &sky_pass {
             pass.set_pipeline(sky_pipeline);
             pass.set_bind_group(0, sky_bind, &[]);
@@ -550,46 +482,7 @@ pub fn render_each(
             pass.set_index_buffer(d.indices.slice(..), wgpu::IndexFormat::Uint32);
             pass.draw_indexed(0..d.count, 0, 0..1);
         }
-    }
-    encoder.copy_texture_to_buffer(
-        wgpu::TexelCopyTextureInfo {
-            texture: &color,
-            mip_level: 0,
-            origin: wgpu::Origin3d::ZERO,
-            aspect: wgpu::TextureAspect::All,
-        },
-        wgpu::TexelCopyBufferInfo {
-            buffer: &readback,
-            layout: wgpu::TexelCopyBufferLayout {
-                offset: 0,
-                bytes_per_row: Some(padded),
-                rows_per_image: Some(h),
-            },
-        },
-        wgpu::Extent3d {
-            width: w,
-            height: h,
-            depth_or_array_layers: 1,
-        },
-    );
-    gpu.queue.submit([encoder.finish()]);
-    let (tx, rx) = std::sync::mpsc::channel();
-    readback.map_async(wgpu::MapMode::Read, .., move |r| {
-        let _ = tx.send(r);
-    });
-    gpu.wait()?;
-    rx.recv()
-        .map_err(|e| GpuError::Lost(e.to_string()))?
-        .map_err(|e| GpuError::Lost(e.to_string()))?;
-    let data = readback
-        .get_mapped_range(..)
-        .map_err(|e| GpuError::Lost(e.to_string()))?;
-    let mut texels = Vec::with_capacity((w * h) as usize);
-    for j in 0..h as usize {
-        let row = &data[j * padded as usize..j * padded as usize + row_bytes as usize];
-        texels.extend_from_slice(bytemuck::cast_slice::<u8, Vec4>(row));
-    }
-    Ok(Image::from_texels(w, h, texels).expect("size matches"))
+    })
 }
 
 /// The skybox: a full-frame triangle drawn first (no depth writes), each pixel's world direction
@@ -827,7 +720,7 @@ pub fn sphere_map_for(
         &sampler,
         format,
     )?;
-    let img = draw_and_read(gpu, size, size, format, |pass| {
+    let img = draw_and_read(gpu, size, size, format, Vec4::ZERO, |pass| {
         pass.set_pipeline(&pipeline);
         pass.set_bind_group(0, &bind, &[]);
         pass.draw(0..3, 0..1);
@@ -835,13 +728,14 @@ pub fn sphere_map_for(
     Ok(EnvMap::new(Projection::Sphere, img).expect("square"))
 }
 
-/// Runs one render pass (cleared to transparent, with a depth buffer) into a `w` x `h` target
-/// and reads the picture back.
+/// Runs one render pass (cleared to `clear`, with a depth buffer) into a `w` x `h` target and
+/// reads the picture back.
 fn draw_and_read(
     gpu: &Gpu,
     w: u32,
     h: u32,
     format: wgpu::TextureFormat,
+    clear: Vec4,
     draw: impl FnOnce(&mut wgpu::RenderPass<'_>),
 ) -> Result<Image, GpuError> {
     let dev = &gpu.device;
@@ -893,7 +787,12 @@ fn draw_and_read(
                 depth_slice: None,
                 resolve_target: None,
                 ops: wgpu::Operations {
-                    load: wgpu::LoadOp::Clear(wgpu::Color::TRANSPARENT),
+                    load: wgpu::LoadOp::Clear(wgpu::Color {
+                        r: clear.x as f64,
+                        g: clear.y as f64,
+                        b: clear.z as f64,
+                        a: clear.w as f64,
+                    }),
                     store: wgpu::StoreOp::Store,
                 },
             })],
