@@ -197,7 +197,7 @@ pub fn run(a: Args, quiet: bool) -> Result<()> {
             ["RAY TRACED", s.title, "ERROR"],
         );
         let diff = format!("diff_{}", s.file);
-        mirrorball_io::write_image(&srgb_figure(&c.figure), &dir.join(&diff), &wopts)?;
+        mirrorball_io::write_image(&c.figure, &dir.join(&diff), &wopts)?;
         results.push(json!({
             "image": s.file, "compare": diff, "title": s.title,
             "stats": stats_json(&c.stats), "flip": c.flip,
@@ -227,11 +227,6 @@ pub fn run(a: Args, quiet: bool) -> Result<()> {
         eprintln!("wrote {}", dir.join("index.html").display());
     }
     Ok(())
-}
-
-/// The comparison figure holds display values already (it is drawn for PNG): write as is.
-fn srgb_figure(img: &Image) -> Image {
-    img.clone()
 }
 
 /// Writes a text file atomically.

@@ -382,7 +382,7 @@ impl<'a> Frame<'a> {
             Lookup::Cube { map, texel_angle } => {
                 let map = self.probes.get(hit.object as usize).unwrap_or(map);
                 let lod = match (self.opts.trilinear, diff) {
-                    (true, Some(diff)) => self.footprint_lod(ray, hit, sp, diff, q, *texel_angle),
+                    (true, Some(diff)) => self.footprint_lod(hit, sp, diff, q, *texel_angle),
                     _ => 0.0,
                 };
                 map.sample_lod(q.as_dvec3(), Filter::Bilinear, lod)
@@ -428,7 +428,6 @@ impl<'a> Frame<'a> {
     /// neighbouring pixels (ray differentials on the hit triangle's plane).
     fn footprint_lod(
         &self,
-        ray: &Ray,
         hit: &Hit,
         sp: &SurfacePoint,
         diff: &[Ray; 2],
@@ -456,7 +455,6 @@ impl<'a> Frame<'a> {
             };
             spread = spread.max(r.angle_between(r2.normalize_or_zero()));
         }
-        let _ = ray;
         if spread > 0.0 {
             (spread / texel_angle).log2().max(0.0)
         } else {

@@ -212,18 +212,7 @@ impl CubeSampler {
         }
         encoder.copy_buffer_to_buffer(&out_buf, 0, &read_buf, 0, size);
         gpu.queue.submit([encoder.finish()]);
-        let (tx, rx) = std::sync::mpsc::channel();
-        read_buf.map_async(wgpu::MapMode::Read, .., move |r| {
-            let _ = tx.send(r);
-        });
-        gpu.wait()?;
-        rx.recv()
-            .map_err(|e| GpuError::Lost(e.to_string()))?
-            .map_err(|e| GpuError::Lost(e.to_string()))?;
-        let view = read_buf
-            .get_mapped_range(..)
-            .map_err(|e| GpuError::Lost(e.to_string()))?;
-        let out: Vec<Vec4> = bytemuck::cast_slice(&view).to_vec();
-        Ok(out)
+        let bytes = gpu.read_back(&read_buf)?;
+        Ok(bytemuck::pod_collect_to_vec(&bytes))
     }
 }

@@ -95,6 +95,22 @@ impl Gpu {
         })
     }
 
+    /// Maps `buffer` (MAP_READ, its copies submitted), waits for the GPU and returns its bytes.
+    pub fn read_back(&self, buffer: &wgpu::Buffer) -> Result<Vec<u8>, GpuError> {
+        let (tx, rx) = std::sync::mpsc::channel();
+        buffer.map_async(wgpu::MapMode::Read, .., move |r| {
+            let _ = tx.send(r);
+        });
+        self.wait()?;
+        rx.recv()
+            .map_err(|e| GpuError::Lost(e.to_string()))?
+            .map_err(|e| GpuError::Lost(e.to_string()))?;
+        let view = buffer
+            .get_mapped_range(..)
+            .map_err(|e| GpuError::Lost(e.to_string()))?;
+        Ok(view.to_vec())
+    }
+
     /// Blocks until the queue's work is done; a device that is lost, or takes over two minutes,
     /// is an error rather than a hang.
     pub fn wait(&self) -> Result<(), GpuError> {

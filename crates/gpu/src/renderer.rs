@@ -832,21 +832,11 @@ fn draw_and_read(
         },
     );
     gpu.queue.submit([encoder.finish()]);
-    let (tx, rx) = std::sync::mpsc::channel();
-    readback.map_async(wgpu::MapMode::Read, .., move |r| {
-        let _ = tx.send(r);
-    });
-    gpu.wait()?;
-    rx.recv()
-        .map_err(|e| GpuError::Lost(e.to_string()))?
-        .map_err(|e| GpuError::Lost(e.to_string()))?;
-    let data = readback
-        .get_mapped_range(..)
-        .map_err(|e| GpuError::Lost(e.to_string()))?;
+    let data = gpu.read_back(&readback)?;
     let mut texels = Vec::with_capacity((w * h) as usize);
     for j in 0..h as usize {
         let row = &data[j * padded as usize..j * padded as usize + row_bytes as usize];
-        texels.extend_from_slice(bytemuck::cast_slice::<u8, Vec4>(row));
+        texels.extend(bytemuck::pod_collect_to_vec::<u8, Vec4>(row));
     }
     Ok(Image::from_texels(w, h, texels).expect("size matches"))
 }
