@@ -82,6 +82,14 @@ pub struct Args {
     /// space (the lecture's first cube-mapping shader) instead of computing it in world space.
     #[arg(long, requires = "gpu")]
     pub cube_eye_space: bool,
+    /// With --gpu: samples per pixel of the colour and depth buffers, 1 or 4 (4x MSAA smooths
+    /// silhouettes; each pixel is still shaded once, at its centre).
+    #[arg(long, default_value_t = 4, value_parser = parse_msaa)]
+    pub msaa: u32,
+    /// With --gpu: draw the frame N times and print the median time per frame (the sphere map
+    /// or dynamic cube maps remade each time; set-up and read back not counted).
+    #[arg(long, default_value_t = 1, requires = "gpu", value_parser = clap::value_parser!(u32).range(1..))]
+    pub frames: u32,
     /// Output image (PNG and JPEG tone-mapped, HDR and EXR linear).
     #[arg(short, long, default_value = "render.png")]
     pub output: String,
@@ -101,7 +109,7 @@ fn render_gpu(
     opts: &RenderOptions,
     quiet: bool,
 ) -> Result<()> {
-    use mirrorball_gpu::{GpuMapping, GpuRenderOptions};
+    use mirrorball_gpu::{FrameOptions, GpuMapping, RenderTarget, SceneRenderer};
     let mapping = match opts.mapping {
         Mapping::Sphere => GpuMapping::Sphere,
         Mapping::Cube | Mapping::DynamicCube if a.cube_eye_space => GpuMapping::CubeEyeSpace,
@@ -117,18 +125,6 @@ fn render_gpu(
     }
     let gpu = mirrorball_gpu::Gpu::new()?;
     let camera = loaded.camera;
-    let env = &loaded.environment;
-    // sphere mapping: the sphere map for this view, made on the GPU from the cube map
-    let cube = env.cube_map(opts.cube_size);
-    let map = match mapping {
-        GpuMapping::Sphere => mirrorball_gpu::sphere_map_for(
-            &gpu,
-            &cube,
-            opts.sphere_from_view.as_ref().unwrap_or(&camera),
-            opts.sphere_size,
-        )?,
-        GpuMapping::Cube | GpuMapping::CubeEyeSpace => cube.clone(),
-    };
     let objects: Vec<_> = (0..loaded.geometry.len() as u32)
         .map(|k| (loaded.geometry.mesh(k), loaded.geometry.material(k)))
         .collect();
@@ -136,41 +132,70 @@ fn render_gpu(
         Background::Color(c) => Some(c),
         Background::Env => None,
     };
-    let started = std::time::Instant::now();
-    // the sky behind the objects: the environment's cube map (the one reflected, when cube
-    // mapping)
-    let sky_map = background.is_none().then_some(&cube);
-    // dynamic cube mapping: every mirror's own cube map, drawn from its centre first
-    let dynamic = if opts.mapping == Mapping::DynamicCube {
-        mirrorball_gpu::dynamic_cubes(&gpu, &objects, &cube, opts.cube_size, opts.per_vertex)?
-    } else {
-        Vec::new()
+    let setup = std::time::Instant::now();
+    // the environment as a cube map: the sky behind the objects, what cube mapping reads, and
+    // what the sphere map for the view and the dynamic cube maps are drawn from
+    let cube = loaded.environment.cube_map(opts.cube_size);
+    let target = RenderTarget::new(&gpu, camera.width, camera.height, a.msaa)?;
+    let mut renderer = SceneRenderer::new(&gpu, &objects)?;
+    renderer.set_environment(&gpu, &cube)?;
+    let frame = FrameOptions {
+        mapping,
+        per_vertex: opts.per_vertex,
+        sky: background.is_none(),
+        background,
     };
-    let envs: Vec<&mirrorball_core::EnvMap> = if dynamic.is_empty() {
-        vec![&map; objects.len()]
-    } else {
-        dynamic.iter().collect()
+    let sphere_view = opts.sphere_from_view.unwrap_or(camera);
+    let draw = |r: &mut SceneRenderer| -> Result<()> {
+        r.begin_frame();
+        let mut encoder = gpu
+            .device
+            .create_command_encoder(&mirrorball_gpu::wgpu::CommandEncoderDescriptor {
+                label: Some("mirrorball render"),
+            });
+        // sphere mapping: the sphere map for this view, made on the GPU from the cube map
+        if mapping == GpuMapping::Sphere {
+            r.draw_sphere_map(&gpu, &mut encoder, &sphere_view, opts.sphere_size)?;
+        }
+        // dynamic cube mapping: every mirror's own cube map, drawn from its centre first
+        if opts.mapping == Mapping::DynamicCube {
+            r.draw_dynamic_cubes(&gpu, &mut encoder, opts.cube_size, opts.per_vertex)?;
+        }
+        r.draw(&gpu, &mut encoder, &target, &camera, &frame)?;
+        gpu.queue.submit([encoder.finish()]);
+        gpu.wait()?;
+        Ok(())
     };
-    let image = mirrorball_gpu::render_each(
-        &gpu,
-        &objects,
-        &camera,
-        &envs,
-        sky_map,
-        &GpuRenderOptions {
-            mapping,
-            per_vertex: opts.per_vertex,
-            background,
-        },
-    )?;
-    if std::env::var_os("MIRRORBALL_TIMING").is_some() {
+    draw(&mut renderer)?;
+    let setup_ms = setup.elapsed().as_secs_f64() * 1e3;
+    if a.frames > 1 {
+        let mut times = Vec::with_capacity(a.frames as usize);
+        for _ in 1..a.frames {
+            let t = std::time::Instant::now();
+            draw(&mut renderer)?;
+            times.push(t.elapsed().as_secs_f64() * 1e3);
+        }
+        times.sort_by(f64::total_cmp);
         eprintln!(
-            "gpu {} ({:?}): frame and read back {:.1} ms",
+            "gpu {} ({:?}): first frame with set-up {setup_ms:.1} ms; {} more frames: median \
+             {:.2} ms, fastest {:.2} ms ({}x{}, {} triangles, {}x MSAA)",
             gpu.info.name,
             gpu.info.backend,
-            started.elapsed().as_secs_f64() * 1e3
+            times.len(),
+            times[times.len() / 2],
+            times[0],
+            camera.width,
+            camera.height,
+            loaded.geometry.bvh().triangle_count(),
+            a.msaa,
+        );
+    } else if std::env::var_os("MIRRORBALL_TIMING").is_some() {
+        eprintln!(
+            "gpu {} ({:?}): set-up and frame {setup_ms:.1} ms",
+            gpu.info.name, gpu.info.backend
         );
     }
+    let image = target.read(&gpu)?;
     write_output(a, &image, quiet, &format!("on the GPU: {}", gpu.info.name))
 }
 
@@ -179,6 +204,14 @@ fn render_gpu(
 pub enum ProbeAt {
     /// The centre of each object's bounds.
     Centre,
+}
+
+fn parse_msaa(s: &str) -> Result<u32, String> {
+    match s {
+        "1" => Ok(1),
+        "4" => Ok(4),
+        _ => Err(format!("expected 1 or 4 samples per pixel, got '{s}'")),
+    }
 }
 
 fn parse_probe_at(s: &str) -> Result<ProbeAt, String> {

@@ -495,7 +495,9 @@ fn gpu_render_matches_the_cpu_render() {
         ];
         cpu.extend(&extra);
         ok(&cpu, d);
-        let mut gpu = vec!["render", "-q", "--size", "96x72", "--gpu", "-o", "gpu.png"];
+        let mut gpu = vec![
+            "render", "-q", "--size", "96x72", "--gpu", "--msaa", "1", "-o", "gpu.png",
+        ];
         gpu.extend(&extra);
         ok(&gpu, d);
         let out = ok(&["compare", "cpu.png", "gpu.png", "--json"], d);
@@ -530,7 +532,7 @@ fn gpu_render_matches_the_cpu_render() {
     let error_of = |mapping: &str| {
         let out = format!("gpu_{mapping}.png");
         let mut g = base.to_vec();
-        g.extend(["--gpu", "--mapping", mapping, "-o", out.as_str()]);
+        g.extend(["--gpu", "--msaa", "1", "--mapping", mapping, "-o", out.as_str()]);
         ok(&g, d);
         let o = ok(&["compare", "rt.png", out.as_str(), "--json"], d);
         let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();

@@ -103,6 +103,7 @@ fn gpu_matches_cpu_for_each_mapping_and_blend() {
                     mapping,
                     per_vertex,
                     background: Some(Vec3::ZERO),
+                    msaa: 1,
                 },
             )
             .unwrap();
@@ -152,6 +153,7 @@ fn gpu_picture_is_not_empty() {
             mapping: GpuMapping::Cube,
             per_vertex: false,
             background: Some(Vec3::new(1.0, 0.0, 1.0)),
+            msaa: 1,
         },
     )
     .unwrap();
@@ -182,6 +184,7 @@ fn sizes_over_the_gpu_limits_are_clear_errors() {
         mapping: GpuMapping::Cube,
         per_vertex: false,
         background: None,
+        msaa: 1,
     };
     let e = mirrorball_gpu::render(
         &gpu,
@@ -192,7 +195,7 @@ fn sizes_over_the_gpu_limits_are_clear_errors() {
         &opts,
     )
     .expect_err("an image wider than the GPU allows");
-    assert!(e.to_string().contains("over this GPU's limit"), "{e}");
+    assert!(e.to_string().contains("this GPU's limit"), "{e}");
     // a sphere map where a cube map is needed
     let sphere = Procedural::Smooth.render(Projection::Sphere, 8, 1, &Orientation::default());
     let camera = Camera { width: 8, ..camera };
@@ -261,5 +264,76 @@ fn gpu_sphere_map_per_view_matches_the_cpu_one() {
         sum / (n as f64) < 1e-4 && worst < 0.05,
         "mean {} worst {worst}",
         sum / n as f64
+    );
+}
+
+#[test]
+fn msaa_brings_silhouettes_towards_the_supersampled_cpu_render() {
+    let Some(gpu) = gpu() else { return };
+    let map = Procedural::Sky.render(Projection::LatLong, 512, 1, &Orientation::default());
+    let env = Environment::new(map, Orientation::default());
+    let camera = Camera {
+        eye: Vec3::new(0.3, 0.8, 3.6),
+        target: Vec3::ZERO,
+        up: Vec3::Y,
+        fov_y_deg: 40.0,
+        width: 160,
+        height: 120,
+    };
+    let cube = env.cube_map(256);
+    let mesh = primitives::sphere(64);
+    let material = Material::default();
+    let geo = Geometry::new(
+        vec![Object {
+            mesh: mesh.clone(),
+            material: material.clone(),
+        }],
+        |_| "sphere".into(),
+    )
+    .unwrap();
+    // a white background: the silhouette is the sphere's largest contrast
+    let opts = RenderOptions {
+        mapping: Mapping::Cube,
+        background: Background::Color(Vec3::ONE),
+        cube_size: 256,
+        spp: 64,
+        ..RenderOptions::default()
+    };
+    let reference = srgb(&render(&geo, &camera, &env, &opts, &|_| {}).unwrap().image);
+    let error = |msaa| {
+        let img = mirrorball_gpu::render(
+            &gpu,
+            &[(&mesh, &material)],
+            &camera,
+            &cube,
+            None,
+            &GpuRenderOptions {
+                mapping: GpuMapping::Cube,
+                per_vertex: false,
+                background: Some(Vec3::ONE),
+                msaa,
+            },
+        )
+        .unwrap();
+        diff_stats(&reference, &srgb(&img), 0.1, None).unwrap()
+    };
+    let (one, four) = (error(1), error(4));
+    println!(
+        "against 64 spp on the CPU: 1 sample RMSE {:.4}, {:.3}% over 0.1; 4x MSAA RMSE {:.4}, \
+         {:.3}% over 0.1",
+        one.rmse,
+        one.over_threshold * 100.0,
+        four.rmse,
+        four.over_threshold * 100.0
+    );
+    // the interior is shaded once per pixel either way: the silhouette's pixels, the largest
+    // errors, are what MSAA changes
+    assert!(
+        four.rmse < 0.75 * one.rmse,
+        "MSAA {four:?} vs one sample {one:?}"
+    );
+    assert!(
+        four.over_threshold < 0.6 * one.over_threshold,
+        "MSAA {four:?} vs one sample {one:?}"
     );
 }

@@ -13,7 +13,10 @@ mod device;
 mod renderer;
 
 pub use cube_sampler::CubeSampler;
+/// The wgpu this crate draws with, for callers that record their own commands.
+pub use wgpu;
 pub use device::{Gpu, GpuError};
 pub use renderer::{
-    dynamic_cubes, render, render_each, sphere_map_for, GpuMapping, GpuRenderOptions,
+    dynamic_cubes, render, render_each, sphere_map_for, FrameOptions, GpuMapping,
+    GpuRenderOptions, RenderTarget, SceneRenderer,
 };

@@ -1,14 +1,21 @@
 //! Rasterizing reflective objects with the lecture's GLSL shaders.
 //!
-//! The meshes (world space) are drawn with a depth buffer into a 32-bit float target and read
-//! back as a linear image. Sphere mapping reads a sphere map made for the camera, cube mapping a
-//! cube map; both are uploaded with all their mip levels and read at level 0 (as the CPU
-//! renderer's bilinear lookups do). Pixel centres are sampled, as by the CPU ray caster.
+//! [`SceneRenderer`] keeps a scene on the GPU (vertex and index buffers, materials, the
+//! environment's cube map, pipelines) and draws frames into a [`RenderTarget`] or a window's
+//! surface: the meshes (world space) with a depth buffer, optionally multisampled, the
+//! environment behind them as a skybox. Sphere mapping reads a sphere map made for the camera
+//! (uploaded, or remade on the GPU from the cube map for every view); cube mapping reads the
+//! cube map, or per object a cube map drawn from the object's centre each frame. Maps are
+//! uploaded with all their mip levels and read at level 0, as the CPU renderer's bilinear
+//! lookups do; pixel centres are shaded, as the CPU ray caster samples them.
+//!
+//! [`render`], [`render_each`], [`dynamic_cubes`] and [`sphere_map_for`] are one-shot wrappers
+//! that read the result back as an [`Image`].
 
 use crate::{Gpu, GpuError};
 use glam::{Mat3, Mat4, Vec3, Vec4};
 use mirrorball_core::{EnvMap, Image, Projection};
-use mirrorball_scene::{Blend, Camera, Material, Mesh};
+use mirrorball_scene::{Aabb, Blend, Camera, Material, Mesh};
 use wgpu::util::DeviceExt;
 
 /// How reflections are looked up on the GPU.
@@ -23,6 +30,16 @@ pub enum GpuMapping {
     CubeEyeSpace,
 }
 
+impl GpuMapping {
+    fn code(self) -> f32 {
+        match self {
+            GpuMapping::Sphere => 0.0,
+            GpuMapping::Cube => 1.0,
+            GpuMapping::CubeEyeSpace => 2.0,
+        }
+    }
+}
+
 /// Options of [`render`].
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct GpuRenderOptions {
@@ -33,18 +50,53 @@ pub struct GpuRenderOptions {
     /// What the pixels that miss every object show (linear colour); `None` leaves them
     /// transparent (alpha 0) for the caller to fill.
     pub background: Option<Vec3>,
+    /// Samples per pixel of the colour and depth targets: 1, or 4 for 4x MSAA (silhouettes
+    /// antialiased, each pixel still shaded once; the picture is resolved in 16-bit float).
+    pub msaa: u32,
+}
+
+impl Default for GpuRenderOptions {
+    fn default() -> Self {
+        GpuRenderOptions {
+            mapping: GpuMapping::Cube,
+            per_vertex: false,
+            background: None,
+            msaa: 1,
+        }
+    }
+}
+
+/// What one frame of a [`SceneRenderer`] draws.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct FrameOptions {
+    /// The lookup.
+    pub mapping: GpuMapping,
+    /// Reflections per vertex instead of per pixel.
+    pub per_vertex: bool,
+    /// Draw the environment's cube map behind the objects (needs
+    /// [`SceneRenderer::set_environment`]); otherwise the target is cleared to `background`.
+    pub sky: bool,
+    /// The clear colour (linear); `None` clears to transparent black.
+    pub background: Option<Vec3>,
 }
 
 #[repr(C)]
 #[derive(Clone, Copy, bytemuck::Pod, bytemuck::Zeroable)]
-struct Uniforms {
+struct CameraUniforms {
     model_view: [[f32; 4]; 4],
     pvm: [[f32; 4]; 4],
     normal: [[f32; 4]; 4],
     view: [[f32; 4]; 4],
+    world_from_clip: [[f32; 4]; 4],
+    eye: [f32; 4],
+    mode: [f32; 4],
+}
+
+#[repr(C)]
+#[derive(Clone, Copy, bytemuck::Pod, bytemuck::Zeroable)]
+struct MaterialUniforms {
     base_color: [f32; 4],
-    params: [f32; 4],
-    flags: [f32; 4],
+    blending: [f32; 4],
 }
 
 #[repr(C)]
@@ -151,11 +203,1125 @@ fn blend_code(b: Blend) -> (f32, f32) {
     }
 }
 
-#[repr(C)]
-#[derive(Clone, Copy, bytemuck::Pod, bytemuck::Zeroable)]
-struct SkyUniforms {
-    world_from_clip: [[f32; 4]; 4],
-    camera_position: [f32; 4],
+
+fn material_uniforms(m: &Material) -> MaterialUniforms {
+    let (blend, k) = blend_code(m.blend);
+    MaterialUniforms {
+        base_color: m.base_color.to_array(),
+        blending: [
+            blend,
+            k,
+            if m.fresnel { 1.0 } else { 0.0 },
+            if m.mirror { 1.0 } else { 0.0 },
+        ],
+    }
+}
+
+/// Colour (and, for MSAA, resolve) and depth textures to draw a frame into.
+pub struct RenderTarget {
+    width: u32,
+    height: u32,
+    format: wgpu::TextureFormat,
+    samples: u32,
+    msaa: Option<wgpu::TextureView>,
+    resolved: wgpu::Texture,
+    resolved_view: wgpu::TextureView,
+    depth: wgpu::TextureView,
+}
+
+impl RenderTarget {
+    /// A `width` x `height` target: `Rgba32Float` with one sample, `Rgba16Float` with MSAA
+    /// (`samples` 4), the single-sample result readable as a texture and by [`Self::read`].
+    pub fn new(gpu: &Gpu, width: u32, height: u32, samples: u32) -> Result<RenderTarget, GpuError> {
+        let format = if samples > 1 {
+            wgpu::TextureFormat::Rgba16Float
+        } else {
+            wgpu::TextureFormat::Rgba32Float
+        };
+        Self::with_format(gpu, width, height, format, samples)
+    }
+
+    /// A target of any renderable colour format.
+    pub fn with_format(
+        gpu: &Gpu,
+        width: u32,
+        height: u32,
+        format: wgpu::TextureFormat,
+        samples: u32,
+    ) -> Result<RenderTarget, GpuError> {
+        let max = gpu.device.limits().max_texture_dimension_2d;
+        if width == 0 || height == 0 || width > max || height > max {
+            return Err(GpuError::Limits(format!(
+                "a {width}x{height} image is outside this GPU's limit of 1 to {max} pixels a side"
+            )));
+        }
+        if samples != 1 && samples != 4 {
+            return Err(GpuError::Limits(format!(
+                "MSAA takes 1 or 4 samples per pixel, not {samples}"
+            )));
+        }
+        let dev = &gpu.device;
+        let size = wgpu::Extent3d {
+            width,
+            height,
+            depth_or_array_layers: 1,
+        };
+        let tex = |label, format, samples, usage| {
+            dev.create_texture(&wgpu::TextureDescriptor {
+                label: Some(label),
+                size,
+                mip_level_count: 1,
+                sample_count: samples,
+                dimension: wgpu::TextureDimension::D2,
+                format,
+                usage,
+                view_formats: &[],
+            })
+        };
+        let resolved = tex(
+            "mirrorball frame colour",
+            format,
+            1,
+            wgpu::TextureUsages::RENDER_ATTACHMENT
+                | wgpu::TextureUsages::COPY_SRC
+                | wgpu::TextureUsages::TEXTURE_BINDING,
+        );
+        let msaa = (samples > 1).then(|| {
+            view(
+                &tex(
+                    "mirrorball frame colour (multisampled)",
+                    format,
+                    samples,
+                    wgpu::TextureUsages::RENDER_ATTACHMENT,
+                ),
+                false,
+            )
+        });
+        let depth = view(
+            &tex(
+                "mirrorball frame depth",
+                wgpu::TextureFormat::Depth32Float,
+                samples,
+                wgpu::TextureUsages::RENDER_ATTACHMENT,
+            ),
+            false,
+        );
+        let resolved_view = view(&resolved, false);
+        Ok(RenderTarget {
+            width,
+            height,
+            format,
+            samples,
+            msaa,
+            resolved,
+            resolved_view,
+            depth,
+        })
+    }
+
+    /// Width and height in pixels.
+    pub fn size(&self) -> (u32, u32) {
+        (self.width, self.height)
+    }
+
+    /// The single-sample picture, for sampling in a later pass.
+    pub fn view(&self) -> &wgpu::TextureView {
+        &self.resolved_view
+    }
+
+    /// Reads the picture back (waits for the GPU).
+    pub fn read(&self, gpu: &Gpu) -> Result<Image, GpuError> {
+        read_texture(gpu, &self.resolved, 0, self.width, self.height, self.format)
+    }
+}
+
+/// Copies layer `layer` of `texture` (level 0, `w` x `h`, `Rgba32Float` or `Rgba16Float`) into
+/// an image.
+fn read_texture(
+    gpu: &Gpu,
+    texture: &wgpu::Texture,
+    layer: u32,
+    w: u32,
+    h: u32,
+    format: wgpu::TextureFormat,
+) -> Result<Image, GpuError> {
+    let texel = match format {
+        wgpu::TextureFormat::Rgba32Float => 16,
+        wgpu::TextureFormat::Rgba16Float => 8,
+        f => return Err(GpuError::Limits(format!("cannot read back {f:?} textures"))),
+    };
+    let row_bytes = w * texel;
+    let padded = row_bytes.div_ceil(256) * 256;
+    let readback = gpu.device.create_buffer(&wgpu::BufferDescriptor {
+        label: Some("mirrorball read back"),
+        size: padded as u64 * h as u64,
+        usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
+        mapped_at_creation: false,
+    });
+    let mut encoder = gpu
+        .device
+        .create_command_encoder(&wgpu::CommandEncoderDescriptor {
+            label: Some("mirrorball read back"),
+        });
+    encoder.copy_texture_to_buffer(
+        wgpu::TexelCopyTextureInfo {
+            texture,
+            mip_level: 0,
+            origin: wgpu::Origin3d {
+                x: 0,
+                y: 0,
+                z: layer,
+            },
+            aspect: wgpu::TextureAspect::All,
+        },
+        wgpu::TexelCopyBufferInfo {
+            buffer: &readback,
+            layout: wgpu::TexelCopyBufferLayout {
+                offset: 0,
+                bytes_per_row: Some(padded),
+                rows_per_image: Some(h),
+            },
+        },
+        wgpu::Extent3d {
+            width: w,
+            height: h,
+            depth_or_array_layers: 1,
+        },
+    );
+    gpu.queue.submit([encoder.finish()]);
+    let data = gpu.read_back(&readback)?;
+    let mut texels = Vec::with_capacity((w * h) as usize);
+    for j in 0..h as usize {
+        let row = &data[j * padded as usize..j * padded as usize + row_bytes as usize];
+        if texel == 16 {
+            texels.extend(bytemuck::pod_collect_to_vec::<u8, Vec4>(row));
+        } else {
+            texels.extend(row.chunks_exact(8).map(|t| {
+                let c = |k: usize| half::f16::from_le_bytes([t[2 * k], t[2 * k + 1]]).to_f32();
+                Vec4::new(c(0), c(1), c(2), c(3))
+            }));
+        }
+    }
+    Ok(Image::from_texels(w, h, texels).expect("size matches"))
+}
+
+struct Object {
+    vertices: wgpu::Buffer,
+    indices: wgpu::Buffer,
+    count: u32,
+    material: wgpu::Buffer,
+    mirror: bool,
+    bounds: Aabb,
+    base: wgpu::TextureView,
+    /// A map of its own (uploaded, or its dynamic cube map) instead of the shared one.
+    own: Option<wgpu::TextureView>,
+    /// Its dynamic cube map: the texture, one view per face, and its size.
+    dynamic: Option<(wgpu::Texture, Vec<wgpu::TextureView>, u32)>,
+}
+
+struct Pipelines {
+    format: wgpu::TextureFormat,
+    samples: u32,
+    reflect: wgpu::RenderPipeline,
+    sky: wgpu::RenderPipeline,
+}
+
+/// A scene kept on the GPU, drawn frame after frame (see the module's documentation).
+pub struct SceneRenderer {
+    objects: Vec<Object>,
+    bounds: Aabb,
+    camera_layout: wgpu::BindGroupLayout,
+    object_layout: wgpu::BindGroupLayout,
+    sky_layout: wgpu::BindGroupLayout,
+    reflect_layout: wgpu::PipelineLayout,
+    fullscreen_layout: wgpu::PipelineLayout,
+    modules: [wgpu::ShaderModule; 5],
+    camera_buffer: wgpu::Buffer,
+    slot_stride: u64,
+    slots: u32,
+    next_slot: u32,
+    pipelines: Vec<Pipelines>,
+    sphere_pipeline: Option<(wgpu::TextureFormat, wgpu::RenderPipeline)>,
+    sampler: wgpu::Sampler,
+    repeat: wgpu::Sampler,
+    white: wgpu::TextureView,
+    white_cube: wgpu::TextureView,
+    env: Option<wgpu::TextureView>,
+    sky_bind: Option<wgpu::BindGroup>,
+    sphere: Option<wgpu::TextureView>,
+    generated_sphere: Option<(wgpu::Texture, wgpu::TextureView, u32)>,
+    dynamic_depth: Option<(wgpu::TextureView, u32)>,
+}
+
+const MODULE_REFLECT_VS: usize = 0;
+const MODULE_REFLECT_FS: usize = 1;
+const MODULE_SKY_VS: usize = 2;
+const MODULE_SKY_FS: usize = 3;
+const MODULE_SPHERE_FS: usize = 4;
+
+impl SceneRenderer {
+    /// Uploads `objects` (world-space meshes and their materials; meshes without faces are
+    /// skipped) and compiles the shaders.
+    pub fn new(gpu: &Gpu, objects: &[(&Mesh, &Material)]) -> Result<SceneRenderer, GpuError> {
+        let dev = &gpu.device;
+        let uniform = |binding, visibility| wgpu::BindGroupLayoutEntry {
+            binding,
+            visibility,
+            ty: wgpu::BindingType::Buffer {
+                ty: wgpu::BufferBindingType::Uniform,
+                has_dynamic_offset: false,
+                min_binding_size: None,
+            },
+            count: None,
+        };
+        let tex_entry = |binding, dim| wgpu::BindGroupLayoutEntry {
+            binding,
+            visibility: wgpu::ShaderStages::FRAGMENT,
+            ty: wgpu::BindingType::Texture {
+                sample_type: wgpu::TextureSampleType::Float { filterable: true },
+                view_dimension: dim,
+                multisampled: false,
+            },
+            count: None,
+        };
+        let sampler_entry = |binding| wgpu::BindGroupLayoutEntry {
+            binding,
+            visibility: wgpu::ShaderStages::FRAGMENT,
+            ty: wgpu::BindingType::Sampler(wgpu::SamplerBindingType::Filtering),
+            count: None,
+        };
+        let camera_layout = dev.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+            label: Some("mirrorball camera"),
+            entries: &[wgpu::BindGroupLayoutEntry {
+                binding: 0,
+                visibility: wgpu::ShaderStages::VERTEX_FRAGMENT,
+                ty: wgpu::BindingType::Buffer {
+                    ty: wgpu::BufferBindingType::Uniform,
+                    has_dynamic_offset: true,
+                    min_binding_size: wgpu::BufferSize::new(
+                        std::mem::size_of::<CameraUniforms>() as u64,
+                    ),
+                },
+                count: None,
+            }],
+        });
+        let object_layout = dev.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+            label: Some("mirrorball object"),
+            entries: &[
+                uniform(0, wgpu::ShaderStages::FRAGMENT),
+                tex_entry(1, wgpu::TextureViewDimension::D2),
+                tex_entry(2, wgpu::TextureViewDimension::Cube),
+                tex_entry(3, wgpu::TextureViewDimension::D2),
+                sampler_entry(4),
+                sampler_entry(5),
+            ],
+        });
+        let sky_layout = dev.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+            label: Some("mirrorball sky"),
+            entries: &[tex_entry(0, wgpu::TextureViewDimension::Cube), sampler_entry(1)],
+        });
+        let reflect_layout = dev.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+            label: Some("mirrorball reflect"),
+            bind_group_layouts: &[Some(&camera_layout), Some(&object_layout)],
+            immediate_size: 0,
+        });
+        let fullscreen_layout = dev.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+            label: Some("mirrorball sky"),
+            bind_group_layouts: &[Some(&camera_layout), Some(&sky_layout)],
+            immediate_size: 0,
+        });
+        use wgpu::naga::ShaderStage::{Fragment, Vertex as VertexStage};
+        let modules = [
+            shader(gpu, include_str!("shaders/reflect.vert"), VertexStage, "reflect.vert"),
+            shader(gpu, include_str!("shaders/reflect.frag"), Fragment, "reflect.frag"),
+            shader(gpu, include_str!("shaders/sky.vert"), VertexStage, "sky.vert"),
+            shader(gpu, include_str!("shaders/sky.frag"), Fragment, "sky.frag"),
+            shader(
+                gpu,
+                include_str!("shaders/sphere_from_cube.frag"),
+                Fragment,
+                "sphere_from_cube.frag",
+            ),
+        ];
+        let align = dev.limits().min_uniform_buffer_offset_alignment.max(256) as u64;
+        let slot_stride = (std::mem::size_of::<CameraUniforms>() as u64).div_ceil(align) * align;
+        // a frame: the sphere map, six faces per mirror, the picture
+        let slots = 4 + 6 * objects.len() as u32;
+        let camera_buffer = dev.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("mirrorball cameras"),
+            size: slot_stride * slots as u64,
+            usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
+            mapped_at_creation: false,
+        });
+        let sampler = dev.create_sampler(&wgpu::SamplerDescriptor {
+            label: Some("mirrorball bilinear"),
+            address_mode_u: wgpu::AddressMode::ClampToEdge,
+            address_mode_v: wgpu::AddressMode::ClampToEdge,
+            mag_filter: wgpu::FilterMode::Linear,
+            min_filter: wgpu::FilterMode::Linear,
+            ..wgpu::SamplerDescriptor::default()
+        });
+        let repeat = dev.create_sampler(&wgpu::SamplerDescriptor {
+            label: Some("mirrorball base colour"),
+            address_mode_u: wgpu::AddressMode::Repeat,
+            address_mode_v: wgpu::AddressMode::Repeat,
+            mag_filter: wgpu::FilterMode::Linear,
+            min_filter: wgpu::FilterMode::Linear,
+            ..wgpu::SamplerDescriptor::default()
+        });
+        let one = EnvMap::new(Projection::Sphere, Image::new(1, 1, Vec4::ONE)).expect("1x1");
+        let white = view(&upload_map(gpu, &one, "mirrorball white")?, false);
+        let white_cube = view(
+            &upload_map(
+                gpu,
+                &EnvMap::new(Projection::Cube, Image::new(1, 6, Vec4::ONE)).expect("1x6"),
+                "mirrorball white cube",
+            )?,
+            true,
+        );
+        let mut uploaded = Vec::new();
+        let mut bounds = Aabb::EMPTY;
+        for (mesh, material) in objects {
+            let idx: Vec<u32> = mesh.indices.iter().flatten().copied().collect();
+            if idx.is_empty() {
+                continue;
+            }
+            let verts: Vec<Vertex> = (0..mesh.positions.len())
+                .map(|k| Vertex {
+                    position: mesh.positions[k].to_array(),
+                    normal: mesh.normals.get(k).copied().unwrap_or(Vec3::Y).to_array(),
+                    uv: mesh.uvs.get(k).copied().unwrap_or_default().to_array(),
+                })
+                .collect();
+            let vertices = dev.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+                label: Some("mirrorball vertices"),
+                contents: bytemuck::cast_slice(&verts),
+                usage: wgpu::BufferUsages::VERTEX,
+            });
+            let indices = dev.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+                label: Some("mirrorball indices"),
+                contents: bytemuck::cast_slice(&idx),
+                usage: wgpu::BufferUsages::INDEX,
+            });
+            let material_buffer = dev.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+                label: Some("mirrorball material"),
+                contents: bytemuck::bytes_of(&material_uniforms(material)),
+                usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
+            });
+            let base = match &material.base_texture {
+                Some(t) => {
+                    let map = EnvMap::new(Projection::Sphere, t.as_ref().clone())
+                        .unwrap_or_else(|_| one.clone());
+                    view(&upload_map(gpu, &map, "mirrorball base colour")?, false)
+                }
+                None => white.clone(),
+            };
+            let b = mesh.bounds();
+            bounds = bounds.union(&b);
+            uploaded.push(Object {
+                vertices,
+                indices,
+                count: idx.len() as u32,
+                material: material_buffer,
+                mirror: material.mirror,
+                bounds: b,
+                base,
+                own: None,
+                dynamic: None,
+            });
+        }
+        Ok(SceneRenderer {
+            objects: uploaded,
+            bounds,
+            camera_layout,
+            object_layout,
+            sky_layout,
+            reflect_layout,
+            fullscreen_layout,
+            modules,
+            camera_buffer,
+            slot_stride,
+            slots,
+            next_slot: 0,
+            pipelines: Vec::new(),
+            sphere_pipeline: None,
+            sampler,
+            repeat,
+            white,
+            white_cube,
+            env: None,
+            sky_bind: None,
+            sphere: None,
+            generated_sphere: None,
+            dynamic_depth: None,
+        })
+    }
+
+    /// How many objects are drawn (meshes with faces).
+    pub fn len(&self) -> usize {
+        self.objects.len()
+    }
+
+    /// Whether there is nothing to draw.
+    pub fn is_empty(&self) -> bool {
+        self.objects.is_empty()
+    }
+
+    /// Changes object `k`'s blend, factor, colour or Fresnel (its base texture stays).
+    pub fn set_material(&mut self, gpu: &Gpu, k: usize, material: &Material) {
+        if let Some(o) = self.objects.get_mut(k) {
+            o.mirror = material.mirror;
+            gpu.queue
+                .write_buffer(&o.material, 0, bytemuck::bytes_of(&material_uniforms(material)));
+        }
+    }
+
+    /// The environment as a world-space cube map: the skybox, the map cube mapping reads, the
+    /// source of sphere maps made per view and of dynamic cube maps.
+    pub fn set_environment(&mut self, gpu: &Gpu, cube: &EnvMap) -> Result<(), GpuError> {
+        if cube.projection() != Projection::Cube {
+            return Err(GpuError::Limits(format!(
+                "the environment is drawn from a cube map, got a {} map",
+                cube.projection()
+            )));
+        }
+        let v = view(&upload_map(gpu, cube, "mirrorball environment")?, true);
+        self.sky_bind = Some(gpu.device.create_bind_group(&wgpu::BindGroupDescriptor {
+            label: Some("mirrorball sky"),
+            layout: &self.sky_layout,
+            entries: &[
+                wgpu::BindGroupEntry {
+                    binding: 0,
+                    resource: wgpu::BindingResource::TextureView(&v),
+                },
+                wgpu::BindGroupEntry {
+                    binding: 1,
+                    resource: wgpu::BindingResource::Sampler(&self.sampler),
+                },
+            ],
+        }));
+        self.env = Some(v);
+        Ok(())
+    }
+
+    /// A sphere map for sphere mapping, made elsewhere (it is used as it is whatever the view).
+    pub fn set_sphere_map(&mut self, gpu: &Gpu, sphere: &EnvMap) -> Result<(), GpuError> {
+        if sphere.projection() != Projection::Sphere {
+            return Err(GpuError::Limits(format!(
+                "sphere mapping needs a sphere map, got a {} map",
+                sphere.projection()
+            )));
+        }
+        self.sphere = Some(view(
+            &upload_map(gpu, sphere, "mirrorball sphere map")?,
+            false,
+        ));
+        Ok(())
+    }
+
+    /// Gives every object a map of its own (`maps[k]` for object `k`, sphere or cube maps)
+    /// in place of the shared one; an empty slice goes back to the shared maps.
+    pub fn set_object_maps(&mut self, gpu: &Gpu, maps: &[&EnvMap]) -> Result<(), GpuError> {
+        if maps.is_empty() {
+            for o in &mut self.objects {
+                o.own = None;
+            }
+            return Ok(());
+        }
+        if maps.len() != self.objects.len() {
+            return Err(GpuError::Limits(format!(
+                "{} maps for {} objects",
+                maps.len(),
+                self.objects.len()
+            )));
+        }
+        let mut views: Vec<(*const EnvMap, wgpu::TextureView)> = Vec::new();
+        for (k, map) in maps.iter().enumerate() {
+            let v = match views.iter().find(|(p, _)| std::ptr::eq(*p, *map)) {
+                Some((_, v)) => v.clone(),
+                None => {
+                    let cube = map.projection() == Projection::Cube;
+                    let v = view(&upload_map(gpu, map, "mirrorball object map")?, cube);
+                    views.push((*map as *const EnvMap, v.clone()));
+                    v
+                }
+            };
+            self.objects[k].own = Some(v);
+        }
+        Ok(())
+    }
+
+    /// Starts a frame: the per-pass camera slots are reused from the first.
+    pub fn begin_frame(&mut self) {
+        self.next_slot = 0;
+    }
+
+    fn camera_slot(
+        &mut self,
+        gpu: &Gpu,
+        camera: &Camera,
+        bounds: &Aabb,
+        flip_x: bool,
+        opts: &FrameOptions,
+    ) -> Result<u32, GpuError> {
+        if self.next_slot >= self.slots {
+            return Err(GpuError::Limits(
+                "too many passes in one frame (call begin_frame for each frame)".into(),
+            ));
+        }
+        let (near, far) = camera.near_far(bounds);
+        let view_m = camera.view_matrix();
+        let mut proj = camera.proj_matrix(near, far);
+        if flip_x {
+            proj = Mat4::from_scale(Vec3::new(-1.0, 1.0, 1.0)) * proj;
+        }
+        let pvm = proj * view_m;
+        let u = CameraUniforms {
+            model_view: view_m.to_cols_array_2d(),
+            pvm: pvm.to_cols_array_2d(),
+            normal: Mat4::from_mat3(Mat3::from_mat4(view_m).inverse().transpose())
+                .to_cols_array_2d(),
+            view: view_m.to_cols_array_2d(),
+            world_from_clip: pvm.inverse().to_cols_array_2d(),
+            eye: camera.eye.extend(1.0).to_array(),
+            mode: [
+                opts.mapping.code(),
+                if opts.per_vertex { 1.0 } else { 0.0 },
+                0.0,
+                0.0,
+            ],
+        };
+        let offset = self.next_slot as u64 * self.slot_stride;
+        gpu.queue
+            .write_buffer(&self.camera_buffer, offset, bytemuck::bytes_of(&u));
+        self.next_slot += 1;
+        Ok(offset as u32)
+    }
+
+    fn camera_bind(&self, gpu: &Gpu) -> wgpu::BindGroup {
+        gpu.device.create_bind_group(&wgpu::BindGroupDescriptor {
+            label: Some("mirrorball camera"),
+            layout: &self.camera_layout,
+            entries: &[wgpu::BindGroupEntry {
+                binding: 0,
+                resource: wgpu::BindingResource::Buffer(wgpu::BufferBinding {
+                    buffer: &self.camera_buffer,
+                    offset: 0,
+                    size: wgpu::BufferSize::new(std::mem::size_of::<CameraUniforms>() as u64),
+                }),
+            }],
+        })
+    }
+
+    fn pipelines(&mut self, gpu: &Gpu, format: wgpu::TextureFormat, samples: u32) -> usize {
+        if let Some(k) = self
+            .pipelines
+            .iter()
+            .position(|p| p.format == format && p.samples == samples)
+        {
+            return k;
+        }
+        let dev = &gpu.device;
+        let multisample = wgpu::MultisampleState {
+            count: samples,
+            ..wgpu::MultisampleState::default()
+        };
+        let target = [Some(wgpu::ColorTargetState {
+            format,
+            blend: None,
+            write_mask: wgpu::ColorWrites::ALL,
+        })];
+        let reflect = dev.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
+            label: Some("mirrorball reflect"),
+            layout: Some(&self.reflect_layout),
+            vertex: wgpu::VertexState {
+                module: &self.modules[MODULE_REFLECT_VS],
+                entry_point: Some("main"),
+                compilation_options: wgpu::PipelineCompilationOptions::default(),
+                buffers: &[Some(wgpu::VertexBufferLayout {
+                    array_stride: std::mem::size_of::<Vertex>() as u64,
+                    step_mode: wgpu::VertexStepMode::Vertex,
+                    attributes: &wgpu::vertex_attr_array![0 => Float32x3, 1 => Float32x3, 2 => Float32x2],
+                })],
+            },
+            primitive: wgpu::PrimitiveState::default(),
+            depth_stencil: Some(wgpu::DepthStencilState {
+                format: wgpu::TextureFormat::Depth32Float,
+                depth_write_enabled: Some(true),
+                depth_compare: Some(wgpu::CompareFunction::Less),
+                stencil: wgpu::StencilState::default(),
+                bias: wgpu::DepthBiasState::default(),
+            }),
+            multisample,
+            fragment: Some(wgpu::FragmentState {
+                module: &self.modules[MODULE_REFLECT_FS],
+                entry_point: Some("main"),
+                compilation_options: wgpu::PipelineCompilationOptions::default(),
+                targets: &target,
+            }),
+            multiview_mask: None,
+            cache: None,
+        });
+        let sky = self.fullscreen_pipeline(gpu, MODULE_SKY_FS, format, samples, true);
+        self.pipelines.push(Pipelines {
+            format,
+            samples,
+            reflect,
+            sky,
+        });
+        self.pipelines.len() - 1
+    }
+
+    fn fullscreen_pipeline(
+        &self,
+        gpu: &Gpu,
+        fragment: usize,
+        format: wgpu::TextureFormat,
+        samples: u32,
+        depth: bool,
+    ) -> wgpu::RenderPipeline {
+        gpu.device
+            .create_render_pipeline(&wgpu::RenderPipelineDescriptor {
+                label: Some("mirrorball full frame"),
+                layout: Some(&self.fullscreen_layout),
+                vertex: wgpu::VertexState {
+                    module: &self.modules[MODULE_SKY_VS],
+                    entry_point: Some("main"),
+                    compilation_options: wgpu::PipelineCompilationOptions::default(),
+                    buffers: &[],
+                },
+                primitive: wgpu::PrimitiveState::default(),
+                depth_stencil: depth.then_some(wgpu::DepthStencilState {
+                    format: wgpu::TextureFormat::Depth32Float,
+                    depth_write_enabled: Some(false),
+                    depth_compare: Some(wgpu::CompareFunction::Always),
+                    stencil: wgpu::StencilState::default(),
+                    bias: wgpu::DepthBiasState::default(),
+                }),
+                multisample: wgpu::MultisampleState {
+                    count: samples,
+                    ..wgpu::MultisampleState::default()
+                },
+                fragment: Some(wgpu::FragmentState {
+                    module: &self.modules[fragment],
+                    entry_point: Some("main"),
+                    compilation_options: wgpu::PipelineCompilationOptions::default(),
+                    targets: &[Some(wgpu::ColorTargetState {
+                        format,
+                        blend: None,
+                        write_mask: wgpu::ColorWrites::ALL,
+                    })],
+                }),
+                multiview_mask: None,
+                cache: None,
+            })
+    }
+
+    /// The bind group of object `k`: its material, the map it reads.
+    fn object_bind(
+        &self,
+        gpu: &Gpu,
+        k: usize,
+        opts: &FrameOptions,
+        own: bool,
+    ) -> Result<wgpu::BindGroup, GpuError> {
+        let o = &self.objects[k];
+        let own = if own { o.own.as_ref() } else { None };
+        let (sphere, cube) = match opts.mapping {
+            GpuMapping::Sphere => {
+                let s = own.or(self.sphere.as_ref()).ok_or_else(|| {
+                    GpuError::Limits("sphere mapping needs a sphere map (none was given)".into())
+                })?;
+                (s, &self.white_cube)
+            }
+            GpuMapping::Cube | GpuMapping::CubeEyeSpace => {
+                let c = own.or(self.env.as_ref()).ok_or_else(|| {
+                    GpuError::Limits("cube mapping needs a cube map (none was given)".into())
+                })?;
+                (&self.white, c)
+            }
+        };
+        let entries = [
+            wgpu::BindGroupEntry {
+                binding: 0,
+                resource: o.material.as_entire_binding(),
+            },
+            wgpu::BindGroupEntry {
+                binding: 1,
+                resource: wgpu::BindingResource::TextureView(sphere),
+            },
+            wgpu::BindGroupEntry {
+                binding: 2,
+                resource: wgpu::BindingResource::TextureView(cube),
+            },
+            wgpu::BindGroupEntry {
+                binding: 3,
+                resource: wgpu::BindingResource::TextureView(&o.base),
+            },
+            wgpu::BindGroupEntry {
+                binding: 4,
+                resource: wgpu::BindingResource::Sampler(&self.sampler),
+            },
+            wgpu::BindGroupEntry {
+                binding: 5,
+                resource: wgpu::BindingResource::Sampler(&self.repeat),
+            },
+        ];
+        Ok(gpu.device.create_bind_group(&wgpu::BindGroupDescriptor {
+            label: Some("mirrorball object"),
+            layout: &self.object_layout,
+            entries: &entries,
+        }))
+    }
+
+    /// One pass: clear, the sky, every object but `skip`.
+    #[allow(clippy::too_many_arguments)]
+    fn pass(
+        &mut self,
+        gpu: &Gpu,
+        encoder: &mut wgpu::CommandEncoder,
+        color: &wgpu::TextureView,
+        resolve: Option<&wgpu::TextureView>,
+        depth: &wgpu::TextureView,
+        (format, samples): (wgpu::TextureFormat, u32),
+        camera: &Camera,
+        opts: &FrameOptions,
+        skip: Option<usize>,
+        flip_x: bool,
+    ) -> Result<(), GpuError> {
+        let bounds = match skip {
+            None => self.bounds,
+            Some(s) => self
+                .objects
+                .iter()
+                .enumerate()
+                .filter(|(k, _)| *k != s)
+                .fold(Aabb::EMPTY, |b, (_, o)| b.union(&o.bounds)),
+        };
+        let offset = self.camera_slot(gpu, camera, &bounds, flip_x, opts)?;
+        let p = self.pipelines(gpu, format, samples);
+        let camera_bind = self.camera_bind(gpu);
+        let own = skip.is_none();
+        let binds = (0..self.objects.len())
+            .filter(|k| Some(*k) != skip)
+            .map(|k| Ok((k, self.object_bind(gpu, k, opts, own)?)))
+            .collect::<Result<Vec<_>, GpuError>>()?;
+        let clear = opts.background.map_or(Vec4::ZERO, |c| c.extend(1.0));
+        let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
+            label: Some("mirrorball frame"),
+            color_attachments: &[Some(wgpu::RenderPassColorAttachment {
+                view: color,
+                depth_slice: None,
+                resolve_target: resolve,
+                ops: wgpu::Operations {
+                    load: wgpu::LoadOp::Clear(wgpu::Color {
+                        r: clear.x as f64,
+                        g: clear.y as f64,
+                        b: clear.z as f64,
+                        a: clear.w as f64,
+                    }),
+                    store: if resolve.is_some() {
+                        wgpu::StoreOp::Discard
+                    } else {
+                        wgpu::StoreOp::Store
+                    },
+                },
+            })],
+            depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
+                view: depth,
+                depth_ops: Some(wgpu::Operations {
+                    load: wgpu::LoadOp::Clear(1.0),
+                    store: wgpu::StoreOp::Discard,
+                }),
+                stencil_ops: None,
+            }),
+            timestamp_writes: None,
+            occlusion_query_set: None,
+            multiview_mask: None,
+        });
+        pass.set_bind_group(0, &camera_bind, &[offset]);
+        if opts.sky {
+            let sky = self.sky_bind.as_ref().ok_or_else(|| {
+                GpuError::Limits("the skybox needs the environment's cube map".into())
+            })?;
+            pass.set_pipeline(&self.pipelines[p].sky);
+            pass.set_bind_group(1, sky, &[]);
+            pass.draw(0..3, 0..1);
+        }
+        pass.set_pipeline(&self.pipelines[p].reflect);
+        for (k, bind) in &binds {
+            let o = &self.objects[*k];
+            pass.set_bind_group(1, bind, &[]);
+            pass.set_vertex_buffer(0, o.vertices.slice(..));
+            pass.set_index_buffer(o.indices.slice(..), wgpu::IndexFormat::Uint32);
+            pass.draw_indexed(0..o.count, 0, 0..1);
+        }
+        Ok(())
+    }
+
+    /// Records a frame seen by `camera` into `target`.
+    pub fn draw(
+        &mut self,
+        gpu: &Gpu,
+        encoder: &mut wgpu::CommandEncoder,
+        target: &RenderTarget,
+        camera: &Camera,
+        opts: &FrameOptions,
+    ) -> Result<(), GpuError> {
+        let (color, resolve) = match &target.msaa {
+            Some(m) => (m, Some(&target.resolved_view)),
+            None => (&target.resolved_view, None),
+        };
+        self.pass(
+            gpu,
+            encoder,
+            color,
+            resolve,
+            &target.depth,
+            (target.format, target.samples),
+            camera,
+            opts,
+            None,
+            false,
+        )
+    }
+
+    /// Records, for every mirror, the cube map it sees from the centre of its bounds: the
+    /// other objects (cube mapped with the environment, `per_vertex` as asked) in front of the
+    /// sky, `size` texels a face. Face `f`'s texel `(i, j)` looks along the face table's
+    /// direction for it, so the result is a cube map like any other: the lecture's "cube map
+    /// rendered from the centre of the object". Each mirror then reads its own map; objects that
+    /// are not mirrors keep the environment. [`Self::clear_dynamic_cubes`] goes back.
+    pub fn draw_dynamic_cubes(
+        &mut self,
+        gpu: &Gpu,
+        encoder: &mut wgpu::CommandEncoder,
+        size: u32,
+        per_vertex: bool,
+    ) -> Result<(), GpuError> {
+        use mirrorball_core::cube::face_ab_to_dir;
+        let max = gpu.device.limits().max_texture_dimension_2d;
+        if size == 0 || size > max {
+            return Err(GpuError::Limits(format!(
+                "a dynamic cube map of {size} texels a face is outside this GPU's limit of 1 to {max}"
+            )));
+        }
+        let format = map_format(gpu);
+        if self.dynamic_depth.as_ref().map(|d| d.1) != Some(size) {
+            let depth = gpu.device.create_texture(&wgpu::TextureDescriptor {
+                label: Some("mirrorball dynamic cube depth"),
+                size: wgpu::Extent3d {
+                    width: size,
+                    height: size,
+                    depth_or_array_layers: 1,
+                },
+                mip_level_count: 1,
+                sample_count: 1,
+                dimension: wgpu::TextureDimension::D2,
+                format: wgpu::TextureFormat::Depth32Float,
+                usage: wgpu::TextureUsages::RENDER_ATTACHMENT,
+                view_formats: &[],
+            });
+            self.dynamic_depth = Some((view(&depth, false), size));
+        }
+        let opts = FrameOptions {
+            mapping: GpuMapping::Cube,
+            per_vertex,
+            sky: true,
+            background: None,
+        };
+        for k in 0..self.objects.len() {
+            if !self.objects[k].mirror {
+                self.objects[k].own = None;
+                continue;
+            }
+            if self.objects[k].dynamic.as_ref().map(|d| d.2) != Some(size) {
+                let tex = gpu.device.create_texture(&wgpu::TextureDescriptor {
+                    label: Some("mirrorball dynamic cube"),
+                    size: wgpu::Extent3d {
+                        width: size,
+                        height: size,
+                        depth_or_array_layers: 6,
+                    },
+                    mip_level_count: 1,
+                    sample_count: 1,
+                    dimension: wgpu::TextureDimension::D2,
+                    format,
+                    usage: wgpu::TextureUsages::RENDER_ATTACHMENT
+                        | wgpu::TextureUsages::TEXTURE_BINDING
+                        | wgpu::TextureUsages::COPY_SRC,
+                    view_formats: &[],
+                });
+                let faces = (0..6)
+                    .map(|f| {
+                        tex.create_view(&wgpu::TextureViewDescriptor {
+                            dimension: Some(wgpu::TextureViewDimension::D2),
+                            base_array_layer: f,
+                            array_layer_count: Some(1),
+                            ..wgpu::TextureViewDescriptor::default()
+                        })
+                    })
+                    .collect();
+                self.objects[k].dynamic = Some((tex, faces, size));
+            }
+            let centre = self.objects[k].bounds.center();
+            for f in 0..6u8 {
+                let forward = face_ab_to_dir(f, 0.0, 0.0).as_vec3();
+                let down = face_ab_to_dir(f, 0.0, 1.0).as_vec3() - forward;
+                let camera = Camera {
+                    eye: centre,
+                    target: centre + forward,
+                    up: -down,
+                    fov_y_deg: 90.0,
+                    width: size,
+                    height: size,
+                };
+                // a right-handed camera sees the face mirrored left to right (the cube is seen
+                // from inside): the projection flips x back to the face table's layout
+                let face = self.objects[k].dynamic.as_ref().expect("made").1[f as usize].clone();
+                let depth = self.dynamic_depth.as_ref().expect("made").0.clone();
+                self.pass(
+                    gpu,
+                    encoder,
+                    &face,
+                    None,
+                    &depth,
+                    (format, 1),
+                    &camera,
+                    &opts,
+                    Some(k),
+                    true,
+                )?;
+            }
+            let cube = view(&self.objects[k].dynamic.as_ref().expect("made").0, true);
+            self.objects[k].own = Some(cube);
+        }
+        Ok(())
+    }
+
+    /// Every object back on the shared maps.
+    pub fn clear_dynamic_cubes(&mut self) {
+        for o in &mut self.objects {
+            o.own = None;
+        }
+    }
+
+    /// Records the sphere map of the environment's cube map for `camera`'s orientation,
+    /// `size` texels square, by a pass applying the inverse of the sphere-map formula to every
+    /// texel; sphere mapping then reads it (sphere mapping stays right when the camera turns).
+    pub fn draw_sphere_map(
+        &mut self,
+        gpu: &Gpu,
+        encoder: &mut wgpu::CommandEncoder,
+        camera: &Camera,
+        size: u32,
+    ) -> Result<(), GpuError> {
+        let max = gpu.device.limits().max_texture_dimension_2d;
+        if size == 0 || size > max {
+            return Err(GpuError::Limits(format!(
+                "a sphere map of {size} texels a side is outside this GPU's limit of 1 to {max}"
+            )));
+        }
+        let sky = self.sky_bind.clone().ok_or_else(|| {
+            GpuError::Limits("a sphere map is made from the environment's cube map".into())
+        })?;
+        let format = map_format(gpu);
+        if self.sphere_pipeline.as_ref().map(|p| p.0) != Some(format) {
+            let p = self.fullscreen_pipeline(gpu, MODULE_SPHERE_FS, format, 1, false);
+            self.sphere_pipeline = Some((format, p));
+        }
+        if self.generated_sphere.as_ref().map(|s| s.2) != Some(size) {
+            let tex = gpu.device.create_texture(&wgpu::TextureDescriptor {
+                label: Some("mirrorball sphere map for the view"),
+                size: wgpu::Extent3d {
+                    width: size,
+                    height: size,
+                    depth_or_array_layers: 1,
+                },
+                mip_level_count: 1,
+                sample_count: 1,
+                dimension: wgpu::TextureDimension::D2,
+                format,
+                usage: wgpu::TextureUsages::RENDER_ATTACHMENT
+                    | wgpu::TextureUsages::TEXTURE_BINDING
+                    | wgpu::TextureUsages::COPY_SRC,
+                view_formats: &[],
+            });
+            let v = view(&tex, false);
+            self.generated_sphere = Some((tex, v, size));
+        }
+        if self.next_slot >= self.slots {
+            return Err(GpuError::Limits(
+                "too many passes in one frame (call begin_frame for each frame)".into(),
+            ));
+        }
+        // the shader reads the world-from-eye rotation in place of the world-from-clip matrix
+        let u = CameraUniforms {
+            model_view: Mat4::IDENTITY.to_cols_array_2d(),
+            pvm: Mat4::IDENTITY.to_cols_array_2d(),
+            normal: Mat4::IDENTITY.to_cols_array_2d(),
+            view: Mat4::IDENTITY.to_cols_array_2d(),
+            world_from_clip: camera.world_from_eye().to_cols_array_2d(),
+            eye: [0.0; 4],
+            mode: [0.0; 4],
+        };
+        let offset = self.next_slot as u64 * self.slot_stride;
+        gpu.queue
+            .write_buffer(&self.camera_buffer, offset, bytemuck::bytes_of(&u));
+        self.next_slot += 1;
+        let camera_bind = self.camera_bind(gpu);
+        let target = self.generated_sphere.as_ref().expect("made").1.clone();
+        {
+            let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
+                label: Some("mirrorball sphere map"),
+                color_attachments: &[Some(wgpu::RenderPassColorAttachment {
+                    view: &target,
+                    depth_slice: None,
+                    resolve_target: None,
+                    ops: wgpu::Operations {
+                        load: wgpu::LoadOp::Clear(wgpu::Color::TRANSPARENT),
+                        store: wgpu::StoreOp::Store,
+                    },
+                })],
+                depth_stencil_attachment: None,
+                timestamp_writes: None,
+                occlusion_query_set: None,
+                multiview_mask: None,
+            });
+            pass.set_pipeline(&self.sphere_pipeline.as_ref().expect("made").1);
+            pass.set_bind_group(0, &camera_bind, &[offset as u32]);
+            pass.set_bind_group(1, &sky, &[]);
+            pass.draw(0..3, 0..1);
+        }
+        self.sphere = Some(target);
+        Ok(())
+    }
+
+    /// Reads object `k`'s dynamic cube map back (after [`Self::draw_dynamic_cubes`] and a
+    /// submit); `None` if it has none.
+    pub fn read_dynamic_cube(&self, gpu: &Gpu, k: usize) -> Result<Option<EnvMap>, GpuError> {
+        let Some((tex, _, size)) = self.objects.get(k).and_then(|o| o.dynamic.as_ref()) else {
+            return Ok(None);
+        };
+        if self.objects[k].own.is_none() {
+            return Ok(None);
+        }
+        let mut faces = Vec::with_capacity(6);
+        for f in 0..6 {
+            faces.push(read_texture(gpu, tex, f, *size, *size, map_format(gpu))?);
+        }
+        let faces: [Image; 6] = faces.try_into().expect("six faces");
+        Ok(Some(EnvMap::from_faces(&faces).expect("square faces")))
+    }
+
+    /// Reads the sphere map last made by [`Self::draw_sphere_map`] back (after a submit).
+    pub fn read_sphere_map(&self, gpu: &Gpu) -> Result<Option<EnvMap>, GpuError> {
+        let Some((tex, _, size)) = &self.generated_sphere else {
+            return Ok(None);
+        };
+        let img = read_texture(gpu, tex, 0, *size, *size, map_format(gpu))?;
+        Ok(Some(EnvMap::new(Projection::Sphere, img).expect("square")))
+    }
 }
 
 /// Draws `objects` (world-space meshes and their materials) seen by `camera`, reflecting `env`:
@@ -185,15 +1351,6 @@ pub fn render_each(
     opts: &GpuRenderOptions,
 ) -> Result<Image, GpuError> {
     assert_eq!(envs.len(), objects.len(), "one map per object");
-
-    if let Some(s) = sky {
-        if s.projection() != Projection::Cube {
-            return Err(GpuError::Limits(format!(
-                "the skybox needs a cube map, got a {} map",
-                s.projection()
-            )));
-        }
-    }
     let want = match opts.mapping {
         GpuMapping::Sphere => Projection::Sphere,
         GpuMapping::Cube | GpuMapping::CubeEyeSpace => Projection::Cube,
@@ -205,432 +1362,43 @@ pub fn render_each(
             env.projection()
         )));
     }
-    let (w, h) = (camera.width, camera.height);
-    let max = gpu.device.limits().max_texture_dimension_2d;
-    if w > max || h > max {
-        return Err(GpuError::Limits(format!(
-            "a {w}x{h} image is over this GPU's limit of {max} pixels a side"
-        )));
+    let target = RenderTarget::new(gpu, camera.width, camera.height, opts.msaa)?;
+    let mut r = SceneRenderer::new(gpu, objects)?;
+    if let Some(s) = sky {
+        r.set_environment(gpu, s)?;
     }
-    let dev = &gpu.device;
-    let one = EnvMap::new(Projection::Sphere, Image::new(1, 1, Vec4::ONE)).expect("1x1");
-    let dummy = upload_map(gpu, &one, "mirrorball white")?;
-    let dummy_cube = upload_map(
+    // the objects with faces, in order
+    let kept: Vec<&EnvMap> = objects
+        .iter()
+        .zip(envs)
+        .filter(|((m, _), _)| !m.indices.is_empty())
+        .map(|(_, e)| *e)
+        .collect();
+    r.set_object_maps(gpu, &kept)?;
+    let mut encoder = gpu
+        .device
+        .create_command_encoder(&wgpu::CommandEncoderDescriptor {
+            label: Some("mirrorball render"),
+        });
+    r.draw(
         gpu,
-        &EnvMap::new(Projection::Cube, Image::new(1, 6, Vec4::ONE)).expect("1x6"),
-        "mirrorball white cube",
+        &mut encoder,
+        &target,
+        camera,
+        &FrameOptions {
+            mapping: opts.mapping,
+            per_vertex: opts.per_vertex,
+            sky: sky.is_some(),
+            background: opts.background,
+        },
     )?;
-    // every distinct map once
-    let mut uploaded: Vec<(*const EnvMap, wgpu::TextureView)> = Vec::new();
-    for env in envs {
-        if uploaded.iter().all(|(p, _)| !std::ptr::eq(*p, *env)) {
-            let tex = upload_map(gpu, env, "mirrorball environment")?;
-            uploaded.push((*env as *const EnvMap, view(&tex, want == Projection::Cube)));
-        }
-    }
-    let env_view = |k: usize| {
-        &uploaded
-            .iter()
-            .find(|(p, _)| std::ptr::eq(*p, envs[k]))
-            .expect("uploaded")
-            .1
-    };
-    let (dummy_view, dummy_cube_view) = (view(&dummy, false), view(&dummy_cube, true));
-    let sampler = dev.create_sampler(&wgpu::SamplerDescriptor {
-        label: Some("mirrorball bilinear"),
-        address_mode_u: wgpu::AddressMode::ClampToEdge,
-        address_mode_v: wgpu::AddressMode::ClampToEdge,
-        mag_filter: wgpu::FilterMode::Linear,
-        min_filter: wgpu::FilterMode::Linear,
-        ..wgpu::SamplerDescriptor::default()
-    });
-    let repeat = dev.create_sampler(&wgpu::SamplerDescriptor {
-        label: Some("mirrorball base colour"),
-        address_mode_u: wgpu::AddressMode::Repeat,
-        address_mode_v: wgpu::AddressMode::Repeat,
-        mag_filter: wgpu::FilterMode::Linear,
-        min_filter: wgpu::FilterMode::Linear,
-        ..wgpu::SamplerDescriptor::default()
-    });
-    let vs = shader(
-        gpu,
-        include_str!("shaders/reflect.vert"),
-        wgpu::naga::ShaderStage::Vertex,
-        "mirrorball reflect.vert",
-    );
-    let fs = shader(
-        gpu,
-        include_str!("shaders/reflect.frag"),
-        wgpu::naga::ShaderStage::Fragment,
-        "mirrorball reflect.frag",
-    );
-    let tex_entry = |binding, dim| wgpu::BindGroupLayoutEntry {
-        binding,
-        visibility: wgpu::ShaderStages::FRAGMENT,
-        ty: wgpu::BindingType::Texture {
-            sample_type: wgpu::TextureSampleType::Float { filterable: true },
-            view_dimension: dim,
-            multisampled: false,
-        },
-        count: None,
-    };
-    let layout = dev.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
-        label: Some("mirrorball frame"),
-        entries: &[
-            wgpu::BindGroupLayoutEntry {
-                binding: 0,
-                visibility: wgpu::ShaderStages::VERTEX_FRAGMENT,
-                ty: wgpu::BindingType::Buffer {
-                    ty: wgpu::BufferBindingType::Uniform,
-                    has_dynamic_offset: false,
-                    min_binding_size: None,
-                },
-                count: None,
-            },
-            tex_entry(1, wgpu::TextureViewDimension::D2),
-            tex_entry(2, wgpu::TextureViewDimension::Cube),
-            tex_entry(3, wgpu::TextureViewDimension::D2),
-            wgpu::BindGroupLayoutEntry {
-                binding: 4,
-                visibility: wgpu::ShaderStages::FRAGMENT,
-                ty: wgpu::BindingType::Sampler(wgpu::SamplerBindingType::Filtering),
-                count: None,
-            },
-            wgpu::BindGroupLayoutEntry {
-                binding: 5,
-                visibility: wgpu::ShaderStages::FRAGMENT,
-                ty: wgpu::BindingType::Sampler(wgpu::SamplerBindingType::Filtering),
-                count: None,
-            },
-        ],
-    });
-    let pipeline_layout = dev.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
-        label: Some("mirrorball frame"),
-        bind_group_layouts: &[Some(&layout)],
-        immediate_size: 0,
-    });
-    let target_format = wgpu::TextureFormat::Rgba32Float;
-    let pipeline = dev.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
-        label: Some("mirrorball reflect"),
-        layout: Some(&pipeline_layout),
-        vertex: wgpu::VertexState {
-            module: &vs,
-            entry_point: Some("main"),
-            compilation_options: wgpu::PipelineCompilationOptions::default(),
-            buffers: &[Some(wgpu::VertexBufferLayout {
-                array_stride: std::mem::size_of::<Vertex>() as u64,
-                step_mode: wgpu::VertexStepMode::Vertex,
-                attributes: &wgpu::vertex_attr_array![0 => Float32x3, 1 => Float32x3, 2 => Float32x2],
-            })],
-        },
-        primitive: wgpu::PrimitiveState::default(),
-        depth_stencil: Some(wgpu::DepthStencilState {
-            format: wgpu::TextureFormat::Depth32Float,
-            depth_write_enabled: Some(true),
-            depth_compare: Some(wgpu::CompareFunction::Less),
-            stencil: wgpu::StencilState::default(),
-            bias: wgpu::DepthBiasState::default(),
-        }),
-        multisample: wgpu::MultisampleState::default(),
-        fragment: Some(wgpu::FragmentState {
-            module: &fs,
-            entry_point: Some("main"),
-            compilation_options: wgpu::PipelineCompilationOptions::default(),
-            targets: &[Some(wgpu::ColorTargetState {
-                format: target_format,
-                blend: None,
-                write_mask: wgpu::ColorWrites::ALL,
-            })],
-        }),
-        multiview_mask: None,
-        cache: None,
-    });
-    let sky_pass = match sky {
-        Some(sky_map) => Some(sky_pipeline(gpu, sky_map, camera, &sampler, target_format)?),
-        None => None,
-    };
-    // the scene's extent sets the depth range
-    let mut bounds = mirrorball_scene::Aabb::EMPTY;
-    for (m, _) in objects {
-        bounds = bounds.union(&m.bounds());
-    }
-    let (near, far) = camera.near_far(&bounds);
-    let view_m = camera.view_matrix();
-    let proj = camera.proj_matrix(near, far);
-    let normal_m = Mat4::from_mat3(Mat3::from_mat4(view_m).inverse().transpose());
-    struct Draw {
-        vertices: wgpu::Buffer,
-        indices: wgpu::Buffer,
-        count: u32,
-        bind: wgpu::BindGroup,
-        _texture: wgpu::Texture,
-    }
-    let mut draws = Vec::new();
-    for (k, (mesh, material)) in objects.iter().enumerate() {
-        let (sphere_view, cube_view) = match opts.mapping {
-            GpuMapping::Sphere => (env_view(k), &dummy_cube_view),
-            _ => (&dummy_view, env_view(k)),
-        };
-        let verts: Vec<Vertex> = (0..mesh.positions.len())
-            .map(|k| Vertex {
-                position: mesh.positions[k].to_array(),
-                normal: mesh.normals.get(k).copied().unwrap_or(Vec3::Y).to_array(),
-                uv: mesh.uvs.get(k).copied().unwrap_or_default().to_array(),
-            })
-            .collect();
-        let idx: Vec<u32> = mesh.indices.iter().flatten().copied().collect();
-        if idx.is_empty() {
-            continue;
-        }
-        let vertices = dev.create_buffer_init(&wgpu::util::BufferInitDescriptor {
-            label: Some("mirrorball vertices"),
-            contents: bytemuck::cast_slice(&verts),
-            usage: wgpu::BufferUsages::VERTEX,
-        });
-        let indices = dev.create_buffer_init(&wgpu::util::BufferInitDescriptor {
-            label: Some("mirrorball indices"),
-            contents: bytemuck::cast_slice(&idx),
-            usage: wgpu::BufferUsages::INDEX,
-        });
-        let (blend, k) = blend_code(material.blend);
-        let u = Uniforms {
-            model_view: view_m.to_cols_array_2d(),
-            pvm: (proj * view_m).to_cols_array_2d(),
-            normal: normal_m.to_cols_array_2d(),
-            view: view_m.to_cols_array_2d(),
-            base_color: material.base_color.to_array(),
-            params: [
-                match opts.mapping {
-                    GpuMapping::Sphere => 0.0,
-                    GpuMapping::Cube => 1.0,
-                    GpuMapping::CubeEyeSpace => 2.0,
-                },
-                if opts.per_vertex { 1.0 } else { 0.0 },
-                blend,
-                k,
-            ],
-            flags: [
-                if material.fresnel { 1.0 } else { 0.0 },
-                if material.mirror { 1.0 } else { 0.0 },
-                0.0,
-                0.0,
-            ],
-        };
-        let ubuf = dev.create_buffer_init(&wgpu::util::BufferInitDescriptor {
-            label: Some("mirrorball frame uniforms"),
-            contents: bytemuck::bytes_of(&u),
-            usage: wgpu::BufferUsages::UNIFORM,
-        });
-        let base = match &material.base_texture {
-            Some(t) => EnvMap::new(Projection::Sphere, t.as_ref().clone()).ok(),
-            None => None,
-        };
-        let texture = match &base {
-            Some(b) => upload_map(gpu, b, "mirrorball base colour")?,
-            None => upload_map(gpu, &one, "mirrorball white")?,
-        };
-        let tex_view = view(&texture, false);
-        let bind = dev.create_bind_group(&wgpu::BindGroupDescriptor {
-            label: Some("mirrorball frame"),
-            layout: &layout,
-            entries: &[
-                wgpu::BindGroupEntry {
-                    binding: 0,
-                    resource: ubuf.as_entire_binding(),
-                },
-                wgpu::BindGroupEntry {
-                    binding: 1,
-                    resource: wgpu::BindingResource::TextureView(sphere_view),
-                },
-                wgpu::BindGroupEntry {
-                    binding: 2,
-                    resource: wgpu::BindingResource::TextureView(cube_view),
-                },
-                wgpu::BindGroupEntry {
-                    binding: 3,
-                    resource: wgpu::BindingResource::TextureView(&tex_view),
-                },
-                wgpu::BindGroupEntry {
-                    binding: 4,
-                    resource: wgpu::BindingResource::Sampler(&sampler),
-                },
-                wgpu::BindGroupEntry {
-                    binding: 5,
-                    resource: wgpu::BindingResource::Sampler(&repeat),
-                },
-            ],
-        });
-        draws.push(Draw {
-            vertices,
-            indices,
-            count: idx.len() as u32,
-            bind,
-            _texture: texture,
-        });
-    }
-    let clear = opts.background.map_or(Vec4::ZERO, |c| c.extend(1.0));
-    draw_and_read(gpu, w, h, target_format, clear, |pass| {
-        if let Some((sky_pipeline, sky_bind, _)) = &sky_pass {
-            pass.set_pipeline(sky_pipeline);
-            pass.set_bind_group(0, sky_bind, &[]);
-            pass.draw(0..3, 0..1);
-        }
-        pass.set_pipeline(&pipeline);
-        for d in &draws {
-            pass.set_bind_group(0, &d.bind, &[]);
-            pass.set_vertex_buffer(0, d.vertices.slice(..));
-            pass.set_index_buffer(d.indices.slice(..), wgpu::IndexFormat::Uint32);
-            pass.draw_indexed(0..d.count, 0, 0..1);
-        }
-    })
+    gpu.queue.submit([encoder.finish()]);
+    target.read(gpu)
 }
 
-/// The skybox: a full-frame triangle drawn first (no depth writes), each pixel's world direction
-/// looked up in `sky`.
-fn sky_pipeline(
-    gpu: &Gpu,
-    sky: &EnvMap,
-    camera: &Camera,
-    sampler: &wgpu::Sampler,
-    format: wgpu::TextureFormat,
-) -> Result<(wgpu::RenderPipeline, wgpu::BindGroup, wgpu::Texture), GpuError> {
-    let proj = camera.proj_matrix(0.1, 10.0);
-    let u = SkyUniforms {
-        world_from_clip: (proj * camera.view_matrix()).inverse().to_cols_array_2d(),
-        camera_position: camera.eye.extend(1.0).to_array(),
-    };
-    fullscreen_pipeline(
-        gpu,
-        sky,
-        u,
-        include_str!("shaders/sky.frag"),
-        sampler,
-        format,
-    )
-}
-
-/// A full-frame triangle whose fragment shader `frag` reads the cube map `sky` with uniforms `u`.
-fn fullscreen_pipeline(
-    gpu: &Gpu,
-    sky: &EnvMap,
-    u: SkyUniforms,
-    frag: &str,
-    sampler: &wgpu::Sampler,
-    format: wgpu::TextureFormat,
-) -> Result<(wgpu::RenderPipeline, wgpu::BindGroup, wgpu::Texture), GpuError> {
-    let dev = &gpu.device;
-    let texture = upload_map(gpu, sky, "mirrorball sky")?;
-    let sky_view = view(&texture, true);
-    let ubuf = dev.create_buffer_init(&wgpu::util::BufferInitDescriptor {
-        label: Some("mirrorball sky uniforms"),
-        contents: bytemuck::bytes_of(&u),
-        usage: wgpu::BufferUsages::UNIFORM,
-    });
-    let layout = dev.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
-        label: Some("mirrorball sky"),
-        entries: &[
-            wgpu::BindGroupLayoutEntry {
-                binding: 0,
-                visibility: wgpu::ShaderStages::FRAGMENT,
-                ty: wgpu::BindingType::Buffer {
-                    ty: wgpu::BufferBindingType::Uniform,
-                    has_dynamic_offset: false,
-                    min_binding_size: None,
-                },
-                count: None,
-            },
-            wgpu::BindGroupLayoutEntry {
-                binding: 1,
-                visibility: wgpu::ShaderStages::FRAGMENT,
-                ty: wgpu::BindingType::Texture {
-                    sample_type: wgpu::TextureSampleType::Float { filterable: true },
-                    view_dimension: wgpu::TextureViewDimension::Cube,
-                    multisampled: false,
-                },
-                count: None,
-            },
-            wgpu::BindGroupLayoutEntry {
-                binding: 2,
-                visibility: wgpu::ShaderStages::FRAGMENT,
-                ty: wgpu::BindingType::Sampler(wgpu::SamplerBindingType::Filtering),
-                count: None,
-            },
-        ],
-    });
-    let bind = dev.create_bind_group(&wgpu::BindGroupDescriptor {
-        label: Some("mirrorball sky"),
-        layout: &layout,
-        entries: &[
-            wgpu::BindGroupEntry {
-                binding: 0,
-                resource: ubuf.as_entire_binding(),
-            },
-            wgpu::BindGroupEntry {
-                binding: 1,
-                resource: wgpu::BindingResource::TextureView(&sky_view),
-            },
-            wgpu::BindGroupEntry {
-                binding: 2,
-                resource: wgpu::BindingResource::Sampler(sampler),
-            },
-        ],
-    });
-    let vs = shader(
-        gpu,
-        include_str!("shaders/sky.vert"),
-        wgpu::naga::ShaderStage::Vertex,
-        "mirrorball sky.vert",
-    );
-    let fs = shader(
-        gpu,
-        frag,
-        wgpu::naga::ShaderStage::Fragment,
-        "mirrorball sky.frag",
-    );
-    let pipeline_layout = dev.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
-        label: Some("mirrorball sky"),
-        bind_group_layouts: &[Some(&layout)],
-        immediate_size: 0,
-    });
-    let pipeline = dev.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
-        label: Some("mirrorball sky"),
-        layout: Some(&pipeline_layout),
-        vertex: wgpu::VertexState {
-            module: &vs,
-            entry_point: Some("main"),
-            compilation_options: wgpu::PipelineCompilationOptions::default(),
-            buffers: &[],
-        },
-        primitive: wgpu::PrimitiveState::default(),
-        depth_stencil: Some(wgpu::DepthStencilState {
-            format: wgpu::TextureFormat::Depth32Float,
-            depth_write_enabled: Some(false),
-            depth_compare: Some(wgpu::CompareFunction::Always),
-            stencil: wgpu::StencilState::default(),
-            bias: wgpu::DepthBiasState::default(),
-        }),
-        multisample: wgpu::MultisampleState::default(),
-        fragment: Some(wgpu::FragmentState {
-            module: &fs,
-            entry_point: Some("main"),
-            compilation_options: wgpu::PipelineCompilationOptions::default(),
-            targets: &[Some(wgpu::ColorTargetState {
-                format,
-                blend: None,
-                write_mask: wgpu::ColorWrites::ALL,
-            })],
-        }),
-        multiview_mask: None,
-        cache: None,
-    });
-    Ok((pipeline, bind, texture))
-}
-
-/// Per object, the cube map it sees from the centre of its bounds, drawn on the GPU: the other
-/// objects (themselves cube mapped with `env`) in front of the sky (`env`). Objects that are not
-/// mirrors keep `env`. Face `f`'s texel `(i, j)` looks along the face table's direction for it,
-/// so the result is a cube map like any other: the lecture's "cube map rendered from the centre
-/// of the object", remade whenever the scene is drawn.
+/// Per object, the cube map it sees from the centre of its bounds, drawn on the GPU (see
+/// [`SceneRenderer::draw_dynamic_cubes`]), read back with mip levels; objects that are not
+/// mirrors get `env`.
 pub fn dynamic_cubes(
     gpu: &Gpu,
     objects: &[(&Mesh, &Material)],
@@ -638,56 +1406,33 @@ pub fn dynamic_cubes(
     size: u32,
     per_vertex: bool,
 ) -> Result<Vec<EnvMap>, GpuError> {
-    use mirrorball_core::cube::face_ab_to_dir;
+    let mut r = SceneRenderer::new(gpu, objects)?;
+    r.set_environment(gpu, env)?;
+    let mut encoder = gpu
+        .device
+        .create_command_encoder(&wgpu::CommandEncoderDescriptor {
+            label: Some("mirrorball dynamic cubes"),
+        });
+    r.draw_dynamic_cubes(gpu, &mut encoder, size, per_vertex)?;
+    gpu.queue.submit([encoder.finish()]);
     let mut out = Vec::with_capacity(objects.len());
-    for (k, (mesh, material)) in objects.iter().enumerate() {
-        if !material.mirror {
+    let mut k = 0;
+    for (mesh, _) in objects {
+        if mesh.indices.is_empty() {
             out.push(env.clone());
             continue;
         }
-        let centre = mesh.bounds().center();
-        let others: Vec<(&Mesh, &Material)> = objects
-            .iter()
-            .enumerate()
-            .filter(|(i, _)| *i != k)
-            .map(|(_, o)| *o)
-            .collect();
-        let mut faces = Vec::with_capacity(6);
-        for f in 0..6u8 {
-            let forward = face_ab_to_dir(f, 0.0, 0.0).as_vec3();
-            let down = face_ab_to_dir(f, 0.0, 1.0).as_vec3() - forward;
-            let camera = Camera {
-                eye: centre,
-                target: centre + forward,
-                up: -down,
-                fov_y_deg: 90.0,
-                width: size,
-                height: size,
-            };
-            let opts = GpuRenderOptions {
-                mapping: GpuMapping::Cube,
-                per_vertex,
-                background: None,
-            };
-            let img = render(gpu, &others, &camera, env, Some(env), &opts)?;
-            // a right-handed camera sees the face mirrored left to right (the cube is seen
-            // from inside): turn it back to the face table's layout
-            let n = size;
-            faces.push(Image::from_fn(n, n, |i, j| img.get(n - 1 - i, j)));
-        }
-        let faces: [Image; 6] = faces.try_into().expect("six faces");
-        out.push(
-            EnvMap::from_faces(&faces)
-                .expect("square faces")
-                .with_mips(),
-        );
+        out.push(match r.read_dynamic_cube(gpu, k)? {
+            Some(m) => m.with_mips(),
+            None => env.clone(),
+        });
+        k += 1;
     }
     Ok(out)
 }
 
 /// The sphere map of `cube` (a world-space cube map) for `camera`'s orientation, `size` texels
-/// square, made on the GPU by a pass applying the inverse of the sphere-map formula to every
-/// texel: sphere mapping stays right when the camera turns.
+/// square, made on the GPU (see [`SceneRenderer::draw_sphere_map`]).
 pub fn sphere_map_for(
     gpu: &Gpu,
     cube: &EnvMap,
@@ -700,143 +1445,14 @@ pub fn sphere_map_for(
             cube.projection()
         )));
     }
-    let dev = &gpu.device;
-    let sampler = dev.create_sampler(&wgpu::SamplerDescriptor {
-        label: Some("mirrorball bilinear"),
-        mag_filter: wgpu::FilterMode::Linear,
-        min_filter: wgpu::FilterMode::Linear,
-        ..wgpu::SamplerDescriptor::default()
-    });
-    let u = SkyUniforms {
-        world_from_clip: camera.world_from_eye().to_cols_array_2d(),
-        camera_position: [0.0; 4],
-    };
-    let format = wgpu::TextureFormat::Rgba32Float;
-    let (pipeline, bind, _tex) = fullscreen_pipeline(
-        gpu,
-        cube,
-        u,
-        include_str!("shaders/sphere_from_cube.frag"),
-        &sampler,
-        format,
-    )?;
-    let img = draw_and_read(gpu, size, size, format, Vec4::ZERO, |pass| {
-        pass.set_pipeline(&pipeline);
-        pass.set_bind_group(0, &bind, &[]);
-        pass.draw(0..3, 0..1);
-    })?;
-    Ok(EnvMap::new(Projection::Sphere, img).expect("square"))
-}
-
-/// Runs one render pass (cleared to `clear`, with a depth buffer) into a `w` x `h` target and
-/// reads the picture back.
-fn draw_and_read(
-    gpu: &Gpu,
-    w: u32,
-    h: u32,
-    format: wgpu::TextureFormat,
-    clear: Vec4,
-    draw: impl FnOnce(&mut wgpu::RenderPass<'_>),
-) -> Result<Image, GpuError> {
-    let dev = &gpu.device;
-    let color = dev.create_texture(&wgpu::TextureDescriptor {
-        label: Some("mirrorball pass colour"),
-        size: wgpu::Extent3d {
-            width: w,
-            height: h,
-            depth_or_array_layers: 1,
-        },
-        mip_level_count: 1,
-        sample_count: 1,
-        dimension: wgpu::TextureDimension::D2,
-        format,
-        usage: wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::COPY_SRC,
-        view_formats: &[],
-    });
-    let depth = dev.create_texture(&wgpu::TextureDescriptor {
-        label: Some("mirrorball pass depth"),
-        size: wgpu::Extent3d {
-            width: w,
-            height: h,
-            depth_or_array_layers: 1,
-        },
-        mip_level_count: 1,
-        sample_count: 1,
-        dimension: wgpu::TextureDimension::D2,
-        format: wgpu::TextureFormat::Depth32Float,
-        usage: wgpu::TextureUsages::RENDER_ATTACHMENT,
-        view_formats: &[],
-    });
-    let (cv, dv) = (view(&color, false), view(&depth, false));
-    let row_bytes = w * 16;
-    let padded = row_bytes.div_ceil(256) * 256;
-    let readback = dev.create_buffer(&wgpu::BufferDescriptor {
-        label: Some("mirrorball pass read back"),
-        size: padded as u64 * h as u64,
-        usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
-        mapped_at_creation: false,
-    });
-    let mut encoder = dev.create_command_encoder(&wgpu::CommandEncoderDescriptor {
-        label: Some("mirrorball pass"),
-    });
-    {
-        let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
-            label: Some("mirrorball pass"),
-            color_attachments: &[Some(wgpu::RenderPassColorAttachment {
-                view: &cv,
-                depth_slice: None,
-                resolve_target: None,
-                ops: wgpu::Operations {
-                    load: wgpu::LoadOp::Clear(wgpu::Color {
-                        r: clear.x as f64,
-                        g: clear.y as f64,
-                        b: clear.z as f64,
-                        a: clear.w as f64,
-                    }),
-                    store: wgpu::StoreOp::Store,
-                },
-            })],
-            depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
-                view: &dv,
-                depth_ops: Some(wgpu::Operations {
-                    load: wgpu::LoadOp::Clear(1.0),
-                    store: wgpu::StoreOp::Store,
-                }),
-                stencil_ops: None,
-            }),
-            timestamp_writes: None,
-            occlusion_query_set: None,
-            multiview_mask: None,
+    let mut r = SceneRenderer::new(gpu, &[])?;
+    r.set_environment(gpu, cube)?;
+    let mut encoder = gpu
+        .device
+        .create_command_encoder(&wgpu::CommandEncoderDescriptor {
+            label: Some("mirrorball sphere map"),
         });
-        draw(&mut pass);
-    }
-    encoder.copy_texture_to_buffer(
-        wgpu::TexelCopyTextureInfo {
-            texture: &color,
-            mip_level: 0,
-            origin: wgpu::Origin3d::ZERO,
-            aspect: wgpu::TextureAspect::All,
-        },
-        wgpu::TexelCopyBufferInfo {
-            buffer: &readback,
-            layout: wgpu::TexelCopyBufferLayout {
-                offset: 0,
-                bytes_per_row: Some(padded),
-                rows_per_image: Some(h),
-            },
-        },
-        wgpu::Extent3d {
-            width: w,
-            height: h,
-            depth_or_array_layers: 1,
-        },
-    );
+    r.draw_sphere_map(gpu, &mut encoder, camera, size)?;
     gpu.queue.submit([encoder.finish()]);
-    let data = gpu.read_back(&readback)?;
-    let mut texels = Vec::with_capacity((w * h) as usize);
-    for j in 0..h as usize {
-        let row = &data[j * padded as usize..j * padded as usize + row_bytes as usize];
-        texels.extend(bytemuck::pod_collect_to_vec::<u8, Vec4>(row));
-    }
-    Ok(Image::from_texels(w, h, texels).expect("size matches"))
+    Ok(r.read_sphere_map(gpu)?.expect("made"))
 }

@@ -11,29 +11,34 @@ layout(location = 4) in vec3 eye_normal;
 layout(location = 5) in vec3 world_pos;
 layout(location = 6) in vec3 world_normal;
 
-layout(set = 0, binding = 0) uniform Frame {
+layout(set = 0, binding = 0) uniform Camera {
     mat4 ModelViewMatrix;
     mat4 pvmMatrix;
     mat4 NormalMatrix;
     mat4 ViewMatrix;
-    vec4 base_color;
-    vec4 params;
-    vec4 flags;
+    mat4 WorldFromClip;
+    vec4 CameraEye;
+    vec4 mode;              // x: mapping, y: per vertex
 };
-layout(set = 0, binding = 1) uniform texture2D envMap;
-layout(set = 0, binding = 2) uniform textureCube cubeMap;
-layout(set = 0, binding = 3) uniform texture2D colorMap;
-layout(set = 0, binding = 4) uniform sampler linearSampler;
-layout(set = 0, binding = 5) uniform sampler repeatSampler;
+layout(set = 1, binding = 0) uniform Material {
+    vec4 base_color;
+    vec4 blending;          // x: blend (0 env, 1 add, 2 mix, 3 multiply), y: k, z: fresnel,
+                            // w: mirror
+};
+layout(set = 1, binding = 1) uniform texture2D envMap;
+layout(set = 1, binding = 2) uniform textureCube cubeMap;
+layout(set = 1, binding = 3) uniform texture2D colorMap;
+layout(set = 1, binding = 4) uniform sampler linearSampler;
+layout(set = 1, binding = 5) uniform sampler repeatSampler;
 
 layout(location = 0) out vec4 frag_color;
 
 void main() {
     vec3 color = base_color.rgb * texture(sampler2D(colorMap, repeatSampler), tex_coord).rgb;
-    bool per_vertex = params.y > 0.5;
+    bool per_vertex = mode.y > 0.5;
     vec3 env;
     float cos_theta;
-    if (params.x < 0.5) {
+    if (mode.x < 0.5) {
         vec2 st = sphere_coord;
         vec3 e = normalize(eye_pos);
         vec3 n = normalize(eye_normal);
@@ -55,7 +60,7 @@ void main() {
         vec3 r;
         if (per_vertex) {
             r = reflected;
-        } else if (params.x > 1.5) {
+        } else if (mode.x > 1.5) {
             vec3 e = normalize(eye_pos);
             vec3 n = normalize(eye_normal);
             if (dot(n, e) > 0.0) n = -n;
@@ -65,15 +70,15 @@ void main() {
         }
         env = textureLod(samplerCube(cubeMap, linearSampler), r, 0.0).rgb;
     }
-    float k = params.w;
-    int blend = int(params.z + 0.5);
+    float k = blending.y;
+    int blend = int(blending.x + 0.5);
     float w = (blend == 1 || blend == 2) ? k : 1.0;
-    if (flags.x > 0.5) {
+    if (blending.z > 0.5) {
         float c = 1.0 - clamp(cos_theta, 0.0, 1.0);
         w = w + (1.0 - w) * c * c * c * c * c;
     }
     vec3 outc;
-    if (flags.y < 0.5) {
+    if (blending.w < 0.5) {
         outc = color;
     } else if (blend == 0) {
         outc = env * w;

@@ -7,15 +7,15 @@ layout(location = 0) in vec3 vPos;
 layout(location = 1) in vec3 vNormal;
 layout(location = 2) in vec2 vTexCoord;
 
-layout(set = 0, binding = 0) uniform Frame {
+layout(set = 0, binding = 0) uniform Camera {
     mat4 ModelViewMatrix;   // eye from world (the meshes are in world space)
     mat4 pvmMatrix;         // clip from world
     mat4 NormalMatrix;      // inverse(transpose(mat3(ModelViewMatrix))), in a mat4
     mat4 ViewMatrix;
-    vec4 base_color;
-    vec4 params;            // x: mapping (0 sphere, 1 cube in world space, 2 cube via eye
-                            // space), y: per vertex, z: blend, w: k
-    vec4 flags;             // x: fresnel, y: mirror
+    mat4 WorldFromClip;     // for the skybox
+    vec4 CameraEye;
+    vec4 mode;              // x: mapping (0 sphere, 1 cube in world space, 2 cube via eye
+                            // space), y: per vertex
 };
 
 layout(location = 0) out vec2 tex_coord;
@@ -33,7 +33,7 @@ void main() {
     eye_normal = mat3(NormalMatrix) * vNormal;
     world_pos = vPos;
     world_normal = vNormal;
-    if (params.x < 0.5) {
+    if (mode.x < 0.5) {
         // sphere mapping, per vertex: the seed's shader
         vec3 e = normalize(eye_pos);
         vec3 n = normalize(eye_normal);
@@ -42,7 +42,7 @@ void main() {
         sphere_coord.s = r.x / m + 0.5;
         sphere_coord.t = r.y / m + 0.5;
         reflected = r;
-    } else if (params.x > 1.5) {
+    } else if (mode.x > 1.5) {
         // cube mapping, the seed's first shader: the reflection in eye coordinates, then
         // turned to world coordinates
         vec3 e = normalize(eye_pos);

@@ -4,12 +4,17 @@
 // r = (2 nx nz, 2 ny nz, 2 nz^2 - 1) of the mirror ball's normal n = (x, y, sqrt(1 - x^2 - y^2)),
 // turned to world space and looked up in the cube map. Texels outside the disc stay empty.
 layout(location = 0) in vec2 ndc;
-layout(set = 0, binding = 0) uniform Sky {
-    mat4 world_from_eye;
-    vec4 unused;
+layout(set = 0, binding = 0) uniform Camera {
+    mat4 ModelViewMatrix;
+    mat4 pvmMatrix;
+    mat4 NormalMatrix;
+    mat4 ViewMatrix;
+    mat4 WorldFromClip;     // here: world from eye
+    vec4 CameraEye;
+    vec4 mode;
 };
-layout(set = 0, binding = 1) uniform textureCube skyMap;
-layout(set = 0, binding = 2) uniform sampler skySampler;
+layout(set = 1, binding = 0) uniform textureCube skyMap;
+layout(set = 1, binding = 1) uniform sampler skySampler;
 layout(location = 0) out vec4 frag_color;
 void main() {
     // ndc.y grows upwards, as the sphere map's t does
@@ -22,6 +27,6 @@ void main() {
     }
     float nz = sqrt(1.0 - rr);
     vec3 r_eye = vec3(2.0 * x * nz, 2.0 * y * nz, 2.0 * nz * nz - 1.0);
-    vec3 r = mat3(world_from_eye) * r_eye;
+    vec3 r = mat3(WorldFromClip) * r_eye;
     frag_color = vec4(textureLod(samplerCube(skyMap, skySampler), r, 0.0).rgb, 1.0);
 }
