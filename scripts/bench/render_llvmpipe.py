@@ -254,6 +254,9 @@ def main():
     ap.add_argument("--json", default=None, help="write the results here")
     ap.add_argument("--png-dir", default=None, help="save one frame of each mode as PNG")
     ap.add_argument("--no-extra", action="store_true", help="skip the timing without culling")
+    ap.add_argument("--hdr", action="store_true",
+                    help="16-bit float textures and colour buffer (as an HDR renderer draws) "
+                         "instead of RGBA8")
     args = ap.parse_args()
 
     # Mesa's software rasterizer even where a GPU driver is installed
@@ -279,9 +282,17 @@ def main():
 
     rng = np.random.default_rng(1)
     color_img, sphere_img, cube_imgs = textures(rng)
-    color_tex = ctx.texture((TEX, TEX), 4, color_img.tobytes())
-    sphere_tex = ctx.texture((TEX, TEX), 4, sphere_img.tobytes())
-    cube_tex = ctx.texture_cube((TEX, TEX), 4, b"".join(f.tobytes() for f in cube_imgs))
+    if args.hdr:
+        # the same texels as 16-bit floats (values in [0, 1] here; the format is what counts)
+        def h(img):
+            return (img.astype(np.float32) / 255.0).astype(np.float16)
+
+        color_img, sphere_img, cube_imgs = h(color_img), h(sphere_img), [h(f) for f in cube_imgs]
+    dtype = "f2" if args.hdr else "f1"
+    color_tex = ctx.texture((TEX, TEX), 4, color_img.tobytes(), dtype=dtype)
+    sphere_tex = ctx.texture((TEX, TEX), 4, sphere_img.tobytes(), dtype=dtype)
+    cube_tex = ctx.texture_cube((TEX, TEX), 4, b"".join(f.tobytes() for f in cube_imgs),
+                                dtype=dtype)
     for t in (color_tex, sphere_tex, cube_tex):
         t.filter = (moderngl.LINEAR, moderngl.LINEAR)
     color_tex.repeat_x = color_tex.repeat_y = True
@@ -291,7 +302,7 @@ def main():
     sphere_tex.use(1)
     cube_tex.use(2)
 
-    fbo = ctx.framebuffer(color_attachments=[ctx.renderbuffer((SIZE, SIZE), 4)],
+    fbo = ctx.framebuffer(color_attachments=[ctx.renderbuffer((SIZE, SIZE), 4, dtype=dtype)],
                           depth_attachment=ctx.depth_renderbuffer((SIZE, SIZE)))
     fbo.use()
     ctx.viewport = (0, 0, SIZE, SIZE)
@@ -389,10 +400,13 @@ def main():
         "glcontext": ver("glcontext"),
         "libgl1-mesa-dri": deb("libgl1-mesa-dri"),
         "libegl-mesa0": deb("libegl-mesa0"),
-        "frame": {"size": [SIZE, SIZE], "format": "RGBA8 + depth24", "rings": RINGS,
+        "hdr": args.hdr,
+        "frame": {"size": [SIZE, SIZE],
+                  "format": ("RGBA16F" if args.hdr else "RGBA8") + " + depth24", "rings": RINGS,
                   "segments": 2 * RINGS, "triangles": int(idx.shape[0]),
                   "vertices": int(pos.shape[0]), "eye": EYE, "target": TARGET, "fov": FOV,
-                  "textures": "colorMap 512x512 RGBA8, envMap 512x512 RGBA8, cubeMap 6x512x512 RGBA8; bilinear, no mipmaps"},
+                  "textures": "colorMap 512x512, envMap 512x512, cubeMap 6x512x512, all %s; "
+                              "bilinear, no mipmaps" % ("RGBA16F" if args.hdr else "RGBA8")},
         "warmup": args.warmup,
         "frames": args.frames,
         "results": results,

@@ -31,13 +31,69 @@ pub enum GpuMapping {
 }
 
 impl GpuMapping {
-    fn code(self) -> f32 {
-        match self {
-            GpuMapping::Sphere => 0.0,
-            GpuMapping::Cube => 1.0,
-            GpuMapping::CubeEyeSpace => 2.0,
+    /// The shader variant's preprocessor defines.
+    fn defines(self, per_vertex: bool) -> Vec<(&'static str, &'static str)> {
+        let mut d = match self {
+            GpuMapping::Sphere => vec![("SPHERE", "1")],
+            GpuMapping::Cube => vec![],
+            GpuMapping::CubeEyeSpace => vec![("CUBE_EYE", "1")],
+        };
+        if per_vertex {
+            d.push(("PER_VERTEX", "1"));
         }
+        d
     }
+}
+
+/// Which faces a draw skips.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum Cull {
+    /// None: open meshes, or the eye inside the object's bounds.
+    None,
+    /// Back faces of a closed mesh wound counter-clockwise seen from outside.
+    Back,
+    /// The same seen through a projection that mirrors x (the faces of dynamic cube maps).
+    BackMirrored,
+}
+
+/// Whether the triangles close a volume with every edge shared by two triangles that run it
+/// in opposite directions, wound counter-clockwise seen from outside (positive volume).
+fn closed_outward(mesh: &Mesh) -> bool {
+    use std::collections::HashMap;
+    // vertices at the same position (to a millionth of the mesh's size) are one: the seams of
+    // uv maps, poles
+    let b = mesh.bounds();
+    let scale = 1e6 / b.extent().max_element().max(f32::MIN_POSITIVE);
+    let mut ids: HashMap<[i64; 3], u32> = HashMap::with_capacity(mesh.positions.len());
+    let welded: Vec<u32> = mesh
+        .positions
+        .iter()
+        .map(|p| {
+            let n = ids.len() as u32;
+            let q = ((*p - b.min) * scale).round().as_i64vec3().to_array();
+            *ids.entry(q).or_insert(n)
+        })
+        .collect();
+    let mut edges: HashMap<(u32, u32), i32> = HashMap::with_capacity(mesh.indices.len() * 3);
+    let mut volume = 0.0f64;
+    for t in &mesh.indices {
+        let w = t.map(|i| welded.get(i as usize).copied().unwrap_or(u32::MAX));
+        if w.contains(&u32::MAX) {
+            return false;
+        }
+        if w[0] == w[1] || w[1] == w[2] || w[2] == w[0] {
+            // a degenerate triangle covers nothing
+            continue;
+        }
+        for k in 0..3 {
+            let (a, b) = (w[k], w[(k + 1) % 3]);
+            *edges.entry((a.min(b), a.max(b))).or_default() += if a < b { 1 } else { -1 };
+        }
+        let p = |i: u32| mesh.positions[i as usize].as_dvec3();
+        volume += p(t[0]).dot(p(t[1]).cross(p(t[2])));
+    }
+    // every undirected edge used once each way (a welded, consistently wound surface)
+    edges.values().all(|&n| n == 0) && volume > 0.0
 }
 
 /// Options of [`render`].
@@ -87,9 +143,9 @@ struct CameraUniforms {
     pvm: [[f32; 4]; 4],
     normal: [[f32; 4]; 4],
     view: [[f32; 4]; 4],
+    view_inverse: [[f32; 4]; 4],
     world_from_clip: [[f32; 4]; 4],
     eye: [f32; 4],
-    mode: [f32; 4],
 }
 
 #[repr(C)]
@@ -97,6 +153,7 @@ struct CameraUniforms {
 struct MaterialUniforms {
     base_color: [f32; 4],
     blending: [f32; 4],
+    textured: [f32; 4],
 }
 
 #[repr(C)]
@@ -182,14 +239,20 @@ fn view(tex: &wgpu::Texture, cube: bool) -> wgpu::TextureView {
     })
 }
 
-fn shader(gpu: &Gpu, src: &str, stage: wgpu::naga::ShaderStage, label: &str) -> wgpu::ShaderModule {
+fn shader(
+    gpu: &Gpu,
+    src: &str,
+    stage: wgpu::naga::ShaderStage,
+    label: &str,
+    defines: &[(&str, &str)],
+) -> wgpu::ShaderModule {
     gpu.device
         .create_shader_module(wgpu::ShaderModuleDescriptor {
             label: Some(label),
             source: wgpu::ShaderSource::Glsl {
                 shader: src.into(),
                 stage,
-                defines: &[],
+                defines,
             },
         })
 }
@@ -207,6 +270,7 @@ fn blend_code(b: Blend) -> (f32, f32) {
 fn material_uniforms(m: &Material) -> MaterialUniforms {
     let (blend, k) = blend_code(m.blend);
     MaterialUniforms {
+        textured: [if m.base_texture.is_some() { 1.0 } else { 0.0 }, 0.0, 0.0, 0.0],
         base_color: m.base_color.to_array(),
         blending: [
             blend,
@@ -412,6 +476,7 @@ struct Object {
     material: wgpu::Buffer,
     mirror: bool,
     bounds: Aabb,
+    closed: bool,
     base: wgpu::TextureView,
     /// A map of its own (uploaded, or its dynamic cube map) instead of the shared one.
     own: Option<wgpu::TextureView>,
@@ -419,11 +484,14 @@ struct Object {
     dynamic: Option<(wgpu::Texture, Vec<wgpu::TextureView>, u32)>,
 }
 
-struct Pipelines {
+/// What a reflect pipeline is made for.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+struct PipelineKey {
     format: wgpu::TextureFormat,
     samples: u32,
-    reflect: wgpu::RenderPipeline,
-    sky: wgpu::RenderPipeline,
+    mapping: GpuMapping,
+    per_vertex: bool,
+    cull: Cull,
 }
 
 /// A scene kept on the GPU, drawn frame after frame (see the module's documentation).
@@ -435,12 +503,14 @@ pub struct SceneRenderer {
     sky_layout: wgpu::BindGroupLayout,
     reflect_layout: wgpu::PipelineLayout,
     fullscreen_layout: wgpu::PipelineLayout,
-    modules: [wgpu::ShaderModule; 5],
+    modules: [wgpu::ShaderModule; 3],
+    reflect_modules: Vec<(GpuMapping, bool, wgpu::ShaderModule, wgpu::ShaderModule)>,
     camera_buffer: wgpu::Buffer,
     slot_stride: u64,
     slots: u32,
     next_slot: u32,
-    pipelines: Vec<Pipelines>,
+    pipelines: Vec<(PipelineKey, wgpu::RenderPipeline)>,
+    sky_pipelines: Vec<(wgpu::TextureFormat, u32, wgpu::RenderPipeline)>,
     sphere_pipeline: Option<(wgpu::TextureFormat, wgpu::RenderPipeline)>,
     sampler: wgpu::Sampler,
     repeat: wgpu::Sampler,
@@ -453,11 +523,9 @@ pub struct SceneRenderer {
     dynamic_depth: Option<(wgpu::TextureView, u32)>,
 }
 
-const MODULE_REFLECT_VS: usize = 0;
-const MODULE_REFLECT_FS: usize = 1;
-const MODULE_SKY_VS: usize = 2;
-const MODULE_SKY_FS: usize = 3;
-const MODULE_SPHERE_FS: usize = 4;
+const MODULE_SKY_VS: usize = 0;
+const MODULE_SKY_FS: usize = 1;
+const MODULE_SPHERE_FS: usize = 2;
 
 impl SceneRenderer {
     /// Uploads `objects` (world-space meshes and their materials; meshes without faces are
@@ -532,15 +600,14 @@ impl SceneRenderer {
         });
         use wgpu::naga::ShaderStage::{Fragment, Vertex as VertexStage};
         let modules = [
-            shader(gpu, include_str!("shaders/reflect.vert"), VertexStage, "reflect.vert"),
-            shader(gpu, include_str!("shaders/reflect.frag"), Fragment, "reflect.frag"),
-            shader(gpu, include_str!("shaders/sky.vert"), VertexStage, "sky.vert"),
-            shader(gpu, include_str!("shaders/sky.frag"), Fragment, "sky.frag"),
+            shader(gpu, include_str!("shaders/sky.vert"), VertexStage, "sky.vert", &[]),
+            shader(gpu, include_str!("shaders/sky.frag"), Fragment, "sky.frag", &[]),
             shader(
                 gpu,
                 include_str!("shaders/sphere_from_cube.frag"),
                 Fragment,
                 "sphere_from_cube.frag",
+                &[],
             ),
         ];
         let align = dev.limits().min_uniform_buffer_offset_alignment.max(256) as u64;
@@ -625,6 +692,7 @@ impl SceneRenderer {
                 material: material_buffer,
                 mirror: material.mirror,
                 bounds: b,
+                closed: closed_outward(mesh),
                 base,
                 own: None,
                 dynamic: None,
@@ -639,11 +707,13 @@ impl SceneRenderer {
             reflect_layout,
             fullscreen_layout,
             modules,
+            reflect_modules: Vec::new(),
             camera_buffer,
             slot_stride,
             slots,
             next_slot: 0,
             pipelines: Vec::new(),
+            sky_pipelines: Vec::new(),
             sphere_pipeline: None,
             sampler,
             repeat,
@@ -762,7 +832,6 @@ impl SceneRenderer {
         camera: &Camera,
         bounds: &Aabb,
         flip_x: bool,
-        opts: &FrameOptions,
     ) -> Result<u32, GpuError> {
         if self.next_slot >= self.slots {
             return Err(GpuError::Limits(
@@ -782,14 +851,9 @@ impl SceneRenderer {
             normal: Mat4::from_mat3(Mat3::from_mat4(view_m).inverse().transpose())
                 .to_cols_array_2d(),
             view: view_m.to_cols_array_2d(),
+            view_inverse: view_m.inverse().to_cols_array_2d(),
             world_from_clip: pvm.inverse().to_cols_array_2d(),
             eye: camera.eye.extend(1.0).to_array(),
-            mode: [
-                opts.mapping.code(),
-                if opts.per_vertex { 1.0 } else { 0.0 },
-                0.0,
-                0.0,
-            ],
         };
         let offset = self.next_slot as u64 * self.slot_stride;
         gpu.queue
@@ -813,63 +877,107 @@ impl SceneRenderer {
         })
     }
 
-    fn pipelines(&mut self, gpu: &Gpu, format: wgpu::TextureFormat, samples: u32) -> usize {
-        if let Some(k) = self
-            .pipelines
+    /// The reflect pipeline for `key` (compiled on first use).
+    fn pipeline(&mut self, gpu: &Gpu, key: PipelineKey) -> usize {
+        if let Some(k) = self.pipelines.iter().position(|p| p.0 == key) {
+            return k;
+        }
+        if !self
+            .reflect_modules
             .iter()
-            .position(|p| p.format == format && p.samples == samples)
+            .any(|m| m.0 == key.mapping && m.1 == key.per_vertex)
+        {
+            use wgpu::naga::ShaderStage::{Fragment, Vertex as VertexStage};
+            let defines = key.mapping.defines(key.per_vertex);
+            let vs = shader(
+                gpu,
+                include_str!("shaders/reflect.vert"),
+                VertexStage,
+                "reflect.vert",
+                &defines,
+            );
+            let fs = shader(
+                gpu,
+                include_str!("shaders/reflect.frag"),
+                Fragment,
+                "reflect.frag",
+                &defines,
+            );
+            self.reflect_modules
+                .push((key.mapping, key.per_vertex, vs, fs));
+        }
+        let (_, _, vs, fs) = self
+            .reflect_modules
+            .iter()
+            .find(|m| m.0 == key.mapping && m.1 == key.per_vertex)
+            .expect("compiled");
+        let primitive = wgpu::PrimitiveState {
+            front_face: match key.cull {
+                Cull::BackMirrored => wgpu::FrontFace::Cw,
+                _ => wgpu::FrontFace::Ccw,
+            },
+            cull_mode: match key.cull {
+                Cull::None => None,
+                Cull::Back | Cull::BackMirrored => Some(wgpu::Face::Back),
+            },
+            ..wgpu::PrimitiveState::default()
+        };
+        let reflect = gpu
+            .device
+            .create_render_pipeline(&wgpu::RenderPipelineDescriptor {
+                label: Some("mirrorball reflect"),
+                layout: Some(&self.reflect_layout),
+                vertex: wgpu::VertexState {
+                    module: vs,
+                    entry_point: Some("main"),
+                    compilation_options: wgpu::PipelineCompilationOptions::default(),
+                    buffers: &[Some(wgpu::VertexBufferLayout {
+                        array_stride: std::mem::size_of::<Vertex>() as u64,
+                        step_mode: wgpu::VertexStepMode::Vertex,
+                        attributes: &wgpu::vertex_attr_array![0 => Float32x3, 1 => Float32x3, 2 => Float32x2],
+                    })],
+                },
+                primitive,
+                depth_stencil: Some(wgpu::DepthStencilState {
+                    format: wgpu::TextureFormat::Depth32Float,
+                    depth_write_enabled: Some(true),
+                    depth_compare: Some(wgpu::CompareFunction::Less),
+                    stencil: wgpu::StencilState::default(),
+                    bias: wgpu::DepthBiasState::default(),
+                }),
+                multisample: wgpu::MultisampleState {
+                    count: key.samples,
+                    ..wgpu::MultisampleState::default()
+                },
+                fragment: Some(wgpu::FragmentState {
+                    module: fs,
+                    entry_point: Some("main"),
+                    compilation_options: wgpu::PipelineCompilationOptions::default(),
+                    targets: &[Some(wgpu::ColorTargetState {
+                        format: key.format,
+                        blend: None,
+                        write_mask: wgpu::ColorWrites::ALL,
+                    })],
+                }),
+                multiview_mask: None,
+                cache: None,
+            });
+        self.pipelines.push((key, reflect));
+        self.pipelines.len() - 1
+    }
+
+    /// The skybox pipeline for a target.
+    fn sky_pipeline(&mut self, gpu: &Gpu, format: wgpu::TextureFormat, samples: u32) -> usize {
+        if let Some(k) = self
+            .sky_pipelines
+            .iter()
+            .position(|p| p.0 == format && p.1 == samples)
         {
             return k;
         }
-        let dev = &gpu.device;
-        let multisample = wgpu::MultisampleState {
-            count: samples,
-            ..wgpu::MultisampleState::default()
-        };
-        let target = [Some(wgpu::ColorTargetState {
-            format,
-            blend: None,
-            write_mask: wgpu::ColorWrites::ALL,
-        })];
-        let reflect = dev.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
-            label: Some("mirrorball reflect"),
-            layout: Some(&self.reflect_layout),
-            vertex: wgpu::VertexState {
-                module: &self.modules[MODULE_REFLECT_VS],
-                entry_point: Some("main"),
-                compilation_options: wgpu::PipelineCompilationOptions::default(),
-                buffers: &[Some(wgpu::VertexBufferLayout {
-                    array_stride: std::mem::size_of::<Vertex>() as u64,
-                    step_mode: wgpu::VertexStepMode::Vertex,
-                    attributes: &wgpu::vertex_attr_array![0 => Float32x3, 1 => Float32x3, 2 => Float32x2],
-                })],
-            },
-            primitive: wgpu::PrimitiveState::default(),
-            depth_stencil: Some(wgpu::DepthStencilState {
-                format: wgpu::TextureFormat::Depth32Float,
-                depth_write_enabled: Some(true),
-                depth_compare: Some(wgpu::CompareFunction::Less),
-                stencil: wgpu::StencilState::default(),
-                bias: wgpu::DepthBiasState::default(),
-            }),
-            multisample,
-            fragment: Some(wgpu::FragmentState {
-                module: &self.modules[MODULE_REFLECT_FS],
-                entry_point: Some("main"),
-                compilation_options: wgpu::PipelineCompilationOptions::default(),
-                targets: &target,
-            }),
-            multiview_mask: None,
-            cache: None,
-        });
-        let sky = self.fullscreen_pipeline(gpu, MODULE_SKY_FS, format, samples, true);
-        self.pipelines.push(Pipelines {
-            format,
-            samples,
-            reflect,
-            sky,
-        });
-        self.pipelines.len() - 1
+        let p = self.fullscreen_pipeline(gpu, MODULE_SKY_FS, format, samples, true);
+        self.sky_pipelines.push((format, samples, p));
+        self.sky_pipelines.len() - 1
     }
 
     fn fullscreen_pipeline(
@@ -998,14 +1106,30 @@ impl SceneRenderer {
                 .filter(|(k, _)| *k != s)
                 .fold(Aabb::EMPTY, |b, (_, o)| b.union(&o.bounds)),
         };
-        let offset = self.camera_slot(gpu, camera, &bounds, flip_x, opts)?;
-        let p = self.pipelines(gpu, format, samples);
+        let offset = self.camera_slot(gpu, camera, &bounds, flip_x)?;
+        let sky_pipeline = opts.sky.then(|| self.sky_pipeline(gpu, format, samples));
         let camera_bind = self.camera_bind(gpu);
         let own = skip.is_none();
-        let binds = (0..self.objects.len())
-            .filter(|k| Some(*k) != skip)
-            .map(|k| Ok((k, self.object_bind(gpu, k, opts, own)?)))
-            .collect::<Result<Vec<_>, GpuError>>()?;
+        let mut draws = Vec::with_capacity(self.objects.len());
+        for k in (0..self.objects.len()).filter(|k| Some(*k) != skip) {
+            // back faces of closed meshes are hidden, unless the eye is inside
+            let o = &self.objects[k];
+            let inside = (camera.eye.cmpge(o.bounds.min) & camera.eye.cmple(o.bounds.max)).all();
+            let cull = match (o.closed && !inside, flip_x) {
+                (false, _) => Cull::None,
+                (true, false) => Cull::Back,
+                (true, true) => Cull::BackMirrored,
+            };
+            let key = PipelineKey {
+                format,
+                samples,
+                mapping: opts.mapping,
+                per_vertex: opts.per_vertex,
+                cull,
+            };
+            let p = self.pipeline(gpu, key);
+            draws.push((k, p, self.object_bind(gpu, k, opts, own)?));
+        }
         let clear = opts.background.map_or(Vec4::ZERO, |c| c.extend(1.0));
         let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
             label: Some("mirrorball frame"),
@@ -1040,17 +1164,17 @@ impl SceneRenderer {
             multiview_mask: None,
         });
         pass.set_bind_group(0, &camera_bind, &[offset]);
-        if opts.sky {
+        if let Some(sp) = sky_pipeline {
             let sky = self.sky_bind.as_ref().ok_or_else(|| {
                 GpuError::Limits("the skybox needs the environment's cube map".into())
             })?;
-            pass.set_pipeline(&self.pipelines[p].sky);
+            pass.set_pipeline(&self.sky_pipelines[sp].2);
             pass.set_bind_group(1, sky, &[]);
             pass.draw(0..3, 0..1);
         }
-        pass.set_pipeline(&self.pipelines[p].reflect);
-        for (k, bind) in &binds {
+        for (k, p, bind) in &draws {
             let o = &self.objects[*k];
+            pass.set_pipeline(&self.pipelines[*p].1);
             pass.set_bind_group(1, bind, &[]);
             pass.set_vertex_buffer(0, o.vertices.slice(..));
             pass.set_index_buffer(o.indices.slice(..), wgpu::IndexFormat::Uint32);
@@ -1261,9 +1385,9 @@ impl SceneRenderer {
             pvm: Mat4::IDENTITY.to_cols_array_2d(),
             normal: Mat4::IDENTITY.to_cols_array_2d(),
             view: Mat4::IDENTITY.to_cols_array_2d(),
+            view_inverse: Mat4::IDENTITY.to_cols_array_2d(),
             world_from_clip: camera.world_from_eye().to_cols_array_2d(),
             eye: [0.0; 4],
-            mode: [0.0; 4],
         };
         let offset = self.next_slot as u64 * self.slot_stride;
         gpu.queue
@@ -1455,4 +1579,27 @@ pub fn sphere_map_for(
     r.draw_sphere_map(gpu, &mut encoder, camera, size)?;
     gpu.queue.submit([encoder.finish()]);
     Ok(r.read_sphere_map(gpu)?.expect("made"))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use mirrorball_scene::primitives;
+
+    #[test]
+    fn closed_meshes_are_told_from_open_ones() {
+        assert!(closed_outward(&primitives::sphere(16)));
+        assert!(closed_outward(&primitives::cube()));
+        assert!(!closed_outward(&primitives::plane()));
+        // turned inside out: the volume is negative
+        let mut inside_out = primitives::sphere(16);
+        for t in &mut inside_out.indices {
+            t.swap(1, 2);
+        }
+        assert!(!closed_outward(&inside_out));
+        // a hole
+        let mut holed = primitives::sphere(16);
+        holed.indices.remove(100);
+        assert!(!closed_outward(&holed));
+    }
 }

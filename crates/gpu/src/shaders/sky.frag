@@ -6,9 +6,9 @@ layout(set = 0, binding = 0) uniform Camera {
     mat4 pvmMatrix;
     mat4 NormalMatrix;
     mat4 ViewMatrix;
+    mat4 ViewInverse;
     mat4 WorldFromClip;
     vec4 CameraEye;
-    vec4 mode;
 };
 layout(set = 1, binding = 0) uniform textureCube skyMap;
 layout(set = 1, binding = 1) uniform sampler skySampler;
