@@ -13,6 +13,7 @@ mod probe;
 mod progress;
 mod render;
 mod scene_input;
+mod view;
 
 /// Environment mapping: convert, inspect and render environment maps.
 ///
@@ -46,6 +47,8 @@ enum Command {
     Demo(demo::Args),
     /// Compare two images: error statistics, FLIP and a heat-map figure.
     Compare(compare::Args),
+    /// Open a window: turn the object, switch the mapping, watch the reflection (GPU).
+    View(Box<view::Args>),
 }
 
 fn main() -> ExitCode {
@@ -57,6 +60,7 @@ fn main() -> ExitCode {
         Command::Probe(a) => probe::run(*a, cli.quiet),
         Command::Demo(a) => demo::run(a, cli.quiet),
         Command::Compare(a) => compare::run(a, cli.quiet),
+        Command::View(a) => view::run(*a, cli.quiet),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -115,9 +115,12 @@ fn render_gpu(
         Mapping::Sphere => GpuMapping::Sphere,
         Mapping::Cube | Mapping::DynamicCube if a.cube_eye_space => GpuMapping::CubeEyeSpace,
         Mapping::Cube | Mapping::DynamicCube => GpuMapping::Cube,
+        Mapping::Direct => GpuMapping::Direct,
+        Mapping::Matcap => GpuMapping::Matcap,
         m => {
             return usage(format!(
-                "--gpu draws sphere and cube mapping; --mapping {m} renders on the CPU (leave out --gpu)"
+                "--gpu draws sphere, cube, dynamic-cube, direct and matcap mapping; --mapping {m} \
+                 renders on the CPU (leave out --gpu)"
             ))
         }
     };
@@ -140,6 +143,23 @@ fn render_gpu(
     let target = RenderTarget::new(&gpu, camera.width, camera.height, a.msaa)?;
     let mut renderer = SceneRenderer::new(&gpu, &objects)?;
     renderer.set_environment(&gpu, &cube)?;
+    match mapping {
+        // the lat-long map itself when the environment is one
+        GpuMapping::Direct => {
+            renderer.set_latlong(&gpu, &loaded.environment.latlong_map(opts.cube_size))?
+        }
+        GpuMapping::Matcap => {
+            let m = loaded.environment.map();
+            let (w, h) = m.face_size(0);
+            if w != h || m.projection() == mirrorball_core::Projection::Cube {
+                return usage(format!(
+                    "a matcap must be a square image, got {w}x{h} (pass the matcap with --from sphere)"
+                ));
+            }
+            renderer.set_matcap(&gpu, m)?
+        }
+        _ => {}
+    }
     let frame = FrameOptions {
         mapping,
         per_vertex: opts.per_vertex,
@@ -151,11 +171,11 @@ fn render_gpu(
     // the dynamic cube maps every frame
     let draw = |r: &mut SceneRenderer, first: bool| -> Result<()> {
         r.begin_frame();
-        let mut encoder = gpu
-            .device
-            .create_command_encoder(&mirrorball_gpu::wgpu::CommandEncoderDescriptor {
-                label: Some("mirrorball render"),
-            });
+        let mut encoder =
+            gpu.device
+                .create_command_encoder(&mirrorball_gpu::wgpu::CommandEncoderDescriptor {
+                    label: Some("mirrorball render"),
+                });
         // sphere mapping: the sphere map for this view, made on the GPU from the cube map
         if mapping == GpuMapping::Sphere && first {
             r.draw_sphere_map(&gpu, &mut encoder, &sphere_view, opts.sphere_size)?;

@@ -532,7 +532,15 @@ fn gpu_render_matches_the_cpu_render() {
     let error_of = |mapping: &str| {
         let out = format!("gpu_{mapping}.png");
         let mut g = base.to_vec();
-        g.extend(["--gpu", "--msaa", "1", "--mapping", mapping, "-o", out.as_str()]);
+        g.extend([
+            "--gpu",
+            "--msaa",
+            "1",
+            "--mapping",
+            mapping,
+            "-o",
+            out.as_str(),
+        ]);
         ok(&g, d);
         let o = ok(&["compare", "rt.png", out.as_str(), "--json"], d);
         let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();

@@ -57,6 +57,8 @@ fn gpu_matches_cpu_for_each_mapping_and_blend() {
         (GpuMapping::CubeEyeSpace, true),
         (GpuMapping::Sphere, true),
         (GpuMapping::Sphere, false),
+        (GpuMapping::Direct, false),
+        (GpuMapping::Direct, true),
     ] {
         for (blend, fresnel) in blends
             .iter()
@@ -81,6 +83,8 @@ fn gpu_matches_cpu_for_each_mapping_and_blend() {
                 mapping: match mapping {
                     GpuMapping::Cube | GpuMapping::CubeEyeSpace => Mapping::Cube,
                     GpuMapping::Sphere => Mapping::Sphere,
+                    GpuMapping::Direct => Mapping::Direct,
+                    GpuMapping::Matcap => Mapping::Matcap,
                 },
                 per_vertex,
                 background: Background::Color(Vec3::ZERO),
@@ -91,7 +95,8 @@ fn gpu_matches_cpu_for_each_mapping_and_blend() {
             let cpu = render(&geo, &camera, &env, &opts, &|_| {}).unwrap().image;
             let map = match mapping {
                 GpuMapping::Cube | GpuMapping::CubeEyeSpace => &cube,
-                GpuMapping::Sphere => &sphere,
+                GpuMapping::Sphere | GpuMapping::Matcap => &sphere,
+                GpuMapping::Direct => env.map(),
             };
             let gpu_img = mirrorball_gpu::render(
                 &gpu,
@@ -336,4 +341,61 @@ fn msaa_brings_silhouettes_towards_the_supersampled_cpu_render() {
         four.over_threshold < 0.6 * one.over_threshold,
         "MSAA {four:?} vs one sample {one:?}"
     );
+}
+
+#[test]
+fn gpu_matcap_matches_the_cpu_one() {
+    let Some(gpu) = gpu() else { return };
+    // a mirror-ball picture used as a matcap
+    let matcap = Procedural::Sky.render(Projection::Sphere, 256, 1, &Orientation::default());
+    let env = Environment::new(matcap.clone(), Orientation::default());
+    let camera = Camera {
+        eye: Vec3::new(0.3, 0.8, 3.6),
+        target: Vec3::ZERO,
+        up: Vec3::Y,
+        fov_y_deg: 40.0,
+        width: 160,
+        height: 120,
+    };
+    let mesh = primitives::torus(48);
+    let material = Material::default();
+    let geo = Geometry::new(
+        vec![Object {
+            mesh: mesh.clone(),
+            material: material.clone(),
+        }],
+        |_| "torus".into(),
+    )
+    .unwrap();
+    for per_vertex in [false, true] {
+        let opts = RenderOptions {
+            mapping: Mapping::Matcap,
+            per_vertex,
+            background: Background::Color(Vec3::ZERO),
+            ..RenderOptions::default()
+        };
+        let cpu = render(&geo, &camera, &env, &opts, &|_| {}).unwrap().image;
+        let img = mirrorball_gpu::render(
+            &gpu,
+            &[(&mesh, &material)],
+            &camera,
+            &matcap,
+            None,
+            &GpuRenderOptions {
+                mapping: GpuMapping::Matcap,
+                per_vertex,
+                background: Some(Vec3::ZERO),
+                msaa: 1,
+            },
+        )
+        .unwrap();
+        let s = diff_stats(&srgb(&cpu), &srgb(&img), 0.1, None).unwrap();
+        println!(
+            "matcap per vertex {per_vertex}: mean {:.2e}, max {:.3}, over 0.1 {:.4}%",
+            s.mean_abs,
+            s.max,
+            s.over_threshold * 100.0
+        );
+        assert!(s.mean_abs <= 1.0 / 255.0, "{s:?}");
+    }
 }

@@ -95,4 +95,17 @@ impl Environment {
         };
         resample(&self.map, Projection::Cube, size, &opts, &|_| {}).with_mips()
     }
+
+    /// A world-space lat-long map of the environment, `2 height` x `height` texels, with a full
+    /// mip chain. A source that is already a lat-long map in world orientation is used as it is.
+    pub fn latlong_map(&self, height: u32) -> EnvMap {
+        if self.map.projection() == Projection::LatLong && self.orientation.is_identity() {
+            return self.map.clone();
+        }
+        let opts = ResampleOptions {
+            filter: Filter::Bilinear,
+            orientation: self.orientation,
+        };
+        resample(&self.map, Projection::LatLong, height, &opts, &|_| {}).with_mips()
+    }
 }

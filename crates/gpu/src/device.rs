@@ -27,6 +27,9 @@ pub enum GpuError {
     /// The device was lost or a wait failed.
     #[error("the GPU device failed: {0}")]
     Lost(String),
+    /// A window's surface could not be made, configured or drawn to.
+    #[error("the window's surface failed: {0}")]
+    Surface(String),
 }
 
 /// A headless GPU device and its queue.
@@ -39,6 +42,8 @@ pub struct Gpu {
     pub info: wgpu::AdapterInfo,
     /// Whether 32-bit float textures can be filtered (otherwise maps are uploaded as 16-bit).
     pub float32_filterable: bool,
+    /// The adapter the device was opened on.
+    pub adapter: wgpu::Adapter,
 }
 
 impl Gpu {
@@ -68,6 +73,25 @@ impl Gpu {
             (None, Some(e)) => return Err(GpuError::NoAdapter(e)),
             (None, None) => unreachable!("two backends were tried"),
         };
+        Self::open(adapter)
+    }
+
+    /// Opens an adapter of `instance` that can present to `surface` (a window's).
+    pub fn for_surface(
+        instance: &wgpu::Instance,
+        surface: &wgpu::Surface<'_>,
+    ) -> Result<Gpu, GpuError> {
+        let options = wgpu::RequestAdapterOptions {
+            power_preference: wgpu::PowerPreference::HighPerformance,
+            compatible_surface: Some(surface),
+            ..wgpu::RequestAdapterOptions::default()
+        };
+        let adapter =
+            pollster::block_on(instance.request_adapter(&options)).map_err(GpuError::NoAdapter)?;
+        Self::open(adapter)
+    }
+
+    fn open(adapter: wgpu::Adapter) -> Result<Gpu, GpuError> {
         let info = adapter.get_info();
         let float32_filterable = adapter
             .features()
@@ -92,6 +116,7 @@ impl Gpu {
             queue,
             info,
             float32_filterable,
+            adapter,
         })
     }
 

@@ -10,13 +10,15 @@
 
 mod cube_sampler;
 mod device;
+mod present;
 mod renderer;
 
 pub use cube_sampler::CubeSampler;
+pub use device::{Gpu, GpuError};
+pub use present::{Curve, Present};
+pub use renderer::{
+    dynamic_cubes, render, render_each, sphere_map_for, FrameOptions, GpuMapping, GpuRenderOptions,
+    RenderTarget, SceneRenderer,
+};
 /// The wgpu this crate draws with, for callers that record their own commands.
 pub use wgpu;
-pub use device::{Gpu, GpuError};
-pub use renderer::{
-    dynamic_cubes, render, render_each, sphere_map_for, FrameOptions, GpuMapping,
-    GpuRenderOptions, RenderTarget, SceneRenderer,
-};

@@ -28,6 +28,11 @@ pub enum GpuMapping {
     /// The reflection computed in eye space and turned to world space before the cube lookup,
     /// as the lecture's first cube-mapping shader does.
     CubeEyeSpace,
+    /// The world-space reflection straight into a lat-long map (the ideal the others
+    /// approximate, up to the lat-long map's own sampling).
+    Direct,
+    /// The eye-space normal into a matcap image: `uv = n.xy / 2 + 1/2`.
+    Matcap,
 }
 
 impl GpuMapping {
@@ -37,6 +42,8 @@ impl GpuMapping {
             GpuMapping::Sphere => vec![("SPHERE", "1")],
             GpuMapping::Cube => vec![],
             GpuMapping::CubeEyeSpace => vec![("CUBE_EYE", "1")],
+            GpuMapping::Direct => vec![("DIRECT", "1")],
+            GpuMapping::Matcap => vec![("MATCAP", "1")],
         };
         if per_vertex {
             d.push(("PER_VERTEX", "1"));
@@ -266,11 +273,15 @@ fn blend_code(b: Blend) -> (f32, f32) {
     }
 }
 
-
 fn material_uniforms(m: &Material) -> MaterialUniforms {
     let (blend, k) = blend_code(m.blend);
     MaterialUniforms {
-        textured: [if m.base_texture.is_some() { 1.0 } else { 0.0 }, 0.0, 0.0, 0.0],
+        textured: [
+            if m.base_texture.is_some() { 1.0 } else { 0.0 },
+            0.0,
+            0.0,
+            0.0,
+        ],
         base_color: m.base_color.to_array(),
         blending: [
             blend,
@@ -519,6 +530,9 @@ pub struct SceneRenderer {
     env: Option<wgpu::TextureView>,
     sky_bind: Option<wgpu::BindGroup>,
     sphere: Option<wgpu::TextureView>,
+    latlong: Option<wgpu::TextureView>,
+    matcap: Option<wgpu::TextureView>,
+    wrap_u: wgpu::Sampler,
     generated_sphere: Option<(wgpu::Texture, wgpu::TextureView, u32)>,
     dynamic_depth: Option<(wgpu::TextureView, u32)>,
 }
@@ -567,7 +581,7 @@ impl SceneRenderer {
                     ty: wgpu::BufferBindingType::Uniform,
                     has_dynamic_offset: true,
                     min_binding_size: wgpu::BufferSize::new(
-                        std::mem::size_of::<CameraUniforms>() as u64,
+                        std::mem::size_of::<CameraUniforms>() as u64
                     ),
                 },
                 count: None,
@@ -582,11 +596,15 @@ impl SceneRenderer {
                 tex_entry(3, wgpu::TextureViewDimension::D2),
                 sampler_entry(4),
                 sampler_entry(5),
+                sampler_entry(6),
             ],
         });
         let sky_layout = dev.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
             label: Some("mirrorball sky"),
-            entries: &[tex_entry(0, wgpu::TextureViewDimension::Cube), sampler_entry(1)],
+            entries: &[
+                tex_entry(0, wgpu::TextureViewDimension::Cube),
+                sampler_entry(1),
+            ],
         });
         let reflect_layout = dev.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
             label: Some("mirrorball reflect"),
@@ -600,8 +618,20 @@ impl SceneRenderer {
         });
         use wgpu::naga::ShaderStage::{Fragment, Vertex as VertexStage};
         let modules = [
-            shader(gpu, include_str!("shaders/sky.vert"), VertexStage, "sky.vert", &[]),
-            shader(gpu, include_str!("shaders/sky.frag"), Fragment, "sky.frag", &[]),
+            shader(
+                gpu,
+                include_str!("shaders/sky.vert"),
+                VertexStage,
+                "sky.vert",
+                &[],
+            ),
+            shader(
+                gpu,
+                include_str!("shaders/sky.frag"),
+                Fragment,
+                "sky.frag",
+                &[],
+            ),
             shader(
                 gpu,
                 include_str!("shaders/sphere_from_cube.frag"),
@@ -632,6 +662,14 @@ impl SceneRenderer {
             label: Some("mirrorball base colour"),
             address_mode_u: wgpu::AddressMode::Repeat,
             address_mode_v: wgpu::AddressMode::Repeat,
+            mag_filter: wgpu::FilterMode::Linear,
+            min_filter: wgpu::FilterMode::Linear,
+            ..wgpu::SamplerDescriptor::default()
+        });
+        let wrap_u = dev.create_sampler(&wgpu::SamplerDescriptor {
+            label: Some("mirrorball lat-long"),
+            address_mode_u: wgpu::AddressMode::Repeat,
+            address_mode_v: wgpu::AddressMode::ClampToEdge,
             mag_filter: wgpu::FilterMode::Linear,
             min_filter: wgpu::FilterMode::Linear,
             ..wgpu::SamplerDescriptor::default()
@@ -722,6 +760,9 @@ impl SceneRenderer {
             env: None,
             sky_bind: None,
             sphere: None,
+            latlong: None,
+            matcap: None,
+            wrap_u,
             generated_sphere: None,
             dynamic_depth: None,
         })
@@ -741,8 +782,11 @@ impl SceneRenderer {
     pub fn set_material(&mut self, gpu: &Gpu, k: usize, material: &Material) {
         if let Some(o) = self.objects.get_mut(k) {
             o.mirror = material.mirror;
-            gpu.queue
-                .write_buffer(&o.material, 0, bytemuck::bytes_of(&material_uniforms(material)));
+            gpu.queue.write_buffer(
+                &o.material,
+                0,
+                bytemuck::bytes_of(&material_uniforms(material)),
+            );
         }
     }
 
@@ -789,6 +833,34 @@ impl SceneRenderer {
         Ok(())
     }
 
+    /// The lat-long map that direct mapping reads.
+    pub fn set_latlong(&mut self, gpu: &Gpu, latlong: &EnvMap) -> Result<(), GpuError> {
+        if latlong.projection() != Projection::LatLong {
+            return Err(GpuError::Limits(format!(
+                "direct mapping needs a lat-long map, got a {} map",
+                latlong.projection()
+            )));
+        }
+        self.latlong = Some(view(
+            &upload_map(gpu, latlong, "mirrorball lat-long map")?,
+            false,
+        ));
+        Ok(())
+    }
+
+    /// The image that matcap mapping reads (any square 2D map, top row first).
+    pub fn set_matcap(&mut self, gpu: &Gpu, matcap: &EnvMap) -> Result<(), GpuError> {
+        let (w, h) = matcap.face_size(0);
+        if matcap.projection() == Projection::Cube || w != h {
+            return Err(GpuError::Limits(format!(
+                "a matcap must be a square image, got a {w}x{h} {} map",
+                matcap.projection()
+            )));
+        }
+        self.matcap = Some(view(&upload_map(gpu, matcap, "mirrorball matcap")?, false));
+        Ok(())
+    }
+
     /// Gives every object a map of its own (`maps[k]` for object `k`, sphere or cube maps)
     /// in place of the shared one; an empty slice goes back to the shared maps.
     pub fn set_object_maps(&mut self, gpu: &Gpu, maps: &[&EnvMap]) -> Result<(), GpuError> {
@@ -819,6 +891,11 @@ impl SceneRenderer {
             self.objects[k].own = Some(v);
         }
         Ok(())
+    }
+
+    /// Whether sphere mapping has a sphere map (given, or made for a view).
+    pub fn has_sphere_map(&self) -> bool {
+        self.sphere.is_some()
     }
 
     /// Starts a frame: the per-pass camera slots are reused from the first.
@@ -1048,6 +1125,18 @@ impl SceneRenderer {
                 })?;
                 (&self.white, c)
             }
+            GpuMapping::Direct => {
+                let s = own.or(self.latlong.as_ref()).ok_or_else(|| {
+                    GpuError::Limits("direct mapping needs a lat-long map (none was given)".into())
+                })?;
+                (s, &self.white_cube)
+            }
+            GpuMapping::Matcap => {
+                let s = own.or(self.matcap.as_ref()).ok_or_else(|| {
+                    GpuError::Limits("matcap mapping needs a matcap image (none was given)".into())
+                })?;
+                (s, &self.white_cube)
+            }
         };
         let entries = [
             wgpu::BindGroupEntry {
@@ -1073,6 +1162,10 @@ impl SceneRenderer {
             wgpu::BindGroupEntry {
                 binding: 5,
                 resource: wgpu::BindingResource::Sampler(&self.repeat),
+            },
+            wgpu::BindGroupEntry {
+                binding: 6,
+                resource: wgpu::BindingResource::Sampler(&self.wrap_u),
             },
         ];
         Ok(gpu.device.create_bind_group(&wgpu::BindGroupDescriptor {
@@ -1478,8 +1571,14 @@ pub fn render_each(
     let want = match opts.mapping {
         GpuMapping::Sphere => Projection::Sphere,
         GpuMapping::Cube | GpuMapping::CubeEyeSpace => Projection::Cube,
+        GpuMapping::Direct => Projection::LatLong,
+        GpuMapping::Matcap => Projection::Sphere,
     };
-    if let Some(env) = envs.iter().find(|e| e.projection() != want) {
+    let fits = |e: &EnvMap| match opts.mapping {
+        GpuMapping::Matcap => e.projection() != Projection::Cube,
+        _ => e.projection() == want,
+    };
+    if let Some(env) = envs.iter().find(|e| !fits(e)) {
         return Err(GpuError::Limits(format!(
             "{:?} mapping needs a {want} map, got a {} map",
             opts.mapping,

@@ -4,14 +4,14 @@
 // (color + env * k, mix(base, env, k), env alone, env * base), Schlick's Fresnel optional.
 
 layout(location = 0) in vec2 tex_coord;
-#if defined(SPHERE) || defined(CUBE_EYE)
+#if defined(SPHERE) || defined(CUBE_EYE) || defined(MATCAP)
 layout(location = 1) in vec3 eye_pos;
 layout(location = 2) in vec3 eye_normal;
 #else
 layout(location = 1) in vec3 world_pos;
 layout(location = 2) in vec3 world_normal;
 #endif
-#ifdef PER_VERTEX
+#if defined(PER_VERTEX) && !defined(MATCAP)
 #ifdef SPHERE
 layout(location = 3) in vec2 sphere_coord;
 #else
@@ -39,6 +39,9 @@ layout(set = 1, binding = 2) uniform textureCube cubeMap;
 layout(set = 1, binding = 3) uniform texture2D colorMap;
 layout(set = 1, binding = 4) uniform sampler linearSampler;
 layout(set = 1, binding = 5) uniform sampler repeatSampler;
+layout(set = 1, binding = 6) uniform sampler wrapUSampler;
+
+const float PI = 3.14159265358979;
 
 layout(location = 0) out vec4 frag_color;
 
@@ -48,7 +51,7 @@ void main() {
         color *= texture(sampler2D(colorMap, repeatSampler), tex_coord).rgb;
     }
     // the view direction and the normal facing the viewer (both sides of a surface reflect)
-#if defined(SPHERE) || defined(CUBE_EYE)
+#if defined(SPHERE) || defined(CUBE_EYE) || defined(MATCAP)
     vec3 e = normalize(eye_pos);
     vec3 n = normalize(eye_normal);
 #else
@@ -59,7 +62,25 @@ void main() {
     if (dot(n, e) > 0.0) n = -n;
     float cos_theta = -dot(n, e);
     vec3 env;
-#ifdef SPHERE
+#if defined(MATCAP)
+    // the normal as it is interpolated per vertex, normalized per pixel
+#ifdef PER_VERTEX
+    vec3 q = eye_normal;
+#else
+    vec3 q = normalize(eye_normal);
+#endif
+    vec2 uv = vec2(q.x * 0.5 + 0.5, q.y * 0.5 + 0.5);
+    env = textureLod(sampler2D(envMap, linearSampler), vec2(uv.x, 1.0 - uv.y), 0.0).rgb;
+#elif defined(DIRECT)
+    // lat-long: -Z at the centre, +X at u = 0.75, +Y on the top row
+#ifdef PER_VERTEX
+    vec3 r = normalize(reflected);
+#else
+    vec3 r = reflect(e, n);
+#endif
+    vec2 uv = vec2(0.5 + atan(r.x, -r.z) / (2.0 * PI), acos(clamp(r.y, -1.0, 1.0)) / PI);
+    env = textureLod(sampler2D(envMap, wrapUSampler), uv, 0.0).rgb;
+#elif defined(SPHERE)
 #ifdef PER_VERTEX
     vec2 st = sphere_coord;
 #else

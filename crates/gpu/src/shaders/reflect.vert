@@ -20,14 +20,14 @@ layout(set = 0, binding = 0) uniform Camera {
 };
 
 layout(location = 0) out vec2 tex_coord;
-#if defined(SPHERE) || defined(CUBE_EYE)
+#if defined(SPHERE) || defined(CUBE_EYE) || defined(MATCAP)
 layout(location = 1) out vec3 eye_pos;
 layout(location = 2) out vec3 eye_normal;
 #else
 layout(location = 1) out vec3 world_pos;
 layout(location = 2) out vec3 world_normal;
 #endif
-#ifdef PER_VERTEX
+#if defined(PER_VERTEX) && !defined(MATCAP)
 #ifdef SPHERE
 layout(location = 3) out vec2 sphere_coord;
 #else
@@ -38,14 +38,14 @@ layout(location = 3) out vec3 reflected;
 void main() {
     gl_Position = pvmMatrix * vec4(vPos, 1.0);
     tex_coord = vTexCoord;
-#if defined(SPHERE) || defined(CUBE_EYE)
+#if defined(SPHERE) || defined(CUBE_EYE) || defined(MATCAP)
     eye_pos = vec3(ModelViewMatrix * vec4(vPos, 1.0));
     eye_normal = mat3(NormalMatrix) * vNormal;
 #else
     world_pos = vPos;
     world_normal = vNormal;
 #endif
-#ifdef PER_VERTEX
+#if defined(PER_VERTEX) && !defined(MATCAP)
 #ifdef SPHERE
     // sphere mapping: the seed's vertex shader
     vec3 e = normalize(eye_pos);

@@ -1,0 +1,271 @@
+//! `mirrorball view` in a real window: an X server of its own (Xvfb), the GPU renderer on
+//! Mesa's lavapipe in CI, driven by scripts. Screenshots are compared with `render --gpu` of
+//! the same camera.
+
+mod common;
+
+use common::{bin, ok};
+use std::path::Path;
+use std::process::{Child, Command, Output, Stdio};
+use std::time::{Duration, Instant};
+
+/// An Xvfb server on a free display, stopped when dropped.
+struct Xvfb {
+    child: Child,
+    display: String,
+}
+
+impl Drop for Xvfb {
+    fn drop(&mut self) {
+        let _ = self.child.kill();
+        let _ = self.child.wait();
+    }
+}
+
+fn xvfb() -> Option<Xvfb> {
+    let found = Command::new("Xvfb")
+        .arg("-help")
+        .stdout(Stdio::null())
+        .stderr(Stdio::null())
+        .status()
+        .is_ok();
+    if !found {
+        assert!(
+            std::env::var_os("CI").is_none(),
+            "CI needs Xvfb (apt-get install xvfb)"
+        );
+        eprintln!("skipping: no Xvfb");
+        return None;
+    }
+    let pid = std::process::id();
+    for k in 0..50 {
+        let n = 100 + (pid as usize + k * 7) % 400;
+        let socket = format!("/tmp/.X11-unix/X{n}");
+        let lock = format!("/tmp/.X{n}-lock");
+        if Path::new(&socket).exists() || Path::new(&lock).exists() {
+            continue;
+        }
+        let child = Command::new("Xvfb")
+            .args([
+                format!(":{n}").as_str(),
+                "-screen",
+                "0",
+                "1024x768x24",
+                "-nolisten",
+                "tcp",
+            ])
+            .stdout(Stdio::null())
+            .stderr(Stdio::null())
+            .spawn()
+            .expect("start Xvfb");
+        let server = Xvfb {
+            child,
+            display: format!(":{n}"),
+        };
+        let started = Instant::now();
+        while started.elapsed() < Duration::from_secs(20) {
+            if Path::new(&socket).exists() {
+                return Some(server);
+            }
+            std::thread::sleep(Duration::from_millis(50));
+        }
+    }
+    panic!("Xvfb did not start");
+}
+
+/// Runs `mirrorball view ARGS` on `x`'s display in `dir`.
+fn view(x: &Xvfb, args: &[&str], dir: &Path) -> Output {
+    let out = bin()
+        .arg("view")
+        .args(args)
+        .env("DISPLAY", &x.display)
+        .env_remove("WAYLAND_DISPLAY")
+        .current_dir(dir)
+        .output()
+        .expect("run mirrorball view");
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(!err.contains("panicked"), "panic: {err}");
+    out
+}
+
+/// The camera flags the viewer prints with a screenshot.
+fn camera_of(stderr: &str, shot: &str) -> Vec<String> {
+    let line = stderr
+        .lines()
+        .find(|l| l.contains(&format!("wrote {shot} ")))
+        .unwrap_or_else(|| panic!("no screenshot {shot} in: {stderr}"));
+    let flags = line
+        .split("camera: ")
+        .nth(1)
+        .expect("camera")
+        .trim_end_matches(')');
+    flags.split_whitespace().map(String::from).collect()
+}
+
+fn mean_difference(a: &str, b: &str, dir: &Path) -> f64 {
+    let out = ok(&["compare", a, b, "--json"], dir);
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    v["stats"]["mean_abs"].as_f64().unwrap()
+}
+
+#[test]
+fn viewer_screenshots_match_the_headless_render() {
+    let Some(x) = xvfb() else { return };
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    std::fs::write(
+        d.join("tour.txt"),
+        "# the camera turns, each mapping is shot\n\
+         orbit 30 10\nzoom 0.9\n\
+         set mapping cube\nwait 2\nscreenshot cube.png\n\
+         key 1\nwait 2\nscreenshot sphere.png\n\
+         key v\nwait 2\nscreenshot sphere-per-vertex.png\nkey v\n\
+         set mapping direct\nwait 2\nscreenshot direct.png\n\
+         pan 0.05 0\nset mapping dynamic-cube\nset blend mix:0.8\nwait 2\n\
+         screenshot dynamic.png\nquit\n",
+    )
+    .unwrap();
+    let out = view(
+        &x,
+        &[
+            "--size",
+            "160x120",
+            "--cube-size",
+            "128",
+            "--dynamic-size",
+            "128",
+            "--script",
+            "tour.txt",
+        ],
+        d,
+    );
+    let err = String::from_utf8_lossy(&out.stderr).to_string();
+    assert!(out.status.success(), "{err}");
+    for (shot, flags) in [
+        ("cube.png", vec!["--mapping", "cube"]),
+        ("sphere.png", vec!["--mapping", "sphere"]),
+        (
+            "sphere-per-vertex.png",
+            vec!["--mapping", "sphere", "--per-vertex"],
+        ),
+        ("direct.png", vec!["--mapping", "direct"]),
+        (
+            "dynamic.png",
+            vec!["--mapping", "dynamic-cube", "--blend", "mix:0.8"],
+        ),
+    ] {
+        let camera = camera_of(&err, shot);
+        let mut args = vec![
+            "render",
+            "-q",
+            "--gpu",
+            "--size",
+            "160x120",
+            "--cube-size",
+            "128",
+            "-o",
+            "ref.png",
+        ];
+        args.extend(camera.iter().map(String::as_str));
+        args.extend(flags);
+        ok(&args, d);
+        let m = mean_difference("ref.png", shot, d);
+        println!("{shot}: mean difference from render --gpu {m:.2e}");
+        assert!(m <= 2.0 / 255.0, "{shot}: {m}");
+    }
+}
+
+#[test]
+fn a_frozen_sphere_map_goes_stale_when_the_camera_turns() {
+    let Some(x) = xvfb() else { return };
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    std::fs::write(
+        d.join("stale.txt"),
+        "set mapping sphere\nset freeze on\nzoom 0.45\nwait 2\norbit 20 50\nwait 2\n\
+         screenshot frozen.png\nset freeze off\nwait 2\nscreenshot fresh.png\nquit\n",
+    )
+    .unwrap();
+    // a mirror sphere close up: it fills most of the frame
+    let out = view(
+        &x,
+        &[
+            "--mesh",
+            "sphere:64",
+            "--size",
+            "160x120",
+            "--script",
+            "stale.txt",
+        ],
+        d,
+    );
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let stale = mean_difference("frozen.png", "fresh.png", d);
+    println!("frozen against regenerated sphere map: mean difference {stale:.4}");
+    assert!(
+        stale > 0.05,
+        "the frozen sphere map should be wrong: {stale}"
+    );
+}
+
+#[test]
+fn bad_files_resizes_and_missing_displays_do_not_panic() {
+    let Some(x) = xvfb() else { return };
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    std::fs::write(
+        d.join("broken.hdr"),
+        b"#?RADIANCE\nFORMAT=32-bit_rle_rgbe\n\n-Y 9",
+    )
+    .unwrap();
+    std::fs::write(d.join("broken.obj"), b"v 0 0 0\nf 1 2 3\n").unwrap();
+    std::fs::write(
+        d.join("bad.txt"),
+        "drop broken.hdr\ndrop broken.obj\nresize 0 0\nwait 3\nresize 120 90\nwait 3\n\
+         set mapping matcap\nwait 1\nscreenshot after.png\nquit\n",
+    )
+    .unwrap();
+    let out = view(&x, &["--size", "160x120", "--script", "bad.txt"], d);
+    let err = String::from_utf8_lossy(&out.stderr).to_string();
+    assert!(out.status.success(), "{err}");
+    assert!(err.contains("broken.hdr"), "{err}");
+    assert!(err.contains("broken.obj"), "{err}");
+    assert!(d.join("after.png").exists(), "{err}");
+    // --frames with --screenshot writes after the last frame and exits
+    let out = view(
+        &x,
+        &[
+            "--size",
+            "96x64",
+            "--frames",
+            "3",
+            "--screenshot",
+            "last.png",
+        ],
+        d,
+    );
+    assert!(out.status.success());
+    assert!(d.join("last.png").exists());
+    // a script with a mistake is refused before the window opens, with the line named
+    std::fs::write(d.join("typo.txt"), "orbit 10 0\nspin 3\n").unwrap();
+    let out = view(&x, &["--script", "typo.txt"], d);
+    let err = String::from_utf8_lossy(&out.stderr).to_string();
+    assert_eq!(out.status.code(), Some(2), "{err}");
+    assert!(err.contains("typo.txt:2"), "{err}");
+    // no display at all
+    let out = bin()
+        .args(["view", "--frames", "1"])
+        .env_remove("DISPLAY")
+        .env_remove("WAYLAND_DISPLAY")
+        .current_dir(d)
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&out.stderr).to_string();
+    assert!(!out.status.success());
+    assert!(err.contains("display"), "{err}");
+    assert!(!err.contains("panicked"), "{err}");
+}
