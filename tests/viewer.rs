@@ -37,40 +37,41 @@ fn xvfb() -> Option<Xvfb> {
         eprintln!("skipping: no Xvfb");
         return None;
     }
-    let pid = std::process::id();
-    for k in 0..50 {
-        let n = 100 + (pid as usize + k * 7) % 400;
-        let socket = format!("/tmp/.X11-unix/X{n}");
-        let lock = format!("/tmp/.X{n}-lock");
-        if Path::new(&socket).exists() || Path::new(&lock).exists() {
-            continue;
-        }
-        let child = Command::new("Xvfb")
-            .args([
-                format!(":{n}").as_str(),
-                "-screen",
-                "0",
-                "1024x768x24",
-                "-nolisten",
-                "tcp",
-            ])
-            .stdout(Stdio::null())
-            .stderr(Stdio::null())
-            .spawn()
-            .expect("start Xvfb");
-        let server = Xvfb {
-            child,
-            display: format!(":{n}"),
-        };
-        let started = Instant::now();
-        while started.elapsed() < Duration::from_secs(20) {
-            if Path::new(&socket).exists() {
-                return Some(server);
-            }
-            std::thread::sleep(Duration::from_millis(50));
-        }
+    // Xvfb picks a free display itself and writes its number to the pipe
+    let mut child = Command::new("Xvfb")
+        .args([
+            "-displayfd",
+            "1",
+            "-screen",
+            "0",
+            "1024x768x24",
+            "-nolisten",
+            "tcp",
+        ])
+        .stdout(Stdio::piped())
+        .stderr(Stdio::null())
+        .spawn()
+        .expect("start Xvfb");
+    let mut line = String::new();
+    let stdout = child.stdout.take().expect("piped");
+    std::io::BufRead::read_line(&mut std::io::BufReader::new(stdout), &mut line)
+        .expect("read the display number");
+    let n: u32 = line.trim().parse().unwrap_or_else(|_| {
+        let _ = child.kill();
+        panic!("Xvfb did not start (it said '{line}')")
+    });
+    let server = Xvfb {
+        child,
+        display: format!(":{n}"),
+    };
+    // the socket is there once the number is written; wait for it anyway
+    let started = Instant::now();
+    while !Path::new(&format!("/tmp/.X11-unix/X{n}")).exists()
+        && started.elapsed() < Duration::from_secs(10)
+    {
+        std::thread::sleep(Duration::from_millis(50));
     }
-    panic!("Xvfb did not start");
+    Some(server)
 }
 
 /// Runs `mirrorball view ARGS` on `x`'s display in `dir`.
