@@ -123,7 +123,10 @@ fn viewer_screenshots_match_the_headless_render() {
          key v\nwait 2\nscreenshot sphere-per-vertex.png\nkey v\n\
          set mapping direct\nwait 2\nscreenshot direct.png\n\
          pan 0.05 0\nset mapping dynamic-cube\nset blend mix:0.8\nwait 2\n\
-         screenshot dynamic.png\nquit\n",
+         screenshot dynamic.png\n\
+         set mapping cube\nset blend env\nset panel off\nset exposure 1.5\nset tonemap aces\n\
+         wait 2\ngrab window.png\nscreenshot aces.png\nset panel on\nwait 2\ngrab panel.png\n\
+         quit\n",
     )
     .unwrap();
     let out = view(
@@ -142,6 +145,31 @@ fn viewer_screenshots_match_the_headless_render() {
     );
     let err = String::from_utf8_lossy(&out.stderr).to_string();
     assert!(out.status.success(), "{err}");
+    // the window as shown (the GPU's tone mapping and sRGB curve, no panel) against the
+    // headless render's PNG writer
+    let camera = camera_of(&err, "aces.png");
+    let mut args = vec![
+        "render",
+        "-q",
+        "--gpu",
+        "--size",
+        "160x120",
+        "--cube-size",
+        "128",
+        "-o",
+        "ref.png",
+        "--exposure",
+        "1.5",
+        "--tonemap",
+        "aces",
+    ];
+    args.extend(camera.iter().map(String::as_str));
+    ok(&args, d);
+    let window = mean_difference("ref.png", "window.png", d);
+    let panel = mean_difference("ref.png", "panel.png", d);
+    println!("window grab: {window:.2e} from render --gpu; with the panel shown {panel:.3}");
+    assert!(window <= 2.0 / 255.0, "window grab {window}");
+    assert!(panel > 0.02, "the panel should show: {panel}");
     for (shot, flags) in [
         ("cube.png", vec!["--mapping", "cube"]),
         ("sphere.png", vec!["--mapping", "sphere"]),

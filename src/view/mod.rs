@@ -35,8 +35,9 @@ Keys:
   E           next environment (builtin:sky, builtin:smooth, builtin:grid)
   Left Right  rotate the environment 15 degrees
   + -         exposure +/- 1/2 stop;  T  next tone curve (none, reinhard, aces)
-  R           reset the camera;  H  hide / show the panel
+  R           reset the camera;  H  panel -> status line only -> nothing -> panel
   S           screenshot (the picture without the panel, tone mapped as `render` writes it)
+  G           grab the window as it is shown (panel included, if shown)
   Esc Q       quit
 Drop a mesh (.obj, .gltf, .glb) or an environment map on the window to load it.";
 
@@ -46,8 +47,9 @@ Drop a mesh (.obj, .gltf, .glb) or an environment map on the window to load it."
 
 Scripts (--script FILE), one command a frame:
   orbit YAW PITCH | zoom F | pan RIGHT UP | key K | set NAME VALUE | drop PATH |
-  resize W H | wait N | screenshot PATH | quit
-  (set: mapping, per-vertex, blend, fresnel, freeze, exposure, tonemap, env-yaw, panel)
+  resize W H | wait N | screenshot PATH | grab PATH | quit
+  (set: mapping, per-vertex, blend, fresnel, freeze, exposure, tonemap, env-yaw,
+   panel on|status|off)
 
 Examples:
   mirrorball view
@@ -169,7 +171,18 @@ struct Settings {
     exposure: f32,
     tonemap: Tonemap,
     env_yaw: f32,
-    panel: bool,
+    panel: Panel,
+}
+
+/// How much of the user interface is drawn over the picture.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum Panel {
+    /// Every setting.
+    Full,
+    /// The mode, frame time and fps, and messages.
+    Status,
+    /// The picture alone.
+    Off,
 }
 
 const MESHES: [&str; 4] = ["teapot", "sphere", "torus", "cube"];
@@ -269,6 +282,11 @@ struct App {
     waiting: u32,
     frames: u32,
     screenshots: u32,
+    /// A grab of the window asked for: its path.
+    grab: Option<String>,
+    grabs: u32,
+    /// The view the sphere map was last made for (remade only when the view changes).
+    sphere_view: Option<(Vec3, Vec3)>,
     messages: Vec<(Instant, String, bool)>,
     fatal: Option<anyhow::Error>,
     drag: Option<(MouseButton, winit::dpi::PhysicalPosition<f64>)>,
@@ -327,7 +345,7 @@ pub fn run(args: Args, quiet: bool) -> Result<()> {
         exposure: args.exposure,
         tonemap: args.tonemap,
         env_yaw: 0.0,
-        panel: true,
+        panel: Panel::Full,
     };
     let environment = Environment::new(
         loaded.environment.map().clone(),
@@ -368,6 +386,9 @@ pub fn run(args: Args, quiet: bool) -> Result<()> {
         waiting: 0,
         frames: 0,
         screenshots: 0,
+        grab: None,
+        grabs: 0,
+        sphere_view: None,
         messages: Vec::new(),
         fatal: None,
         drag: None,
@@ -442,8 +463,11 @@ impl App {
                 ))
             })?;
         let size = window.inner_size();
+        // read back too, for grabs, where the surface allows it
+        let usage =
+            wgpu::TextureUsages::RENDER_ATTACHMENT | (caps.usages & wgpu::TextureUsages::COPY_SRC);
         let config = wgpu::SurfaceConfiguration {
-            usage: wgpu::TextureUsages::RENDER_ATTACHMENT,
+            usage,
             format,
             width: size.width.max(1),
             height: size.height.max(1),
@@ -601,6 +625,7 @@ impl App {
             if let Some(win) = self.win.as_mut() {
                 win.renderer = make_renderer(&mut self.content, self.args.cube_size, &win.gpu)?;
                 self.dirty_materials = true;
+                self.sphere_view = None;
             }
             self.dirty_scene = false;
             self.dirty_env = false;
@@ -668,7 +693,16 @@ impl App {
             "-" => s.exposure -= 0.5,
             "t" => s.tonemap = next_tonemap(s.tonemap),
             "r" => self.orbit = self.home,
-            "h" => s.panel = !s.panel,
+            "h" => {
+                s.panel = match s.panel {
+                    Panel::Full => Panel::Status,
+                    Panel::Status => Panel::Off,
+                    Panel::Off => Panel::Full,
+                }
+            }
+            "g" => {
+                self.grab = Some(format!("mirrorball-window-{}.png", self.grabs + 1));
+            }
             "escape" | "q" => event_loop.exit(),
             other => self.say(
                 format!("no key '{other}' (see mirrorball view --help)"),
@@ -714,7 +748,20 @@ impl App {
                 s.env_yaw = y;
                 self.dirty_env = true;
             }
-            "panel" => s.panel = on(value)?,
+            "panel" => {
+                s.panel = match value {
+                    "status" => Panel::Status,
+                    v => {
+                        if on(v).map_err(|_| {
+                            anyhow::anyhow!("panel: expected on, status or off, got '{v}'")
+                        })? {
+                            Panel::Full
+                        } else {
+                            Panel::Off
+                        }
+                    }
+                }
+            }
             _ => anyhow::bail!("unknown setting {name}"),
         }
         Ok(())
@@ -794,6 +841,11 @@ impl App {
                     self.screenshot(Some(p));
                     continue;
                 }
+                Command::Grab(p) => {
+                    // taken from the next frame shown
+                    self.grab = Some(p);
+                    return;
+                }
                 Command::Quit => {
                     event_loop.exit();
                     return;
@@ -845,8 +897,12 @@ impl App {
             });
         let r = &mut win.renderer;
         r.begin_frame();
-        if gm == GpuMapping::Sphere && (!s.freeze || !r.has_sphere_map()) {
+        let view_now = Some((camera.eye, camera.target));
+        if gm == GpuMapping::Sphere
+            && (!r.has_sphere_map() || (!s.freeze && self.sphere_view != view_now))
+        {
             r.draw_sphere_map(&win.gpu, &mut encoder, &camera, self.args.sphere_size)?;
+            self.sphere_view = view_now;
         }
         if s.mapping == Mapping::DynamicCube {
             r.draw_dynamic_cubes(&win.gpu, &mut encoder, self.args.dynamic_size, s.per_vertex)?;
@@ -950,13 +1006,48 @@ impl App {
             let mut pass = pass.forget_lifetime();
             win.egui_renderer.render(&mut pass, &prims, &screen);
         }
+        let grab = match self.grab.take() {
+            Some(path) if win.config.usage.contains(wgpu::TextureUsages::COPY_SRC) => Some((
+                path,
+                copy_surface(&win.gpu, &mut encoder, &surface_texture.texture),
+            )),
+            Some(path) => {
+                self.messages.push((
+                    Instant::now(),
+                    format!("grab {path}: this window's surface cannot be read back"),
+                    true,
+                ));
+                None
+            }
+            None => None,
+        };
         win.gpu
             .queue
             .submit(extra.into_iter().chain([encoder.finish()]));
+        let grabbed = grab.map(|(path, buffer)| {
+            (
+                path,
+                read_surface(&win.gpu, &buffer, w, h, win.config.format),
+            )
+        });
         win.window.pre_present_notify();
         win.gpu.queue.present(surface_texture);
         for id in &full.textures_delta.free {
             win.egui_renderer.free_texture(id);
+        }
+        if let Some((path, image)) = grabbed {
+            self.grabs += 1;
+            let written = image.and_then(|img| {
+                mirrorball_io::write_image(&img, Path::new(&path), &WriteOptions::default())?;
+                Ok(())
+            });
+            match written {
+                Ok(()) => self.say(
+                    format!("wrote {path} ({w}x{h}, the window as shown)"),
+                    false,
+                ),
+                Err(e) => self.say(format!("grab {path}: {e:#}"), true),
+            }
         }
         // the panel's changes take effect next frame
         let changed = ui_state.settings;
@@ -995,6 +1086,76 @@ impl App {
         self.frames += 1;
         Ok(())
     }
+}
+
+/// Records a copy of the frame's surface texture into a buffer (rows padded to 256 bytes).
+fn copy_surface(
+    gpu: &Gpu,
+    encoder: &mut wgpu::CommandEncoder,
+    texture: &wgpu::Texture,
+) -> wgpu::Buffer {
+    let (w, h) = (texture.width(), texture.height());
+    let padded = (w * 4).div_ceil(256) * 256;
+    let buffer = gpu.device.create_buffer(&wgpu::BufferDescriptor {
+        label: Some("mirrorball window grab"),
+        size: padded as u64 * h as u64,
+        usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
+        mapped_at_creation: false,
+    });
+    encoder.copy_texture_to_buffer(
+        wgpu::TexelCopyTextureInfo {
+            texture,
+            mip_level: 0,
+            origin: wgpu::Origin3d::ZERO,
+            aspect: wgpu::TextureAspect::All,
+        },
+        wgpu::TexelCopyBufferInfo {
+            buffer: &buffer,
+            layout: wgpu::TexelCopyBufferLayout {
+                offset: 0,
+                bytes_per_row: Some(padded),
+                rows_per_image: Some(h),
+            },
+        },
+        wgpu::Extent3d {
+            width: w,
+            height: h,
+            depth_or_array_layers: 1,
+        },
+    );
+    buffer
+}
+
+/// The grabbed 8-bit surface as a linear image (its bytes are sRGB-encoded whatever the
+/// format says: the present pass encodes them, or the format does).
+fn read_surface(
+    gpu: &Gpu,
+    buffer: &wgpu::Buffer,
+    w: u32,
+    h: u32,
+    format: wgpu::TextureFormat,
+) -> Result<mirrorball_core::Image> {
+    use wgpu::TextureFormat as F;
+    let bgra = match format {
+        F::Bgra8Unorm | F::Bgra8UnormSrgb => true,
+        F::Rgba8Unorm | F::Rgba8UnormSrgb => false,
+        f => anyhow::bail!("cannot read a {f:?} surface back"),
+    };
+    let data = gpu.read_back(buffer)?;
+    let padded = ((w * 4).div_ceil(256) * 256) as usize;
+    let lut: Vec<f32> = (0..256)
+        .map(|v| mirrorball_core::compare::srgb_to_linear(Vec3::splat(v as f32 / 255.0)).x)
+        .collect();
+    let image = mirrorball_core::Image::from_fn(w, h, |i, j| {
+        let p = &data[j as usize * padded + i as usize * 4..][..4];
+        let (r, g, b) = if bgra {
+            (p[2], p[1], p[0])
+        } else {
+            (p[0], p[1], p[2])
+        };
+        glam::Vec4::new(lut[r as usize], lut[g as usize], lut[b as usize], 1.0)
+    });
+    Ok(image)
 }
 
 /// What the panel asks for besides settings.
@@ -1038,7 +1199,10 @@ fn panel(ctx: &egui::Context, u: &mut UiState) {
         u.frame_ms,
         u.fps
     );
-    if !u.settings.panel {
+    if u.settings.panel == Panel::Off {
+        return;
+    }
+    if u.settings.panel == Panel::Status {
         egui::Area::new(egui::Id::unique("mirrorball status"))
             .fixed_pos(egui::pos2(8.0, 8.0))
             .show(ctx, |ui| {
@@ -1143,7 +1307,7 @@ fn panel(ctx: &egui::Context, u: &mut UiState) {
                     u.actions.push(Action::ResetCamera);
                 }
                 if ui.button("hide panel (H)").clicked() {
-                    s.panel = false;
+                    s.panel = Panel::Status;
                 }
                 if ui.button("quit (Esc)").clicked() {
                     u.actions.push(Action::Quit);

@@ -13,6 +13,7 @@
 //! resize 320 240      # ask for a new window size (0 0 is allowed)
 //! wait 3              # draw 3 frames doing nothing else
 //! screenshot out.png  # write the picture without the panel (as `render` would)
+//! grab window.png     # write the window as shown, panel included
 //! quit
 //! ```
 
@@ -40,6 +41,8 @@ pub enum Command {
     Wait(u32),
     /// A screenshot's path.
     Screenshot(String),
+    /// A grab of the window's path.
+    Grab(String),
     /// Close the window.
     Quit,
 }
@@ -110,17 +113,18 @@ pub fn parse_line(line: &str) -> Result<Option<Command>> {
         "resize" => Command::Resize(num(arg(0), "width")?, num(arg(1), "height")?),
         "wait" => Command::Wait(num(arg(0), "frames")?),
         "screenshot" => Command::Screenshot(rest.join(" ")).validate_path()?,
+        "grab" => Command::Grab(rest.join(" ")).validate_path()?,
         "quit" => Command::Quit,
         v => bail!(
             "unknown command '{v}' (orbit, zoom, pan, key, set, drop, resize, wait, screenshot, \
-             quit)"
+             grab, quit)"
         ),
     };
     let expected = match &cmd {
         Command::Orbit(..) | Command::Pan(..) | Command::Resize(..) => 2,
         Command::Set(..) => 2,
         Command::Quit => 0,
-        Command::Drop(_) | Command::Screenshot(_) => rest.len(),
+        Command::Drop(_) | Command::Screenshot(_) | Command::Grab(_) => rest.len(),
         _ => 1,
     };
     if rest.len() != expected {
@@ -136,7 +140,9 @@ pub fn parse_line(line: &str) -> Result<Option<Command>> {
 impl Command {
     fn validate_path(self) -> Result<Command> {
         match &self {
-            Command::Drop(p) | Command::Screenshot(p) if p.is_empty() => bail!("missing the path"),
+            Command::Drop(p) | Command::Screenshot(p) | Command::Grab(p) if p.is_empty() => {
+                bail!("missing the path")
+            }
             _ => Ok(self),
         }
     }
