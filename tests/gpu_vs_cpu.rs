@@ -399,3 +399,75 @@ fn gpu_matcap_matches_the_cpu_one() {
         assert!(s.mean_abs <= 1.0 / 255.0, "{s:?}");
     }
 }
+
+#[test]
+fn textured_objects_match_the_cpu_whatever_the_texture_shape() {
+    use mirrorball_core::compare::srgb_to_linear;
+    let Some(gpu) = gpu() else { return };
+    let map = Procedural::Sky.render(Projection::LatLong, 256, 1, &Orientation::default());
+    let env = Environment::new(map, Orientation::default());
+    let cube = env.cube_map(128);
+    let camera = Camera {
+        eye: Vec3::new(0.3, 0.8, 3.6),
+        target: Vec3::ZERO,
+        up: Vec3::Y,
+        fov_y_deg: 40.0,
+        width: 160,
+        height: 120,
+    };
+    let mesh = primitives::sphere(48);
+    // 8-bit sRGB texels (uploaded as 8-bit sRGB) and HDR ones (uploaded as float), neither
+    // square
+    let ldr = Image::from_fn(64, 24, |i, j| {
+        let v = ((i * 37 + j * 91) % 256) as f32 / 255.0;
+        srgb_to_linear(Vec3::new(v, 1.0 - v, ((i / 8 + j / 8) % 2) as f32)).extend(1.0)
+    });
+    let hdr = Image::from_fn(24, 40, |i, j| {
+        Vec4::new(0.1 + i as f32 * 0.07, 2.5, 0.3 + j as f32 * 0.01, 1.0)
+    });
+    for (name, texture) in [("8-bit", ldr), ("float", hdr)] {
+        let material = Material {
+            base_color: Vec4::new(0.9, 0.8, 0.7, 1.0),
+            base_texture: Some(std::sync::Arc::new(texture)),
+            blend: Blend::Mix(0.5),
+            ..Material::default()
+        };
+        let geo = Geometry::new(
+            vec![Object {
+                mesh: mesh.clone(),
+                material: material.clone(),
+            }],
+            |_| "sphere".into(),
+        )
+        .unwrap();
+        let opts = RenderOptions {
+            mapping: Mapping::Cube,
+            background: Background::Color(Vec3::ZERO),
+            cube_size: 128,
+            ..RenderOptions::default()
+        };
+        let cpu = render(&geo, &camera, &env, &opts, &|_| {}).unwrap().image;
+        let img = mirrorball_gpu::render(
+            &gpu,
+            &[(&mesh, &material)],
+            &camera,
+            &cube,
+            None,
+            &GpuRenderOptions {
+                mapping: GpuMapping::Cube,
+                per_vertex: false,
+                background: Some(Vec3::ZERO),
+                msaa: 1,
+            },
+        )
+        .unwrap();
+        let s = diff_stats(&srgb(&cpu), &srgb(&img), 0.1, None).unwrap();
+        println!(
+            "{name} texture: mean {:.2e}, max {:.3}, over 0.1 {:.4}%",
+            s.mean_abs,
+            s.max,
+            s.over_threshold * 100.0
+        );
+        assert!(s.mean_abs <= 1.0 / 255.0, "{name}: {s:?}");
+    }
+}

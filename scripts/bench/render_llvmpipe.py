@@ -252,11 +252,14 @@ def main():
     ap.add_argument("--warmup", type=int, default=5)
     ap.add_argument("--frames", type=int, default=30)
     ap.add_argument("--json", default=None, help="write the results here")
+    ap.add_argument("--write-color-map", default=None,
+                    help="save the base colour texture as this PNG (for mirrorball's --texture)")
     ap.add_argument("--png-dir", default=None, help="save one frame of each mode as PNG")
     ap.add_argument("--no-extra", action="store_true", help="skip the timing without culling")
     ap.add_argument("--hdr", action="store_true",
-                    help="16-bit float textures and colour buffer (as an HDR renderer draws) "
-                         "instead of RGBA8")
+                    help="32-bit float environment textures and colour buffer (as an HDR "
+                         "renderer draws; mirrorball --gpu's formats) instead of RGBA8; the "
+                         "base colour texture stays RGBA8")
     args = ap.parse_args()
 
     # Mesa's software rasterizer even where a GPU driver is installed
@@ -282,14 +285,18 @@ def main():
 
     rng = np.random.default_rng(1)
     color_img, sphere_img, cube_imgs = textures(rng)
-    if args.hdr:
-        # the same texels as 16-bit floats (values in [0, 1] here; the format is what counts)
-        def h(img):
-            return (img.astype(np.float32) / 255.0).astype(np.float16)
+    if args.write_color_map:
+        from PIL import Image
 
-        color_img, sphere_img, cube_imgs = h(color_img), h(sphere_img), [h(f) for f in cube_imgs]
-    dtype = "f2" if args.hdr else "f1"
-    color_tex = ctx.texture((TEX, TEX), 4, color_img.tobytes(), dtype=dtype)
+        Image.fromarray(color_img[..., :3]).save(args.write_color_map)
+    if args.hdr:
+        # the same texels as 32-bit floats (values in [0, 1] here; the format is what counts)
+        def h(img):
+            return img.astype(np.float32) / 255.0
+
+        sphere_img, cube_imgs = h(sphere_img), [h(f) for f in cube_imgs]
+    dtype = "f4" if args.hdr else "f1"
+    color_tex = ctx.texture((TEX, TEX), 4, color_img.tobytes())
     sphere_tex = ctx.texture((TEX, TEX), 4, sphere_img.tobytes(), dtype=dtype)
     cube_tex = ctx.texture_cube((TEX, TEX), 4, b"".join(f.tobytes() for f in cube_imgs),
                                 dtype=dtype)
@@ -402,11 +409,11 @@ def main():
         "libegl-mesa0": deb("libegl-mesa0"),
         "hdr": args.hdr,
         "frame": {"size": [SIZE, SIZE],
-                  "format": ("RGBA16F" if args.hdr else "RGBA8") + " + depth24", "rings": RINGS,
+                  "format": ("RGBA32F" if args.hdr else "RGBA8") + " + depth24", "rings": RINGS,
                   "segments": 2 * RINGS, "triangles": int(idx.shape[0]),
                   "vertices": int(pos.shape[0]), "eye": EYE, "target": TARGET, "fov": FOV,
-                  "textures": "colorMap 512x512, envMap 512x512, cubeMap 6x512x512, all %s; "
-                              "bilinear, no mipmaps" % ("RGBA16F" if args.hdr else "RGBA8")},
+                  "textures": "colorMap 512x512 RGBA8, envMap 512x512 and cubeMap 6x512x512 %s; "
+                              "bilinear, no mipmaps" % ("RGBA32F" if args.hdr else "RGBA8")},
         "warmup": args.warmup,
         "frames": args.frames,
         "results": results,

@@ -52,6 +52,46 @@ impl GpuMapping {
     }
 }
 
+/// How an object's colour is made, fixed per shader variant.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+struct Shading {
+    /// 0: its base colour alone (not a mirror); 1: env; 2: add; 3: mix; 4: multiply.
+    blend: u8,
+    fresnel: bool,
+}
+
+impl Shading {
+    fn of(m: &Material) -> Shading {
+        Shading {
+            blend: if !m.mirror {
+                0
+            } else {
+                match m.blend {
+                    Blend::Env => 1,
+                    Blend::Add(_) => 2,
+                    Blend::Mix(_) => 3,
+                    Blend::Multiply => 4,
+                }
+            },
+            fresnel: m.fresnel && m.mirror,
+        }
+    }
+
+    fn defines(self) -> Vec<(&'static str, &'static str)> {
+        let mut d = vec![match self.blend {
+            0 => ("MATTE", "1"),
+            1 => ("BLEND_ENV", "1"),
+            2 => ("BLEND_ADD", "1"),
+            3 => ("BLEND_MIX", "1"),
+            _ => ("BLEND_MULTIPLY", "1"),
+        }];
+        if self.fresnel {
+            d.push(("FRESNEL", "1"));
+        }
+        d
+    }
+}
+
 /// Which faces a draw skips.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 enum Cull {
@@ -227,6 +267,61 @@ fn upload_map(gpu: &Gpu, map: &EnvMap, label: &str) -> Result<wgpu::Texture, Gpu
             sample_count: 1,
             dimension: wgpu::TextureDimension::D2,
             format: map_format(gpu),
+            usage: wgpu::TextureUsages::TEXTURE_BINDING | wgpu::TextureUsages::COPY_DST,
+            view_formats: &[],
+        },
+        wgpu::util::TextureDataOrder::LayerMajor,
+        &data,
+    ))
+}
+
+/// The 8-bit sRGB bytes of `img` when they hold it exactly (a texture read from an 8-bit PNG
+/// or JPEG), else `None`.
+fn srgb8_bytes(img: &Image) -> Option<Vec<u8>> {
+    use mirrorball_core::compare::{linear_to_srgb, srgb_to_linear};
+    let mut out = Vec::with_capacity(img.texels().len() * 4);
+    for t in img.texels() {
+        let e = (linear_to_srgb(t.truncate()) * 255.0).round();
+        if !e.is_finite() || e.min_element() < 0.0 || e.max_element() > 255.0 {
+            return None;
+        }
+        let back = srgb_to_linear(e / 255.0);
+        let a = (t.w * 255.0).round();
+        if (back - t.truncate()).abs().max_element() > 1e-6 || (a / 255.0 - t.w).abs() > 1e-6 {
+            return None;
+        }
+        out.extend([e.x as u8, e.y as u8, e.z as u8, a as u8]);
+    }
+    Some(out)
+}
+
+/// A base colour texture: 8-bit sRGB when that holds it exactly (the GPU decodes before it
+/// filters, as the CPU filters linear values), else float.
+fn upload_base_texture(gpu: &Gpu, img: &Image) -> Result<wgpu::Texture, GpuError> {
+    let (w, h) = (img.width(), img.height());
+    let max = gpu.device.limits().max_texture_dimension_2d;
+    if w == 0 || h == 0 || w > max || h > max {
+        return Err(GpuError::Limits(format!(
+            "a {w}x{h} base colour texture is outside this GPU's texture limit of 1 to {max}"
+        )));
+    }
+    let (format, data) = match srgb8_bytes(img) {
+        Some(bytes) => (wgpu::TextureFormat::Rgba8UnormSrgb, bytes),
+        None => (map_format(gpu), texel_bytes(gpu, img.texels())),
+    };
+    Ok(gpu.device.create_texture_with_data(
+        &gpu.queue,
+        &wgpu::TextureDescriptor {
+            label: Some("mirrorball base colour"),
+            size: wgpu::Extent3d {
+                width: w,
+                height: h,
+                depth_or_array_layers: 1,
+            },
+            mip_level_count: 1,
+            sample_count: 1,
+            dimension: wgpu::TextureDimension::D2,
+            format,
             usage: wgpu::TextureUsages::TEXTURE_BINDING | wgpu::TextureUsages::COPY_DST,
             view_formats: &[],
         },
@@ -486,6 +581,7 @@ struct Object {
     count: u32,
     material: wgpu::Buffer,
     mirror: bool,
+    shading: Shading,
     bounds: Aabb,
     closed: bool,
     base: wgpu::TextureView,
@@ -502,6 +598,7 @@ struct PipelineKey {
     samples: u32,
     mapping: GpuMapping,
     per_vertex: bool,
+    shading: Shading,
     cull: Cull,
 }
 
@@ -515,7 +612,11 @@ pub struct SceneRenderer {
     reflect_layout: wgpu::PipelineLayout,
     fullscreen_layout: wgpu::PipelineLayout,
     modules: [wgpu::ShaderModule; 3],
-    reflect_modules: Vec<(GpuMapping, bool, wgpu::ShaderModule, wgpu::ShaderModule)>,
+    reflect_modules: Vec<(
+        (GpuMapping, bool, Shading),
+        wgpu::ShaderModule,
+        wgpu::ShaderModule,
+    )>,
     camera_buffer: wgpu::Buffer,
     slot_stride: u64,
     slots: u32,
@@ -714,11 +815,7 @@ impl SceneRenderer {
                 usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
             });
             let base = match &material.base_texture {
-                Some(t) => {
-                    let map = EnvMap::new(Projection::Sphere, t.as_ref().clone())
-                        .unwrap_or_else(|_| one.clone());
-                    view(&upload_map(gpu, &map, "mirrorball base colour")?, false)
-                }
+                Some(t) => view(&upload_base_texture(gpu, t)?, false),
                 None => white.clone(),
             };
             let b = mesh.bounds();
@@ -729,6 +826,7 @@ impl SceneRenderer {
                 count: idx.len() as u32,
                 material: material_buffer,
                 mirror: material.mirror,
+                shading: Shading::of(material),
                 bounds: b,
                 closed: closed_outward(mesh),
                 base,
@@ -782,6 +880,7 @@ impl SceneRenderer {
     pub fn set_material(&mut self, gpu: &Gpu, k: usize, material: &Material) {
         if let Some(o) = self.objects.get_mut(k) {
             o.mirror = material.mirror;
+            o.shading = Shading::of(material);
             gpu.queue.write_buffer(
                 &o.material,
                 0,
@@ -959,13 +1058,11 @@ impl SceneRenderer {
         if let Some(k) = self.pipelines.iter().position(|p| p.0 == key) {
             return k;
         }
-        if !self
-            .reflect_modules
-            .iter()
-            .any(|m| m.0 == key.mapping && m.1 == key.per_vertex)
-        {
+        let variant = (key.mapping, key.per_vertex, key.shading);
+        if !self.reflect_modules.iter().any(|m| m.0 == variant) {
             use wgpu::naga::ShaderStage::{Fragment, Vertex as VertexStage};
-            let defines = key.mapping.defines(key.per_vertex);
+            let mut defines = key.mapping.defines(key.per_vertex);
+            defines.extend(key.shading.defines());
             let vs = shader(
                 gpu,
                 include_str!("shaders/reflect.vert"),
@@ -980,13 +1077,12 @@ impl SceneRenderer {
                 "reflect.frag",
                 &defines,
             );
-            self.reflect_modules
-                .push((key.mapping, key.per_vertex, vs, fs));
+            self.reflect_modules.push((variant, vs, fs));
         }
-        let (_, _, vs, fs) = self
+        let (_, vs, fs) = self
             .reflect_modules
             .iter()
-            .find(|m| m.0 == key.mapping && m.1 == key.per_vertex)
+            .find(|m| m.0 == variant)
             .expect("compiled");
         let primitive = wgpu::PrimitiveState {
             front_face: match key.cull {
@@ -1218,6 +1314,7 @@ impl SceneRenderer {
                 samples,
                 mapping: opts.mapping,
                 per_vertex: opts.per_vertex,
+                shading: o.shading,
                 cull,
             };
             let p = self.pipeline(gpu, key);

@@ -1,7 +1,9 @@
 #version 450
 // The lecture's fragment shaders, ported to GLSL 450 (variants as in reflect.vert): the
-// reflection looked up in the sphere map or the cube map and combined with the base colour
-// (color + env * k, mix(base, env, k), env alone, env * base), Schlick's Fresnel optional.
+// reflection looked up in the sphere map or the cube map and combined with the base colour,
+// one variant per blend: BLEND_ENV (env alone), BLEND_ADD (color + env * k), BLEND_MIX
+// (mix(base, env, k)), BLEND_MULTIPLY (env * base), or MATTE (the base colour, no reflection);
+// FRESNEL weighs the reflection by Schlick's term.
 
 layout(location = 0) in vec2 tex_coord;
 #if defined(SPHERE) || defined(CUBE_EYE) || defined(MATCAP)
@@ -48,8 +50,12 @@ layout(location = 0) out vec4 frag_color;
 void main() {
     vec3 color = base_color.rgb;
     if (textured.x > 0.5) {
-        color *= texture(sampler2D(colorMap, repeatSampler), tex_coord).rgb;
+        // one level, as the CPU renderer samples it
+        color *= textureLod(sampler2D(colorMap, repeatSampler), tex_coord, 0.0).rgb;
     }
+#ifdef MATTE
+    vec3 outc = color;
+#else
     // the view direction and the normal facing the viewer (both sides of a surface reflect)
 #if defined(SPHERE) || defined(CUBE_EYE) || defined(MATCAP)
     vec3 e = normalize(eye_pos);
@@ -60,7 +66,6 @@ void main() {
     vec3 n = normalize(world_normal);
 #endif
     if (dot(n, e) > 0.0) n = -n;
-    float cos_theta = -dot(n, e);
     vec3 env;
 #if defined(MATCAP)
     // the normal as it is interpolated per vertex, normalized per pixel
@@ -100,25 +105,22 @@ void main() {
 #endif
     env = textureLod(samplerCube(cubeMap, linearSampler), r, 0.0).rgb;
 #endif
-    float k = blending.y;
-    int blend = int(blending.x + 0.5);
-    float w = (blend == 1 || blend == 2) ? k : 1.0;
-    if (blending.z > 0.5) {
-        float c = 1.0 - clamp(cos_theta, 0.0, 1.0);
-        w = w + (1.0 - w) * c * c * c * c * c;
-    }
-    vec3 outc;
-    if (blending.w < 0.5) {
-        outc = color;
-    } else if (blend == 0) {
-        outc = env * w;
-    } else if (blend == 1) {
-        outc = color + env * w;
-    } else if (blend == 2) {
-        outc = mix(color, env, w);
-    } else {
-        outc = env * color * w;
-    }
+    // k for add and mix, 1 for env and multiply
+    float w = blending.y;
+#ifdef FRESNEL
+    float c = 1.0 - clamp(-dot(n, e), 0.0, 1.0);
+    w = w + (1.0 - w) * c * c * c * c * c;
+#endif
+#if defined(BLEND_ADD)
+    vec3 outc = color + env * w;
+#elif defined(BLEND_MIX)
+    vec3 outc = mix(color, env, w);
+#elif defined(BLEND_MULTIPLY)
+    vec3 outc = env * color * w;
+#else
+    vec3 outc = env * w;
+#endif
+#endif
     // finite in a 16-bit float target
     frag_color = vec4(min(outc, vec3(65504.0)), 1.0);
 }
