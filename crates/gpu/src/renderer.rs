@@ -470,7 +470,7 @@ impl RenderTarget {
         let depth = view(
             &tex(
                 "mirrorball frame depth",
-                wgpu::TextureFormat::Depth32Float,
+                wgpu::TextureFormat::Depth24Plus,
                 samples,
                 wgpu::TextureUsages::RENDER_ATTACHMENT,
             ),
@@ -1112,7 +1112,7 @@ impl SceneRenderer {
                 },
                 primitive,
                 depth_stencil: Some(wgpu::DepthStencilState {
-                    format: wgpu::TextureFormat::Depth32Float,
+                    format: wgpu::TextureFormat::Depth24Plus,
                     depth_write_enabled: Some(true),
                     depth_compare: Some(wgpu::CompareFunction::Less),
                     stencil: wgpu::StencilState::default(),
@@ -1173,7 +1173,7 @@ impl SceneRenderer {
                 },
                 primitive: wgpu::PrimitiveState::default(),
                 depth_stencil: depth.then_some(wgpu::DepthStencilState {
-                    format: wgpu::TextureFormat::Depth32Float,
+                    format: wgpu::TextureFormat::Depth24Plus,
                     depth_write_enabled: Some(false),
                     depth_compare: Some(wgpu::CompareFunction::Always),
                     stencil: wgpu::StencilState::default(),
@@ -1432,7 +1432,7 @@ impl SceneRenderer {
                 mip_level_count: 1,
                 sample_count: 1,
                 dimension: wgpu::TextureDimension::D2,
-                format: wgpu::TextureFormat::Depth32Float,
+                format: wgpu::TextureFormat::Depth24Plus,
                 usage: wgpu::TextureUsages::RENDER_ATTACHMENT,
                 view_formats: &[],
             });

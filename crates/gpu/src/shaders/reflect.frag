@@ -5,15 +5,22 @@
 // (mix(base, env, k)), BLEND_MULTIPLY (env * base), or MATTE (the base colour, no reflection);
 // FRESNEL weighs the reflection by Schlick's term.
 
-layout(location = 0) in vec2 tex_coord;
 #if defined(SPHERE) || defined(CUBE_EYE) || defined(MATCAP)
-layout(location = 1) in vec3 eye_pos;
-layout(location = 2) in vec3 eye_normal;
-#else
-layout(location = 1) in vec3 world_pos;
-layout(location = 2) in vec3 world_normal;
+#define EYE_SPACE
 #endif
-#if defined(PER_VERTEX) && !defined(MATCAP)
+#if defined(MATTE) || (defined(PER_VERTEX) && !defined(FRESNEL) && !defined(MATCAP))
+#define NO_FRAME
+#endif
+#if defined(PER_VERTEX) && !defined(MATCAP) && !defined(MATTE)
+#define REFLECT_PER_VERTEX
+#endif
+
+layout(location = 0) in vec2 tex_coord;
+#ifndef NO_FRAME
+layout(location = 1) in vec3 frame_view;
+layout(location = 2) in vec3 frame_normal;
+#endif
+#ifdef REFLECT_PER_VERTEX
 #ifdef SPHERE
 layout(location = 3) in vec2 sphere_coord;
 #else
@@ -56,23 +63,19 @@ void main() {
 #ifdef MATTE
     vec3 outc = color;
 #else
+#ifndef NO_FRAME
     // the view direction and the normal facing the viewer (both sides of a surface reflect)
-#if defined(SPHERE) || defined(CUBE_EYE) || defined(MATCAP)
-    vec3 e = normalize(eye_pos);
-    vec3 n = normalize(eye_normal);
-#else
-    vec3 CameraPosition = -ViewMatrix[3].xyz * mat3(ViewMatrix);
-    vec3 e = normalize(world_pos - CameraPosition);
-    vec3 n = normalize(world_normal);
-#endif
+    vec3 e = normalize(frame_view);
+    vec3 n = normalize(frame_normal);
     if (dot(n, e) > 0.0) n = -n;
+#endif
     vec3 env;
 #if defined(MATCAP)
     // the normal as it is interpolated per vertex, normalized per pixel
 #ifdef PER_VERTEX
-    vec3 q = eye_normal;
+    vec3 q = frame_normal;
 #else
-    vec3 q = normalize(eye_normal);
+    vec3 q = normalize(frame_normal);
 #endif
     vec2 uv = vec2(q.x * 0.5 + 0.5, q.y * 0.5 + 0.5);
     env = textureLod(sampler2D(envMap, linearSampler), vec2(uv.x, 1.0 - uv.y), 0.0).rgb;
