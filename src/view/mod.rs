@@ -260,6 +260,7 @@ struct Content {
 /// Everything that needs the window.
 struct Window3d {
     window: Arc<Window>,
+    instance: wgpu::Instance,
     surface: wgpu::Surface<'static>,
     config: wgpu::SurfaceConfiguration,
     gpu: Gpu,
@@ -502,6 +503,7 @@ impl App {
         );
         self.win = Some(Window3d {
             window,
+            instance,
             surface,
             config,
             gpu,
@@ -876,8 +878,22 @@ impl App {
             wgpu::CurrentSurfaceTexture::Timeout | wgpu::CurrentSurfaceTexture::Occluded => {
                 return Ok(())
             }
-            wgpu::CurrentSurfaceTexture::Outdated | wgpu::CurrentSurfaceTexture::Lost => {
+            wgpu::CurrentSurfaceTexture::Outdated => {
                 win.surface.configure(&win.gpu.device, &win.config);
+                return Ok(());
+            }
+            wgpu::CurrentSurfaceTexture::Lost => {
+                // a lost surface is made again for the same window
+                win.surface = win
+                    .instance
+                    .create_surface(win.window.clone())
+                    .map_err(|e| mirrorball_gpu::GpuError::Surface(format!("lost, then {e}")))?;
+                win.surface.configure(&win.gpu.device, &win.config);
+                self.messages.push((
+                    Instant::now(),
+                    "the window's surface was lost and made again".into(),
+                    false,
+                ));
                 return Ok(());
             }
             other => {
