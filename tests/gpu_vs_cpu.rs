@@ -20,6 +20,30 @@ fn gpu() -> Option<Gpu> {
     }
 }
 
+/// The camera most tests look through: a 160x120 view of the origin from above and in front.
+fn view_camera() -> Camera {
+    Camera {
+        eye: Vec3::new(0.3, 0.8, 3.6),
+        target: Vec3::ZERO,
+        up: Vec3::Y,
+        fov_y_deg: 40.0,
+        width: 160,
+        height: 120,
+    }
+}
+
+/// A scene of one object.
+fn one_object(mesh: &mirrorball_scene::Mesh, material: &Material) -> Geometry {
+    Geometry::new(
+        vec![Object {
+            mesh: mesh.clone(),
+            material: material.clone(),
+        }],
+        |_| "object".into(),
+    )
+    .unwrap()
+}
+
 fn srgb(img: &Image) -> Image {
     Image::from_fn(img.width(), img.height(), |i, j| {
         let c = linear_to_srgb(img.get(i, j).truncate());
@@ -33,14 +57,7 @@ fn gpu_matches_cpu_for_each_mapping_and_blend() {
     let Some(gpu) = gpu() else { return };
     let map = Procedural::Sky.render(Projection::LatLong, 512, 1, &Orientation::default());
     let env = Environment::new(map, Orientation::default());
-    let camera = Camera {
-        eye: Vec3::new(0.3, 0.8, 3.6),
-        target: Vec3::ZERO,
-        up: Vec3::Y,
-        fov_y_deg: 40.0,
-        width: 160,
-        height: 120,
-    };
+    let camera = view_camera();
     let cube = env.cube_map(256);
     let sphere = env.sphere_map_for(&camera, 256);
     let mesh = primitives::sphere(64);
@@ -71,14 +88,7 @@ fn gpu_matches_cpu_for_each_mapping_and_blend() {
                 fresnel,
                 ..Material::default()
             };
-            let geo = Geometry::new(
-                vec![Object {
-                    mesh: mesh.clone(),
-                    material: material.clone(),
-                }],
-                |_| "sphere".into(),
-            )
-            .unwrap();
+            let geo = one_object(&mesh, &material);
             let opts = RenderOptions {
                 mapping: match mapping {
                     GpuMapping::Cube | GpuMapping::CubeEyeSpace => Mapping::Cube,
@@ -277,25 +287,11 @@ fn msaa_brings_silhouettes_towards_the_supersampled_cpu_render() {
     let Some(gpu) = gpu() else { return };
     let map = Procedural::Sky.render(Projection::LatLong, 512, 1, &Orientation::default());
     let env = Environment::new(map, Orientation::default());
-    let camera = Camera {
-        eye: Vec3::new(0.3, 0.8, 3.6),
-        target: Vec3::ZERO,
-        up: Vec3::Y,
-        fov_y_deg: 40.0,
-        width: 160,
-        height: 120,
-    };
+    let camera = view_camera();
     let cube = env.cube_map(256);
     let mesh = primitives::sphere(64);
     let material = Material::default();
-    let geo = Geometry::new(
-        vec![Object {
-            mesh: mesh.clone(),
-            material: material.clone(),
-        }],
-        |_| "sphere".into(),
-    )
-    .unwrap();
+    let geo = one_object(&mesh, &material);
     // a white background: the silhouette is the sphere's largest contrast
     let opts = RenderOptions {
         mapping: Mapping::Cube,
@@ -349,24 +345,10 @@ fn gpu_matcap_matches_the_cpu_one() {
     // a mirror-ball picture used as a matcap
     let matcap = Procedural::Sky.render(Projection::Sphere, 256, 1, &Orientation::default());
     let env = Environment::new(matcap.clone(), Orientation::default());
-    let camera = Camera {
-        eye: Vec3::new(0.3, 0.8, 3.6),
-        target: Vec3::ZERO,
-        up: Vec3::Y,
-        fov_y_deg: 40.0,
-        width: 160,
-        height: 120,
-    };
+    let camera = view_camera();
     let mesh = primitives::torus(48);
     let material = Material::default();
-    let geo = Geometry::new(
-        vec![Object {
-            mesh: mesh.clone(),
-            material: material.clone(),
-        }],
-        |_| "torus".into(),
-    )
-    .unwrap();
+    let geo = one_object(&mesh, &material);
     for per_vertex in [false, true] {
         let opts = RenderOptions {
             mapping: Mapping::Matcap,
@@ -407,14 +389,7 @@ fn textured_objects_match_the_cpu_whatever_the_texture_shape() {
     let map = Procedural::Sky.render(Projection::LatLong, 256, 1, &Orientation::default());
     let env = Environment::new(map, Orientation::default());
     let cube = env.cube_map(128);
-    let camera = Camera {
-        eye: Vec3::new(0.3, 0.8, 3.6),
-        target: Vec3::ZERO,
-        up: Vec3::Y,
-        fov_y_deg: 40.0,
-        width: 160,
-        height: 120,
-    };
+    let camera = view_camera();
     let mesh = primitives::sphere(48);
     // 8-bit sRGB texels (uploaded as 8-bit sRGB) and HDR ones (uploaded as float), neither
     // square
@@ -432,14 +407,7 @@ fn textured_objects_match_the_cpu_whatever_the_texture_shape() {
             blend: Blend::Mix(0.5),
             ..Material::default()
         };
-        let geo = Geometry::new(
-            vec![Object {
-                mesh: mesh.clone(),
-                material: material.clone(),
-            }],
-            |_| "sphere".into(),
-        )
-        .unwrap();
+        let geo = one_object(&mesh, &material);
         let opts = RenderOptions {
             mapping: Mapping::Cube,
             background: Background::Color(Vec3::ZERO),

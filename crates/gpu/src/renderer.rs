@@ -275,6 +275,43 @@ fn upload_map(gpu: &Gpu, map: &EnvMap, label: &str) -> Result<wgpu::Texture, Gpu
     ))
 }
 
+/// `Ok` when `map` is of projection `want`, else an error saying what `user` needs.
+fn expect_projection(map: &EnvMap, want: Projection, user: &str) -> Result<(), GpuError> {
+    if map.projection() == want {
+        Ok(())
+    } else {
+        Err(GpuError::Limits(format!(
+            "{user} needs a {want} map, got a {} map",
+            map.projection()
+        )))
+    }
+}
+
+/// A `w` x `h` texture of `layers` layers, one level, that passes draw into.
+fn pass_texture(
+    gpu: &Gpu,
+    label: &str,
+    (w, h, layers): (u32, u32, u32),
+    format: wgpu::TextureFormat,
+    samples: u32,
+    usage: wgpu::TextureUsages,
+) -> wgpu::Texture {
+    gpu.device.create_texture(&wgpu::TextureDescriptor {
+        label: Some(label),
+        size: wgpu::Extent3d {
+            width: w,
+            height: h,
+            depth_or_array_layers: layers,
+        },
+        mip_level_count: 1,
+        sample_count: samples,
+        dimension: wgpu::TextureDimension::D2,
+        format,
+        usage,
+        view_formats: &[],
+    })
+}
+
 /// The 8-bit sRGB bytes of `img` when they hold it exactly (a texture read from an 8-bit PNG
 /// or JPEG), else `None`.
 fn srgb8_bytes(img: &Image) -> Option<Vec<u8>> {
@@ -430,23 +467,8 @@ impl RenderTarget {
                 "MSAA takes 1 or 4 samples per pixel, not {samples}"
             )));
         }
-        let dev = &gpu.device;
-        let size = wgpu::Extent3d {
-            width,
-            height,
-            depth_or_array_layers: 1,
-        };
         let tex = |label, format, samples, usage| {
-            dev.create_texture(&wgpu::TextureDescriptor {
-                label: Some(label),
-                size,
-                mip_level_count: 1,
-                sample_count: samples,
-                dimension: wgpu::TextureDimension::D2,
-                format,
-                usage,
-                view_formats: &[],
-            })
+            pass_texture(gpu, label, (width, height, 1), format, samples, usage)
         };
         let resolved = tex(
             "mirrorball frame colour",
@@ -919,12 +941,7 @@ impl SceneRenderer {
 
     /// A sphere map for sphere mapping, made elsewhere (it is used as it is whatever the view).
     pub fn set_sphere_map(&mut self, gpu: &Gpu, sphere: &EnvMap) -> Result<(), GpuError> {
-        if sphere.projection() != Projection::Sphere {
-            return Err(GpuError::Limits(format!(
-                "sphere mapping needs a sphere map, got a {} map",
-                sphere.projection()
-            )));
-        }
+        expect_projection(sphere, Projection::Sphere, "sphere mapping")?;
         self.sphere = Some(view(
             &upload_map(gpu, sphere, "mirrorball sphere map")?,
             false,
@@ -934,12 +951,7 @@ impl SceneRenderer {
 
     /// The lat-long map that direct mapping reads.
     pub fn set_latlong(&mut self, gpu: &Gpu, latlong: &EnvMap) -> Result<(), GpuError> {
-        if latlong.projection() != Projection::LatLong {
-            return Err(GpuError::Limits(format!(
-                "direct mapping needs a lat-long map, got a {} map",
-                latlong.projection()
-            )));
-        }
+        expect_projection(latlong, Projection::LatLong, "direct mapping")?;
         self.latlong = Some(view(
             &upload_map(gpu, latlong, "mirrorball lat-long map")?,
             false,
@@ -1422,20 +1434,14 @@ impl SceneRenderer {
         }
         let format = map_format(gpu);
         if self.dynamic_depth.as_ref().map(|d| d.1) != Some(size) {
-            let depth = gpu.device.create_texture(&wgpu::TextureDescriptor {
-                label: Some("mirrorball dynamic cube depth"),
-                size: wgpu::Extent3d {
-                    width: size,
-                    height: size,
-                    depth_or_array_layers: 1,
-                },
-                mip_level_count: 1,
-                sample_count: 1,
-                dimension: wgpu::TextureDimension::D2,
-                format: wgpu::TextureFormat::Depth24Plus,
-                usage: wgpu::TextureUsages::RENDER_ATTACHMENT,
-                view_formats: &[],
-            });
+            let depth = pass_texture(
+                gpu,
+                "mirrorball dynamic cube depth",
+                (size, size, 1),
+                wgpu::TextureFormat::Depth24Plus,
+                1,
+                wgpu::TextureUsages::RENDER_ATTACHMENT,
+            );
             self.dynamic_depth = Some((view(&depth, false), size));
         }
         let opts = FrameOptions {
@@ -1450,22 +1456,16 @@ impl SceneRenderer {
                 continue;
             }
             if self.objects[k].dynamic.as_ref().map(|d| d.2) != Some(size) {
-                let tex = gpu.device.create_texture(&wgpu::TextureDescriptor {
-                    label: Some("mirrorball dynamic cube"),
-                    size: wgpu::Extent3d {
-                        width: size,
-                        height: size,
-                        depth_or_array_layers: 6,
-                    },
-                    mip_level_count: 1,
-                    sample_count: 1,
-                    dimension: wgpu::TextureDimension::D2,
+                let tex = pass_texture(
+                    gpu,
+                    "mirrorball dynamic cube",
+                    (size, size, 6),
                     format,
-                    usage: wgpu::TextureUsages::RENDER_ATTACHMENT
+                    1,
+                    wgpu::TextureUsages::RENDER_ATTACHMENT
                         | wgpu::TextureUsages::TEXTURE_BINDING
                         | wgpu::TextureUsages::COPY_SRC,
-                    view_formats: &[],
-                });
+                );
                 let faces = (0..6)
                     .map(|f| {
                         tex.create_view(&wgpu::TextureViewDescriptor {
@@ -1545,22 +1545,16 @@ impl SceneRenderer {
             self.sphere_pipeline = Some((format, p));
         }
         if self.generated_sphere.as_ref().map(|s| s.2) != Some(size) {
-            let tex = gpu.device.create_texture(&wgpu::TextureDescriptor {
-                label: Some("mirrorball sphere map for the view"),
-                size: wgpu::Extent3d {
-                    width: size,
-                    height: size,
-                    depth_or_array_layers: 1,
-                },
-                mip_level_count: 1,
-                sample_count: 1,
-                dimension: wgpu::TextureDimension::D2,
+            let tex = pass_texture(
+                gpu,
+                "mirrorball sphere map for the view",
+                (size, size, 1),
                 format,
-                usage: wgpu::TextureUsages::RENDER_ATTACHMENT
+                1,
+                wgpu::TextureUsages::RENDER_ATTACHMENT
                     | wgpu::TextureUsages::TEXTURE_BINDING
                     | wgpu::TextureUsages::COPY_SRC,
-                view_formats: &[],
-            });
+            );
             let v = view(&tex, false);
             self.generated_sphere = Some((tex, v, size));
         }
