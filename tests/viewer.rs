@@ -205,6 +205,77 @@ fn viewer_screenshots_match_the_headless_render() {
 }
 
 #[test]
+fn dropped_files_and_cycling_keys_load_what_they_name() {
+    let Some(x) = xvfb() else { return };
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    ok(
+        &[
+            "convert",
+            "-q",
+            "builtin:grid",
+            "grid.hdr",
+            "--to",
+            "latlong",
+            "--size",
+            "256",
+        ],
+        d,
+    );
+    std::fs::write(
+        d.join("drop.txt"),
+        "drop grid.hdr\ndrop sphere:24\nwait 2\nscreenshot dropped.png\n\
+         key m\nkey e\nwait 2\nscreenshot cycled.png\nquit\n",
+    )
+    .unwrap();
+    let out = view(&x, &["--size", "160x120", "--script", "drop.txt"], d);
+    let err = String::from_utf8_lossy(&out.stderr).to_string();
+    assert!(out.status.success(), "{err}");
+    assert!(err.contains("loaded the environment grid.hdr"), "{err}");
+    // the dropped environment and mesh against the same scene rendered headless
+    let camera = camera_of(&err, "dropped.png");
+    let mut args = vec![
+        "render",
+        "-q",
+        "--gpu",
+        "--size",
+        "160x120",
+        "--env",
+        "grid.hdr",
+        "--mesh",
+        "sphere:24",
+        "-o",
+        "ref.png",
+    ];
+    args.extend(camera.iter().map(String::as_str));
+    ok(&args, d);
+    let m = mean_difference("ref.png", "dropped.png", d);
+    println!("dropped files: {m:.2e} from render --gpu");
+    assert!(m <= 2.0 / 255.0, "dropped: {m}");
+    // M after a sphere goes to the torus, E after a file to the first built-in (the sky)
+    assert!(err.contains("loaded the mesh torus"), "{err}");
+    assert!(err.contains("loaded the environment builtin:sky"), "{err}");
+    let camera = camera_of(&err, "cycled.png");
+    let mut args = vec![
+        "render",
+        "-q",
+        "--gpu",
+        "--size",
+        "160x120",
+        "--env",
+        "builtin:sky",
+        "--mesh",
+        "torus",
+        "-o",
+        "ref2.png",
+    ];
+    args.extend(camera.iter().map(String::as_str));
+    ok(&args, d);
+    let m = mean_difference("ref2.png", "cycled.png", d);
+    assert!(m <= 2.0 / 255.0, "cycled: {m}");
+}
+
+#[test]
 fn a_frozen_sphere_map_goes_stale_when_the_camera_turns() {
     let Some(x) = xvfb() else { return };
     let dir = tempfile::tempdir().unwrap();

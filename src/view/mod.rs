@@ -644,7 +644,9 @@ impl App {
         let lower = name.to_ascii_lowercase();
         match lower.as_str() {
             "m" => {
+                // sphere:24 counts as the sphere; a file as none of them
                 let cur = self.content.scene.mesh.as_deref().unwrap_or("teapot");
+                let cur = cur.split(':').next().unwrap_or(cur);
                 let k = MESHES.iter().position(|m| *m == cur).map_or(0, |k| k + 1);
                 let next = MESHES[k % MESHES.len()];
                 self.load(next);
