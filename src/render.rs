@@ -195,7 +195,7 @@ fn render_gpu(
         let mut times = Vec::with_capacity(a.frames as usize);
         for _ in 1..a.frames {
             let t = std::time::Instant::now();
-            draw(&mut renderer, true)?;
+            draw(&mut renderer, false)?;
             times.push(t.elapsed().as_secs_f64() * 1e3);
         }
         times.sort_by(f64::total_cmp);
