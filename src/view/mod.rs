@@ -316,6 +316,15 @@ fn make_renderer(content: &mut Content, cube_size: u32, gpu: &Gpu) -> Result<Sce
     Ok(r)
 }
 
+/// Prints a message on stderr and keeps it for the panel (the last six).
+fn say(messages: &mut Vec<(Instant, String, bool)>, text: String, error: bool) {
+    eprintln!("{}{text}", if error { "mirrorball view: " } else { "" });
+    messages.push((Instant::now(), text, error));
+    if messages.len() > 6 {
+        messages.remove(0);
+    }
+}
+
 /// Runs the viewer until its window closes.
 pub fn run(args: Args, quiet: bool) -> Result<()> {
     if !args.exposure.is_finite() {
@@ -415,12 +424,7 @@ pub fn run(args: Args, quiet: bool) -> Result<()> {
 
 impl App {
     fn say(&mut self, text: impl Into<String>, error: bool) {
-        let text = text.into();
-        eprintln!("{}{text}", if error { "mirrorball view: " } else { "" });
-        self.messages.push((Instant::now(), text, error));
-        if self.messages.len() > 6 {
-            self.messages.remove(0);
-        }
+        say(&mut self.messages, text.into(), error);
     }
 
     fn camera(&self) -> Camera {
@@ -891,11 +895,11 @@ impl App {
                     .create_surface(win.window.clone())
                     .map_err(|e| mirrorball_gpu::GpuError::Surface(format!("lost, then {e}")))?;
                 win.surface.configure(&win.gpu.device, &win.config);
-                self.messages.push((
-                    Instant::now(),
+                say(
+                    &mut self.messages,
                     "the window's surface was lost and made again".into(),
                     false,
-                ));
+                );
                 return Ok(());
             }
             other => {
@@ -1030,11 +1034,11 @@ impl App {
                 copy_surface(&win.gpu, &mut encoder, &surface_texture.texture),
             )),
             Some(path) => {
-                self.messages.push((
-                    Instant::now(),
+                say(
+                    &mut self.messages,
                     format!("grab {path}: this window's surface cannot be read back"),
                     true,
-                ));
+                );
                 None
             }
             None => None,
