@@ -478,6 +478,29 @@ fn probe_compare_and_demo_work_from_the_command_line() {
 }
 
 #[test]
+fn no_gpu_adapter_is_a_clear_error() {
+    let dir = tempfile::tempdir().unwrap();
+    // no Vulkan driver and no EGL vendor: wgpu finds no adapter at all
+    let out = bin()
+        .args(["render", "--gpu", "--size", "32x24", "-o", "x.png"])
+        .env("VK_ICD_FILENAMES", "/nonexistent")
+        .env("VK_DRIVER_FILES", "/nonexistent")
+        .env("__EGL_VENDOR_LIBRARY_FILENAMES", "/nonexistent")
+        .current_dir(dir.path())
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&out.stderr).to_string();
+    assert!(!out.status.success(), "{err}");
+    assert!(err.contains("no GPU adapter"), "{err}");
+    assert!(
+        err.contains("lavapipe") && err.contains("leave out --gpu"),
+        "{err}"
+    );
+    assert!(!err.contains("panicked"), "{err}");
+    assert!(!dir.path().join("x.png").exists());
+}
+
+#[test]
 fn gpu_render_matches_the_cpu_render() {
     let dir = tempfile::tempdir().unwrap();
     let d = dir.path();

@@ -356,6 +356,24 @@ fn bad_files_resizes_and_missing_displays_do_not_panic() {
     let err = String::from_utf8_lossy(&out.stderr).to_string();
     assert_eq!(out.status.code(), Some(2), "{err}");
     assert!(err.contains("typo.txt:2"), "{err}");
+    // a display but no driver that can draw into it: the surface fails, clearly
+    let out = bin()
+        .args(["view", "--frames", "1"])
+        .env("DISPLAY", &x.display)
+        .env_remove("WAYLAND_DISPLAY")
+        .env("VK_ICD_FILENAMES", "/nonexistent")
+        .env("VK_DRIVER_FILES", "/nonexistent")
+        .env("__EGL_VENDOR_LIBRARY_FILENAMES", "/nonexistent")
+        .current_dir(d)
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&out.stderr).to_string();
+    assert!(!out.status.success(), "{err}");
+    assert!(
+        err.contains("surface") || err.contains("no GPU adapter"),
+        "{err}"
+    );
+    assert!(!err.contains("panicked"), "{err}");
     // no display at all
     let out = bin()
         .args(["view", "--frames", "1"])

@@ -450,9 +450,13 @@ impl App {
         ));
         desc.backends = wgpu::Backends::VULKAN | wgpu::Backends::GL;
         let instance = wgpu::Instance::new(desc);
-        let surface = instance
-            .create_surface(window.clone())
-            .map_err(|e| mirrorball_gpu::GpuError::Surface(e.to_string()))?;
+        let surface = instance.create_surface(window.clone()).map_err(|e| {
+            mirrorball_gpu::GpuError::Surface(format!(
+                "cannot draw into the window ({e}): no Vulkan or OpenGL driver that presents to \
+                 this display? Install one (Debian: mesa-vulkan-drivers), or draw without a \
+                 window with `mirrorball render --gpu`"
+            ))
+        })?;
         let gpu = Gpu::for_surface(&instance, &surface)?;
         let caps = surface.get_capabilities(&gpu.adapter);
         let format = caps
