@@ -276,6 +276,67 @@ fn dropped_files_and_cycling_keys_load_what_they_name() {
 }
 
 #[test]
+fn each_object_keeps_its_material_until_the_blend_is_changed() {
+    let Some(x) = xvfb() else { return };
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    std::fs::write(
+        d.join("two.toml"),
+        "[camera]\neye = [0, 0.5, 4.5]\n\
+         [[object]]\nmesh = \"sphere:32\"\ntranslate = [-1.1, 0, 0]\n\
+         [[object]]\nmesh = \"sphere:32\"\ntranslate = [1.1, 0, 0]\n\
+         [object.material]\ncolor = [0.95, 0.45, 0.25]\nblend = \"multiply\"\n",
+    )
+    .unwrap();
+    std::fs::write(
+        d.join("blend.txt"),
+        "wait 2\nscreenshot own.png\nkey b\nwait 2\nscreenshot add.png\nquit\n",
+    )
+    .unwrap();
+    let out = view(
+        &x,
+        &[
+            "--scene",
+            "two.toml",
+            "--size",
+            "160x120",
+            "--cube-size",
+            "128",
+            "--script",
+            "blend.txt",
+        ],
+        d,
+    );
+    let err = String::from_utf8_lossy(&out.stderr).to_string();
+    assert!(out.status.success(), "{err}");
+    for (shot, extra) in [("own.png", None), ("add.png", Some("add:0.4"))] {
+        let camera = camera_of(&err, shot);
+        let mut args = vec![
+            "render",
+            "-q",
+            "--gpu",
+            "--scene",
+            "two.toml",
+            "--size",
+            "160x120",
+            "--cube-size",
+            "128",
+            "-o",
+            "ref.png",
+        ];
+        args.extend(camera.iter().map(String::as_str));
+        if let Some(b) = extra {
+            args.extend(["--blend", b]);
+        }
+        ok(&args, d);
+        let m = mean_difference("ref.png", shot, d);
+        assert!(m <= 2.0 / 255.0, "{shot}: {m}");
+    }
+    // the copper sphere really changed
+    assert!(mean_difference("own.png", "add.png", d) > 0.01);
+}
+
+#[test]
 fn a_frozen_sphere_map_goes_stale_when_the_camera_turns() {
     let Some(x) = xvfb() else { return };
     let dir = tempfile::tempdir().unwrap();

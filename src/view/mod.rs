@@ -297,6 +297,9 @@ struct App {
     fps: f64,
     last_frame: Option<Instant>,
     dirty_materials: bool,
+    /// The blend and Fresnel were set by the user: every mirror takes them (until then each
+    /// object keeps its own material).
+    materials_set: bool,
     dirty_scene: bool,
     dirty_env: bool,
 }
@@ -344,8 +347,13 @@ pub fn run(args: Args, quiet: bool) -> Result<()> {
         None => VecDeque::new(),
     };
     let loaded = scene_input::load(&args.scene, Some(args.size))?;
-    let blend = loaded.geometry.material(0).blend;
-    let fresnel = loaded.geometry.material(0).fresnel;
+    // the panel starts from the first mirror's material (each object keeps its own until the
+    // blend or Fresnel is changed)
+    let first_mirror = (0..loaded.geometry.len() as u32)
+        .map(|k| loaded.geometry.material(k))
+        .find(|m| m.mirror)
+        .unwrap_or(loaded.geometry.material(0));
+    let (blend, fresnel) = (first_mirror.blend, first_mirror.fresnel);
     let settings = Settings {
         mapping: args.mapping,
         per_vertex: args.per_vertex,
@@ -408,6 +416,7 @@ pub fn run(args: Args, quiet: bool) -> Result<()> {
         fps: 0.0,
         last_frame: None,
         dirty_materials: false,
+        materials_set: false,
         dirty_scene: false,
         dirty_env: false,
     };
@@ -560,6 +569,12 @@ impl App {
         Ok(())
     }
 
+    /// The user changed the blend or Fresnel.
+    fn user_materials(&mut self) {
+        self.materials_set = true;
+        self.dirty_materials = true;
+    }
+
     fn apply_materials(&mut self) {
         let Some(win) = self.win.as_mut() else {
             return;
@@ -567,7 +582,7 @@ impl App {
         let geo = &self.content.loaded.geometry;
         for k in 0..geo.len() {
             let mut m = geo.material(k as u32).clone();
-            if m.mirror {
+            if m.mirror && self.materials_set {
                 m.blend = self.settings.blend;
                 m.fresnel = self.settings.fresnel;
             }
@@ -680,16 +695,16 @@ impl App {
             "v" => s.per_vertex = !s.per_vertex,
             "b" => {
                 s.blend = next_blend(s.blend);
-                self.dirty_materials = true;
+                self.user_materials();
             }
             "[" | "]" => {
                 let d = if name == "[" { -0.05 } else { 0.05 };
                 s.blend = with_factor(s.blend, blend_factor(s.blend) + d);
-                self.dirty_materials = true;
+                self.user_materials();
             }
             "f" => {
                 s.fresnel = !s.fresnel;
-                self.dirty_materials = true;
+                self.user_materials();
             }
             "z" => s.freeze = !s.freeze,
             "left" | "right" => {
@@ -741,11 +756,11 @@ impl App {
             "per-vertex" => s.per_vertex = on(value)?,
             "blend" => {
                 s.blend = value.parse().map_err(|e| anyhow::anyhow!("blend: {e}"))?;
-                self.dirty_materials = true;
+                self.user_materials();
             }
             "fresnel" => {
                 s.fresnel = on(value)?;
-                self.dirty_materials = true;
+                self.user_materials();
             }
             "freeze" => s.freeze = on(value)?,
             "exposure" => {
@@ -961,8 +976,16 @@ impl App {
         );
         // the panel
         let input = win.egui_state.take_egui_input(&win.window);
+        let geo = &self.content.loaded.geometry;
+        let mirrors: Vec<_> = (0..geo.len() as u32)
+            .map(|k| geo.material(k))
+            .filter(|m| m.mirror)
+            .map(|m| (m.blend, m.fresnel))
+            .collect();
+        let own_materials = !self.materials_set && mirrors.windows(2).any(|w| w[0] != w[1]);
         let mut ui_state = UiState {
             settings: self.settings.clone(),
+            own_materials,
             frame_ms: self.frame_ms,
             fps: self.fps,
             messages: self
@@ -1078,7 +1101,7 @@ impl App {
         // the panel's changes take effect next frame
         let changed = ui_state.settings;
         if changed.blend != self.settings.blend || changed.fresnel != self.settings.fresnel {
-            self.dirty_materials = true;
+            self.user_materials();
         }
         if changed.env_yaw != self.settings.env_yaw {
             self.dirty_env = true;
@@ -1194,6 +1217,7 @@ enum Action {
 
 struct UiState {
     settings: Settings,
+    own_materials: bool,
     frame_ms: f64,
     fps: f64,
     messages: Vec<(String, bool)>,
@@ -1203,13 +1227,17 @@ struct UiState {
     actions: Vec<Action>,
 }
 
-fn mode_line(s: &Settings) -> String {
+fn mode_line(s: &Settings, own_materials: bool) -> String {
+    let blend = if own_materials {
+        "each object's own blend".to_string()
+    } else {
+        format!("{}{}", s.blend, if s.fresnel { ", Fresnel" } else { "" })
+    };
     format!(
-        "{} mapping, per {}, {}{}{}",
+        "{} mapping, per {}, {}{}",
         s.mapping,
         if s.per_vertex { "vertex" } else { "pixel" },
-        s.blend,
-        if s.fresnel { ", Fresnel" } else { "" },
+        blend,
         if s.mapping == Mapping::Sphere && s.freeze {
             ", sphere map frozen"
         } else {
@@ -1221,7 +1249,7 @@ fn mode_line(s: &Settings) -> String {
 fn panel(ctx: &egui::Context, u: &mut UiState) {
     let status = format!(
         "{}\n{:.1} ms a frame, {:.0} fps",
-        mode_line(&u.settings),
+        mode_line(&u.settings, u.own_materials),
         u.frame_ms,
         u.fps
     );
