@@ -58,6 +58,8 @@ struct Shading {
     /// 0: its base colour alone (not a mirror); 1: env; 2: add; 3: mix; 4: multiply.
     blend: u8,
     fresnel: bool,
+    /// A base colour texture is read.
+    textured: bool,
 }
 
 impl Shading {
@@ -74,6 +76,7 @@ impl Shading {
                 }
             },
             fresnel: m.fresnel && m.mirror,
+            textured: m.base_texture.is_some(),
         }
     }
 
@@ -87,6 +90,9 @@ impl Shading {
         }];
         if self.fresnel {
             d.push(("FRESNEL", "1"));
+        }
+        if self.textured {
+            d.push(("TEXTURED", "1"));
         }
         d
     }
@@ -200,7 +206,6 @@ struct CameraUniforms {
 struct MaterialUniforms {
     base_color: [f32; 4],
     blending: [f32; 4],
-    textured: [f32; 4],
 }
 
 #[repr(C)]
@@ -408,12 +413,6 @@ fn blend_code(b: Blend) -> (f32, f32) {
 fn material_uniforms(m: &Material) -> MaterialUniforms {
     let (blend, k) = blend_code(m.blend);
     MaterialUniforms {
-        textured: [
-            if m.base_texture.is_some() { 1.0 } else { 0.0 },
-            0.0,
-            0.0,
-            0.0,
-        ],
         base_color: m.base_color.to_array(),
         blending: [
             blend,
@@ -635,7 +634,7 @@ pub struct SceneRenderer {
     fullscreen_layout: wgpu::PipelineLayout,
     modules: [wgpu::ShaderModule; 3],
     reflect_modules: Vec<(
-        (GpuMapping, bool, Shading),
+        (GpuMapping, bool, Shading, bool),
         wgpu::ShaderModule,
         wgpu::ShaderModule,
     )>,
@@ -1070,11 +1069,16 @@ impl SceneRenderer {
         if let Some(k) = self.pipelines.iter().position(|p| p.0 == key) {
             return k;
         }
-        let variant = (key.mapping, key.per_vertex, key.shading);
+        // a 16-bit float target holds values up to 65504: the shader keeps them finite
+        let half = key.format != wgpu::TextureFormat::Rgba32Float;
+        let variant = (key.mapping, key.per_vertex, key.shading, half);
         if !self.reflect_modules.iter().any(|m| m.0 == variant) {
             use wgpu::naga::ShaderStage::{Fragment, Vertex as VertexStage};
             let mut defines = key.mapping.defines(key.per_vertex);
             defines.extend(key.shading.defines());
+            if half {
+                defines.push(("HALF_TARGET", "1"));
+            }
             let vs = shader(
                 gpu,
                 include_str!("shaders/reflect.vert"),

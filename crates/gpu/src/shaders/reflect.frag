@@ -3,7 +3,8 @@
 // reflection looked up in the sphere map or the cube map and combined with the base colour,
 // one variant per blend: BLEND_ENV (env alone), BLEND_ADD (color + env * k), BLEND_MIX
 // (mix(base, env, k)), BLEND_MULTIPLY (env * base), or MATTE (the base colour, no reflection);
-// FRESNEL weighs the reflection by Schlick's term.
+// FRESNEL weighs the reflection by Schlick's term, TEXTURED multiplies the base colour by its
+// texture, HALF_TARGET keeps the output finite in a 16-bit float target.
 
 #if defined(SPHERE) || defined(CUBE_EYE) || defined(MATCAP)
 #define EYE_SPACE
@@ -41,7 +42,6 @@ layout(set = 1, binding = 0) uniform Material {
     vec4 base_color;
     vec4 blending;          // x: blend (0 env, 1 add, 2 mix, 3 multiply), y: k, z: fresnel,
                             // w: mirror
-    vec4 textured;          // x: 1 when there is a base colour texture
 };
 layout(set = 1, binding = 1) uniform texture2D envMap;
 layout(set = 1, binding = 2) uniform textureCube cubeMap;
@@ -56,10 +56,10 @@ layout(location = 0) out vec4 frag_color;
 
 void main() {
     vec3 color = base_color.rgb;
-    if (textured.x > 0.5) {
-        // one level, as the CPU renderer samples it
-        color *= textureLod(sampler2D(colorMap, repeatSampler), tex_coord, 0.0).rgb;
-    }
+#ifdef TEXTURED
+    // one level, as the CPU renderer samples it
+    color *= textureLod(sampler2D(colorMap, repeatSampler), tex_coord, 0.0).rgb;
+#endif
 #ifdef MATTE
     vec3 outc = color;
 #else
@@ -124,6 +124,9 @@ void main() {
     vec3 outc = env * w;
 #endif
 #endif
+#ifdef HALF_TARGET
     // finite in a 16-bit float target
-    frag_color = vec4(min(outc, vec3(65504.0)), 1.0);
+    outc = min(outc, vec3(65504.0));
+#endif
+    frag_color = vec4(outc, 1.0);
 }
