@@ -612,6 +612,9 @@ struct Object {
     dynamic: Option<(wgpu::Texture, Vec<wgpu::TextureView>, u32)>,
 }
 
+/// A compiled pair of reflect shaders: mapping, per vertex, shading, 16-bit target.
+type ShaderVariant = (GpuMapping, bool, Shading, bool);
+
 /// What a reflect pipeline is made for.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 struct PipelineKey {
@@ -633,11 +636,7 @@ pub struct SceneRenderer {
     reflect_layout: wgpu::PipelineLayout,
     fullscreen_layout: wgpu::PipelineLayout,
     modules: [wgpu::ShaderModule; 3],
-    reflect_modules: Vec<(
-        (GpuMapping, bool, Shading, bool),
-        wgpu::ShaderModule,
-        wgpu::ShaderModule,
-    )>,
+    reflect_modules: Vec<(ShaderVariant, wgpu::ShaderModule, wgpu::ShaderModule)>,
     camera_buffer: wgpu::Buffer,
     slot_stride: u64,
     slots: u32,
