@@ -103,6 +103,25 @@ fn camera_of(stderr: &str, shot: &str) -> Vec<String> {
     flags.split_whitespace().map(String::from).collect()
 }
 
+/// Renders `ref.png` with `render --gpu`, 160x120, the camera printed with `shot` in
+/// `stderr` and `flags`, and returns its mean difference from `compare_with` (default: `shot`).
+fn headless_difference(
+    stderr: &str,
+    shot: &str,
+    flags: &[&str],
+    compare_with: Option<&str>,
+    dir: &Path,
+) -> f64 {
+    let camera = camera_of(stderr, shot);
+    let mut args = vec![
+        "render", "-q", "--gpu", "--size", "160x120", "-o", "ref.png",
+    ];
+    args.extend(camera.iter().map(String::as_str));
+    args.extend(flags);
+    ok(&args, dir);
+    mean_difference("ref.png", compare_with.unwrap_or(shot), dir)
+}
+
 fn mean_difference(a: &str, b: &str, dir: &Path) -> f64 {
     let out = ok(&["compare", a, b, "--json"], dir);
     let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
@@ -147,25 +166,15 @@ fn viewer_screenshots_match_the_headless_render() {
     assert!(out.status.success(), "{err}");
     // the window as shown (the GPU's tone mapping and sRGB curve, no panel) against the
     // headless render's PNG writer
-    let camera = camera_of(&err, "aces.png");
-    let mut args = vec![
-        "render",
-        "-q",
-        "--gpu",
-        "--size",
-        "160x120",
+    let aces = [
         "--cube-size",
         "128",
-        "-o",
-        "ref.png",
         "--exposure",
         "1.5",
         "--tonemap",
         "aces",
     ];
-    args.extend(camera.iter().map(String::as_str));
-    ok(&args, d);
-    let window = mean_difference("ref.png", "window.png", d);
+    let window = headless_difference(&err, "aces.png", &aces, Some("window.png"), d);
     let panel = mean_difference("ref.png", "panel.png", d);
     println!("window grab: {window:.2e} from render --gpu; with the panel shown {panel:.3}");
     assert!(window <= 2.0 / 255.0, "window grab {window}");
@@ -183,22 +192,9 @@ fn viewer_screenshots_match_the_headless_render() {
             vec!["--mapping", "dynamic-cube", "--blend", "mix:0.8"],
         ),
     ] {
-        let camera = camera_of(&err, shot);
-        let mut args = vec![
-            "render",
-            "-q",
-            "--gpu",
-            "--size",
-            "160x120",
-            "--cube-size",
-            "128",
-            "-o",
-            "ref.png",
-        ];
-        args.extend(camera.iter().map(String::as_str));
-        args.extend(flags);
-        ok(&args, d);
-        let m = mean_difference("ref.png", shot, d);
+        let mut flags = flags;
+        flags.extend(["--cube-size", "128"]);
+        let m = headless_difference(&err, shot, &flags, None, d);
         println!("{shot}: mean difference from render --gpu {m:.2e}");
         assert!(m <= 2.0 / 255.0, "{shot}: {m}");
     }
@@ -233,45 +229,15 @@ fn dropped_files_and_cycling_keys_load_what_they_name() {
     assert!(out.status.success(), "{err}");
     assert!(err.contains("loaded the environment grid.hdr"), "{err}");
     // the dropped environment and mesh against the same scene rendered headless
-    let camera = camera_of(&err, "dropped.png");
-    let mut args = vec![
-        "render",
-        "-q",
-        "--gpu",
-        "--size",
-        "160x120",
-        "--env",
-        "grid.hdr",
-        "--mesh",
-        "sphere:24",
-        "-o",
-        "ref.png",
-    ];
-    args.extend(camera.iter().map(String::as_str));
-    ok(&args, d);
-    let m = mean_difference("ref.png", "dropped.png", d);
+    let dropped = ["--env", "grid.hdr", "--mesh", "sphere:24"];
+    let m = headless_difference(&err, "dropped.png", &dropped, None, d);
     println!("dropped files: {m:.2e} from render --gpu");
     assert!(m <= 2.0 / 255.0, "dropped: {m}");
     // M after a sphere goes to the torus, E after a file to the first built-in (the sky)
     assert!(err.contains("loaded the mesh torus"), "{err}");
     assert!(err.contains("loaded the environment builtin:sky"), "{err}");
-    let camera = camera_of(&err, "cycled.png");
-    let mut args = vec![
-        "render",
-        "-q",
-        "--gpu",
-        "--size",
-        "160x120",
-        "--env",
-        "builtin:sky",
-        "--mesh",
-        "torus",
-        "-o",
-        "ref2.png",
-    ];
-    args.extend(camera.iter().map(String::as_str));
-    ok(&args, d);
-    let m = mean_difference("ref2.png", "cycled.png", d);
+    let cycled = ["--env", "builtin:sky", "--mesh", "torus"];
+    let m = headless_difference(&err, "cycled.png", &cycled, None, d);
     assert!(m <= 2.0 / 255.0, "cycled: {m}");
 }
 
@@ -309,27 +275,13 @@ fn each_object_keeps_its_material_until_the_blend_is_changed() {
     );
     let err = String::from_utf8_lossy(&out.stderr).to_string();
     assert!(out.status.success(), "{err}");
-    for (shot, extra) in [("own.png", None), ("add.png", Some("add:0.4"))] {
-        let camera = camera_of(&err, shot);
-        let mut args = vec![
-            "render",
-            "-q",
-            "--gpu",
-            "--scene",
-            "two.toml",
-            "--size",
-            "160x120",
-            "--cube-size",
-            "128",
-            "-o",
-            "ref.png",
-        ];
-        args.extend(camera.iter().map(String::as_str));
-        if let Some(b) = extra {
-            args.extend(["--blend", b]);
-        }
-        ok(&args, d);
-        let m = mean_difference("ref.png", shot, d);
+    for (shot, extra) in [
+        ("own.png", &[][..]),
+        ("add.png", &["--blend", "add:0.4"][..]),
+    ] {
+        let mut flags = vec!["--scene", "two.toml", "--cube-size", "128"];
+        flags.extend(extra);
+        let m = headless_difference(&err, shot, &flags, None, d);
         assert!(m <= 2.0 / 255.0, "{shot}: {m}");
     }
     // the copper sphere really changed
