@@ -9,7 +9,9 @@ use anyhow::{Context, Result};
 use glam::Vec3;
 use mirrorball_core::{EnvMap, Projection};
 use mirrorball_cpu::{Environment, Mapping};
-use mirrorball_gpu::{wgpu, FrameOptions, Gpu, GpuMapping, Present, RenderTarget, SceneRenderer};
+use mirrorball_gpu::{
+    wgpu, FrameOptions, Gpu, GpuMapping, Present, ReadBack, RenderTarget, SceneRenderer,
+};
 use mirrorball_io::{Tonemap, WriteOptions};
 use mirrorball_scene::{Blend, Camera};
 use script::Command;
@@ -1058,7 +1060,7 @@ impl App {
         let grab = match self.grab.take() {
             Some(path) if win.config.usage.contains(wgpu::TextureUsages::COPY_SRC) => Some((
                 path,
-                copy_surface(&win.gpu, &mut encoder, &surface_texture.texture),
+                ReadBack::record(&win.gpu, &mut encoder, &surface_texture.texture, 0, 4),
             )),
             Some(path) => {
                 say(
@@ -1073,12 +1075,8 @@ impl App {
         win.gpu
             .queue
             .submit(extra.into_iter().chain([encoder.finish()]));
-        let grabbed = grab.map(|(path, buffer)| {
-            (
-                path,
-                read_surface(&win.gpu, &buffer, w, h, win.config.format),
-            )
-        });
+        let grabbed =
+            grab.map(|(path, copy)| (path, read_surface(&win.gpu, &copy, w, h, win.config.format)));
         win.window.pre_present_notify();
         win.gpu.queue.present(surface_texture);
         for id in &full.textures_delta.free {
@@ -1137,49 +1135,11 @@ impl App {
     }
 }
 
-/// Records a copy of the frame's surface texture into a buffer (rows padded to 256 bytes).
-fn copy_surface(
-    gpu: &Gpu,
-    encoder: &mut wgpu::CommandEncoder,
-    texture: &wgpu::Texture,
-) -> wgpu::Buffer {
-    let (w, h) = (texture.width(), texture.height());
-    let padded = (w * 4).div_ceil(256) * 256;
-    let buffer = gpu.device.create_buffer(&wgpu::BufferDescriptor {
-        label: Some("mirrorball window grab"),
-        size: padded as u64 * h as u64,
-        usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
-        mapped_at_creation: false,
-    });
-    encoder.copy_texture_to_buffer(
-        wgpu::TexelCopyTextureInfo {
-            texture,
-            mip_level: 0,
-            origin: wgpu::Origin3d::ZERO,
-            aspect: wgpu::TextureAspect::All,
-        },
-        wgpu::TexelCopyBufferInfo {
-            buffer: &buffer,
-            layout: wgpu::TexelCopyBufferLayout {
-                offset: 0,
-                bytes_per_row: Some(padded),
-                rows_per_image: Some(h),
-            },
-        },
-        wgpu::Extent3d {
-            width: w,
-            height: h,
-            depth_or_array_layers: 1,
-        },
-    );
-    buffer
-}
-
 /// The grabbed 8-bit surface as a linear image (its bytes are sRGB-encoded whatever the
 /// format says: the present pass encodes them, or the format does).
 fn read_surface(
     gpu: &Gpu,
-    buffer: &wgpu::Buffer,
+    copy: &ReadBack,
     w: u32,
     h: u32,
     format: wgpu::TextureFormat,
@@ -1190,13 +1150,12 @@ fn read_surface(
         F::Rgba8Unorm | F::Rgba8UnormSrgb => false,
         f => anyhow::bail!("cannot read a {f:?} surface back"),
     };
-    let data = gpu.read_back(buffer)?;
-    let padded = ((w * 4).div_ceil(256) * 256) as usize;
+    let data = copy.bytes(gpu)?;
     let lut: Vec<f32> = (0..256)
         .map(|v| mirrorball_core::compare::srgb_to_linear(Vec3::splat(v as f32 / 255.0)).x)
         .collect();
     let image = mirrorball_core::Image::from_fn(w, h, |i, j| {
-        let p = &data[j as usize * padded + i as usize * 4..][..4];
+        let p = &data[(j * w + i) as usize * 4..][..4];
         let (r, g, b) = if bgra {
             (p[2], p[1], p[0])
         } else {

@@ -11,11 +11,13 @@
 mod cube_sampler;
 mod device;
 mod present;
+mod read_back;
 mod renderer;
 
 pub use cube_sampler::CubeSampler;
 pub use device::{Gpu, GpuError};
 pub use present::{Curve, Present};
+pub use read_back::ReadBack;
 pub use renderer::{
     dynamic_cubes, render, render_each, sphere_map_for, FrameOptions, GpuMapping, GpuRenderOptions,
     RenderTarget, SceneRenderer,

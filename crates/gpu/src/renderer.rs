@@ -12,7 +12,7 @@
 //! [`render`], [`render_each`], [`dynamic_cubes`] and [`sphere_map_for`] are one-shot wrappers
 //! that read the result back as an [`Image`].
 
-use crate::{Gpu, GpuError};
+use crate::{Gpu, GpuError, ReadBack};
 use glam::{Mat3, Mat4, Vec3, Vec4};
 use mirrorball_core::{EnvMap, Image, Projection};
 use mirrorball_scene::{Aabb, Blend, Camera, Material, Mesh};
@@ -541,58 +541,24 @@ fn read_texture(
         wgpu::TextureFormat::Rgba16Float => 8,
         f => return Err(GpuError::Limits(format!("cannot read back {f:?} textures"))),
     };
-    let row_bytes = w * texel;
-    let padded = row_bytes.div_ceil(256) * 256;
-    let readback = gpu.device.create_buffer(&wgpu::BufferDescriptor {
-        label: Some("mirrorball read back"),
-        size: padded as u64 * h as u64,
-        usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
-        mapped_at_creation: false,
-    });
     let mut encoder = gpu
         .device
         .create_command_encoder(&wgpu::CommandEncoderDescriptor {
             label: Some("mirrorball read back"),
         });
-    encoder.copy_texture_to_buffer(
-        wgpu::TexelCopyTextureInfo {
-            texture,
-            mip_level: 0,
-            origin: wgpu::Origin3d {
-                x: 0,
-                y: 0,
-                z: layer,
-            },
-            aspect: wgpu::TextureAspect::All,
-        },
-        wgpu::TexelCopyBufferInfo {
-            buffer: &readback,
-            layout: wgpu::TexelCopyBufferLayout {
-                offset: 0,
-                bytes_per_row: Some(padded),
-                rows_per_image: Some(h),
-            },
-        },
-        wgpu::Extent3d {
-            width: w,
-            height: h,
-            depth_or_array_layers: 1,
-        },
-    );
+    let copy = ReadBack::record(gpu, &mut encoder, texture, layer, texel);
     gpu.queue.submit([encoder.finish()]);
-    let data = gpu.read_back(&readback)?;
-    let mut texels = Vec::with_capacity((w * h) as usize);
-    for j in 0..h as usize {
-        let row = &data[j * padded as usize..j * padded as usize + row_bytes as usize];
-        if texel == 16 {
-            texels.extend(bytemuck::pod_collect_to_vec::<u8, Vec4>(row));
-        } else {
-            texels.extend(row.chunks_exact(8).map(|t| {
+    let data = copy.bytes(gpu)?;
+    let texels = if texel == 16 {
+        bytemuck::pod_collect_to_vec::<u8, Vec4>(&data)
+    } else {
+        data.chunks_exact(8)
+            .map(|t| {
                 let c = |k: usize| half::f16::from_le_bytes([t[2 * k], t[2 * k + 1]]).to_f32();
                 Vec4::new(c(0), c(1), c(2), c(3))
-            }));
-        }
-    }
+            })
+            .collect()
+    };
     Ok(Image::from_texels(w, h, texels).expect("size matches"))
 }
 
