@@ -205,7 +205,7 @@ struct CameraUniforms {
 #[derive(Clone, Copy, bytemuck::Pod, bytemuck::Zeroable)]
 struct MaterialUniforms {
     base_color: [f32; 4],
-    blending: [f32; 4],
+    weight: [f32; 4],
 }
 
 #[repr(C)]
@@ -401,25 +401,16 @@ fn shader(
         })
 }
 
-fn blend_code(b: Blend) -> (f32, f32) {
-    match b {
-        Blend::Env => (0.0, 1.0),
-        Blend::Add(k) => (1.0, k),
-        Blend::Mix(k) => (2.0, k),
-        Blend::Multiply => (3.0, 1.0),
-    }
-}
-
+/// The blend itself and Fresnel are shader variants ([`Shading`]); the uniforms hold the base
+/// colour and the reflection's weight.
 fn material_uniforms(m: &Material) -> MaterialUniforms {
-    let (blend, k) = blend_code(m.blend);
+    let k = match m.blend {
+        Blend::Add(k) | Blend::Mix(k) => k,
+        Blend::Env | Blend::Multiply => 1.0,
+    };
     MaterialUniforms {
         base_color: m.base_color.to_array(),
-        blending: [
-            blend,
-            k,
-            if m.fresnel { 1.0 } else { 0.0 },
-            if m.mirror { 1.0 } else { 0.0 },
-        ],
+        weight: [k, 0.0, 0.0, 0.0],
     }
 }
 

@@ -40,8 +40,7 @@ layout(set = 0, binding = 0) uniform Camera {
 };
 layout(set = 1, binding = 0) uniform Material {
     vec4 base_color;
-    vec4 blending;          // x: blend (0 env, 1 add, 2 mix, 3 multiply), y: k, z: fresnel,
-                            // w: mirror
+    vec4 weight;            // x: k for add and mix, 1 for env and multiply
 };
 layout(set = 1, binding = 1) uniform texture2D envMap;
 layout(set = 1, binding = 2) uniform textureCube cubeMap;
@@ -108,8 +107,7 @@ void main() {
 #endif
     env = textureLod(samplerCube(cubeMap, linearSampler), r, 0.0).rgb;
 #endif
-    // k for add and mix, 1 for env and multiply
-    float w = blending.y;
+    float w = weight.x;
 #ifdef FRESNEL
     float c = 1.0 - clamp(-dot(n, e), 0.0, 1.0);
     w = w + (1.0 - w) * c * c * c * c * c;
