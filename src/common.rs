@@ -22,8 +22,9 @@ pub fn usage<T>(msg: impl Into<String>) -> Result<T> {
     Err(UsageError(msg.into()).into())
 }
 
-/// Prints `mirrorball: <error chain>` and picks the exit code: 2 for bad input or usage, 0 for
-/// a closed pipe, 1 for everything else.
+/// Prints `mirrorball: <error chain>` (with the hint to leave out `--gpu` when no GPU adapter
+/// was found) and picks the exit code: 2 for bad input or usage, 0 for a closed pipe, 1 for
+/// everything else.
 pub fn report(e: &anyhow::Error) -> ExitCode {
     for cause in e.chain() {
         if let Some(io) = cause.downcast_ref::<std::io::Error>() {
@@ -40,6 +41,13 @@ pub fn report(e: &anyhow::Error) -> ExitCode {
             msg.push_str(&c);
         }
     }
+    let no_adapter = e.chain().any(|c| {
+        c.downcast_ref::<mirrorball_gpu::GpuError>()
+            .is_some_and(|g| matches!(g, mirrorball_gpu::GpuError::NoAdapter(_)))
+    });
+    if no_adapter {
+        msg.push_str(" (leave out --gpu to render on the CPU)");
+    }
     eprintln!("mirrorball: {msg}");
     let bad_input = e.chain().any(|c| {
         c.downcast_ref::<UsageError>().is_some()
@@ -49,9 +57,8 @@ pub fn report(e: &anyhow::Error) -> ExitCode {
             // every scene and render error is about the files and options given
             || c.downcast_ref::<mirrorball_scene::SceneError>().is_some()
             || c.downcast_ref::<mirrorball_cpu::RenderError>().is_some()
-            || c.downcast_ref::<mirrorball_gpu::GpuError>().is_some_and(|g| {
-                matches!(g, mirrorball_gpu::GpuError::Limits(_))
-            })
+            || c.downcast_ref::<mirrorball_gpu::GpuError>()
+                .is_some_and(|g| g.is_bad_input())
     });
     ExitCode::from(if bad_input { 2 } else { 1 })
 }

@@ -34,17 +34,20 @@ impl CubeSampler {
     /// mirrorball's stack is layer `k`, rows top first, exactly as stored.
     pub fn new(gpu: &Gpu, map: &EnvMap) -> Result<CubeSampler, GpuError> {
         if map.projection() != Projection::Cube {
-            return Err(GpuError::Limits(format!(
-                "a cube texture needs a cube map, got a {} map",
-                map.projection()
-            )));
+            return Err(GpuError::WrongProjection {
+                what: "a cube texture",
+                want: Projection::Cube,
+                got: map.projection(),
+            });
         }
         let n = map.face_size(0).0;
         let max = gpu.device.limits().max_texture_dimension_2d;
         if n > max {
-            return Err(GpuError::Limits(format!(
-                "a {n}-texel cube face is over this GPU's limit of {max} texels"
-            )));
+            return Err(GpuError::TooLarge {
+                what: "a cube face".into(),
+                size: format!("{n} texels a side"),
+                limit: max,
+            });
         }
         let texels: &[u8] = bytemuck::cast_slice(map.base().texels());
         let texture = gpu.device.create_texture_with_data(
@@ -203,10 +206,11 @@ impl CubeSampler {
             let groups = (input.len() as u32).div_ceil(64);
             let max = gpu.device.limits().max_compute_workgroups_per_dimension;
             if groups > max {
-                return Err(GpuError::Limits(format!(
-                    "{} directions need {groups} workgroups, over this GPU's {max}",
-                    input.len()
-                )));
+                return Err(GpuError::TooLarge {
+                    what: "a dispatch".into(),
+                    size: format!("{groups} workgroups ({} directions)", input.len()),
+                    limit: max,
+                });
             }
             pass.dispatch_workgroups(groups, 1, 1);
         }

@@ -1,5 +1,6 @@
-//! Opening a headless GPU device.
+//! Opening a headless GPU device, and what stops GPU work ([`GpuError`]).
 
+use mirrorball_core::Projection;
 use thiserror::Error;
 
 /// What stops GPU work.
@@ -7,9 +8,9 @@ use thiserror::Error;
 pub enum GpuError {
     /// No adapter: no Vulkan or OpenGL driver that wgpu can use.
     #[error(
-        "no GPU adapter found (no Vulkan or OpenGL driver wgpu can use): render on the CPU \
-         (leave out --gpu), or install Mesa's software Vulkan driver lavapipe (Debian: \
-         apt-get install mesa-vulkan-drivers)"
+        "no GPU adapter found (no Vulkan or OpenGL driver wgpu can use): render on the CPU, or \
+         install Mesa's software Vulkan driver lavapipe (Debian: apt-get install \
+         mesa-vulkan-drivers)"
     )]
     NoAdapter(#[source] wgpu::RequestAdapterError),
     /// The adapter refused to open a device.
@@ -21,15 +22,86 @@ pub enum GpuError {
         #[source]
         source: wgpu::RequestDeviceError,
     },
-    /// The work does not fit the device.
-    #[error("{0}")]
-    Limits(String),
+    /// A map of another projection than the one its use needs.
+    #[error("{what} needs a {want} map, got a {got} map")]
+    WrongProjection {
+        /// What the map was given to ("sphere mapping", "the environment").
+        what: &'static str,
+        /// The projection it needs.
+        want: Projection,
+        /// The map's projection.
+        got: Projection,
+    },
+    /// A map that must be a square 2D image (a matcap) and is not.
+    #[error("{what} must be a square image, got a {width}x{height} {projection} map")]
+    NotSquare {
+        /// What the map was given as ("a matcap").
+        what: &'static str,
+        /// Its width in texels (a face's, for a cube map).
+        width: u32,
+        /// Its height in texels (a face's, for a cube map).
+        height: u32,
+        /// Its projection.
+        projection: Projection,
+    },
+    /// A draw that reads a map which was never given.
+    #[error("{user} needs {map} (none was given)")]
+    MissingMap {
+        /// What reads the map ("sphere mapping", "the skybox").
+        user: &'static str,
+        /// The map ("a sphere map", "the environment's cube map").
+        map: &'static str,
+    },
+    /// A texture, target or dispatch outside the device's limit (over it, or of size zero).
+    #[error("{what} of {size} is outside this GPU's limit of 1 to {limit}")]
+    TooLarge {
+        /// What was asked for ("an image", "a dynamic cube map").
+        what: String,
+        /// Its size, with its unit ("4096x4096 pixels", "0 texels a face").
+        size: String,
+        /// The device's limit in the same unit.
+        limit: u32,
+    },
+    /// A sample count other than 1 or 4.
+    #[error("MSAA takes 1 or 4 samples per pixel, not {0}")]
+    BadSamples(u32),
+    /// More passes in one frame than its camera slots hold.
+    #[error("too many passes in one frame (call begin_frame for each frame)")]
+    TooManyPasses,
+    /// A number of per-object maps that is not the number of objects.
+    #[error("{maps} maps for {objects} objects (one map per object)")]
+    WrongMapCount {
+        /// The maps given.
+        maps: usize,
+        /// The objects drawn.
+        objects: usize,
+    },
+    /// A texture whose format cannot be read back into an image.
+    #[error("cannot read back {0:?} textures (only Rgba32Float and Rgba16Float)")]
+    Unreadable(wgpu::TextureFormat),
     /// The device was lost or a wait failed.
     #[error("the GPU device failed: {0}")]
     Lost(String),
     /// A window's surface could not be made, configured or drawn to.
     #[error("the window's surface failed: {0}")]
     Surface(String),
+}
+
+impl GpuError {
+    /// Whether the error is about the maps, sizes or options given (a wrong projection, a map
+    /// that is missing or not square, a size outside the device's limits, a sample count, a
+    /// number of maps) rather than about the GPU or the program.
+    pub fn is_bad_input(&self) -> bool {
+        matches!(
+            self,
+            GpuError::WrongProjection { .. }
+                | GpuError::NotSquare { .. }
+                | GpuError::MissingMap { .. }
+                | GpuError::TooLarge { .. }
+                | GpuError::BadSamples(_)
+                | GpuError::WrongMapCount { .. }
+        )
+    }
 }
 
 /// A headless GPU device and its queue.

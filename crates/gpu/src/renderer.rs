@@ -243,9 +243,11 @@ fn upload_map(gpu: &Gpu, map: &EnvMap, label: &str) -> Result<wgpu::Texture, Gpu
     let (w, h) = map.face_size(0);
     let max = gpu.device.limits().max_texture_dimension_2d;
     if w > max || h > max {
-        return Err(GpuError::Limits(format!(
-            "{label}: {w}x{h} texels is over this GPU's texture limit of {max}"
-        )));
+        return Err(GpuError::TooLarge {
+            what: format!("the {label} texture"),
+            size: format!("{w}x{h} texels"),
+            limit: max,
+        });
     }
     let layers = if cube { 6 } else { 1 };
     // layer major: every level of layer 0, then of layer 1, ...
@@ -280,15 +282,16 @@ fn upload_map(gpu: &Gpu, map: &EnvMap, label: &str) -> Result<wgpu::Texture, Gpu
     ))
 }
 
-/// `Ok` when `map` is of projection `want`, else an error saying what `user` needs.
-fn expect_projection(map: &EnvMap, want: Projection, user: &str) -> Result<(), GpuError> {
+/// `Ok` when `map` is of projection `want`, else an error saying what `what` needs.
+fn expect_projection(map: &EnvMap, want: Projection, what: &'static str) -> Result<(), GpuError> {
     if map.projection() == want {
         Ok(())
     } else {
-        Err(GpuError::Limits(format!(
-            "{user} needs a {want} map, got a {} map",
-            map.projection()
-        )))
+        Err(GpuError::WrongProjection {
+            what,
+            want,
+            got: map.projection(),
+        })
     }
 }
 
@@ -343,9 +346,11 @@ fn upload_base_texture(gpu: &Gpu, img: &Image) -> Result<wgpu::Texture, GpuError
     let (w, h) = (img.width(), img.height());
     let max = gpu.device.limits().max_texture_dimension_2d;
     if w == 0 || h == 0 || w > max || h > max {
-        return Err(GpuError::Limits(format!(
-            "a {w}x{h} base colour texture is outside this GPU's texture limit of 1 to {max}"
-        )));
+        return Err(GpuError::TooLarge {
+            what: "a base colour texture".into(),
+            size: format!("{w}x{h} texels"),
+            limit: max,
+        });
     }
     let (format, data) = match srgb8_bytes(img) {
         Some(bytes) => (wgpu::TextureFormat::Rgba8UnormSrgb, bytes),
@@ -448,14 +453,14 @@ impl RenderTarget {
     ) -> Result<RenderTarget, GpuError> {
         let max = gpu.device.limits().max_texture_dimension_2d;
         if width == 0 || height == 0 || width > max || height > max {
-            return Err(GpuError::Limits(format!(
-                "a {width}x{height} image is outside this GPU's limit of 1 to {max} pixels a side"
-            )));
+            return Err(GpuError::TooLarge {
+                what: "an image".into(),
+                size: format!("{width}x{height} pixels"),
+                limit: max,
+            });
         }
         if samples != 1 && samples != 4 {
-            return Err(GpuError::Limits(format!(
-                "MSAA takes 1 or 4 samples per pixel, not {samples}"
-            )));
+            return Err(GpuError::BadSamples(samples));
         }
         let tex = |label, format, samples, usage| {
             pass_texture(gpu, label, (width, height, 1), format, samples, usage)
@@ -530,7 +535,7 @@ fn read_texture(
     let texel = match format {
         wgpu::TextureFormat::Rgba32Float => 16,
         wgpu::TextureFormat::Rgba16Float => 8,
-        f => return Err(GpuError::Limits(format!("cannot read back {f:?} textures"))),
+        f => return Err(GpuError::Unreadable(f)),
     };
     let mut encoder = gpu
         .device
@@ -869,12 +874,7 @@ impl SceneRenderer {
     /// The environment as a world-space cube map: the skybox, the map cube mapping reads, the
     /// source of sphere maps made per view and of dynamic cube maps.
     pub fn set_environment(&mut self, gpu: &Gpu, cube: &EnvMap) -> Result<(), GpuError> {
-        if cube.projection() != Projection::Cube {
-            return Err(GpuError::Limits(format!(
-                "the environment is drawn from a cube map, got a {} map",
-                cube.projection()
-            )));
-        }
+        expect_projection(cube, Projection::Cube, "the environment")?;
         let v = view(&upload_map(gpu, cube, "mirrorball environment")?, true);
         self.sky_bind = Some(gpu.device.create_bind_group(&wgpu::BindGroupDescriptor {
             label: Some("mirrorball sky"),
@@ -918,10 +918,12 @@ impl SceneRenderer {
     pub fn set_matcap(&mut self, gpu: &Gpu, matcap: &EnvMap) -> Result<(), GpuError> {
         let (w, h) = matcap.face_size(0);
         if matcap.projection() == Projection::Cube || w != h {
-            return Err(GpuError::Limits(format!(
-                "a matcap must be a square image, got a {w}x{h} {} map",
-                matcap.projection()
-            )));
+            return Err(GpuError::NotSquare {
+                what: "a matcap",
+                width: w,
+                height: h,
+                projection: matcap.projection(),
+            });
         }
         self.matcap = Some(view(&upload_map(gpu, matcap, "mirrorball matcap")?, false));
         Ok(())
@@ -937,11 +939,10 @@ impl SceneRenderer {
             return Ok(());
         }
         if maps.len() != self.objects.len() {
-            return Err(GpuError::Limits(format!(
-                "{} maps for {} objects",
-                maps.len(),
-                self.objects.len()
-            )));
+            return Err(GpuError::WrongMapCount {
+                maps: maps.len(),
+                objects: self.objects.len(),
+            });
         }
         let mut views: Vec<(*const EnvMap, wgpu::TextureView)> = Vec::new();
         for (k, map) in maps.iter().enumerate() {
@@ -977,9 +978,7 @@ impl SceneRenderer {
         flip_x: bool,
     ) -> Result<u32, GpuError> {
         if self.next_slot >= self.slots {
-            return Err(GpuError::Limits(
-                "too many passes in one frame (call begin_frame for each frame)".into(),
-            ));
+            return Err(GpuError::TooManyPasses);
         }
         let (near, far) = camera.near_far(bounds);
         let view_m = camera.view_matrix();
@@ -1182,26 +1181,30 @@ impl SceneRenderer {
         let own = if own { o.own.as_ref() } else { None };
         let (sphere, cube) = match opts.mapping {
             GpuMapping::Sphere => {
-                let s = own.or(self.sphere.as_ref()).ok_or_else(|| {
-                    GpuError::Limits("sphere mapping needs a sphere map (none was given)".into())
+                let s = own.or(self.sphere.as_ref()).ok_or(GpuError::MissingMap {
+                    user: "sphere mapping",
+                    map: "a sphere map",
                 })?;
                 (s, &self.white_cube)
             }
             GpuMapping::Cube | GpuMapping::CubeEyeSpace => {
-                let c = own.or(self.env.as_ref()).ok_or_else(|| {
-                    GpuError::Limits("cube mapping needs a cube map (none was given)".into())
+                let c = own.or(self.env.as_ref()).ok_or(GpuError::MissingMap {
+                    user: "cube mapping",
+                    map: "a cube map",
                 })?;
                 (&self.white, c)
             }
             GpuMapping::Direct => {
-                let s = own.or(self.latlong.as_ref()).ok_or_else(|| {
-                    GpuError::Limits("direct mapping needs a lat-long map (none was given)".into())
+                let s = own.or(self.latlong.as_ref()).ok_or(GpuError::MissingMap {
+                    user: "direct mapping",
+                    map: "a lat-long map",
                 })?;
                 (s, &self.white_cube)
             }
             GpuMapping::Matcap => {
-                let s = own.or(self.matcap.as_ref()).ok_or_else(|| {
-                    GpuError::Limits("matcap mapping needs a matcap image (none was given)".into())
+                let s = own.or(self.matcap.as_ref()).ok_or(GpuError::MissingMap {
+                    user: "matcap mapping",
+                    map: "a matcap image",
                 })?;
                 (s, &self.white_cube)
             }
@@ -1327,8 +1330,9 @@ impl SceneRenderer {
         });
         pass.set_bind_group(0, &camera_bind, &[offset]);
         if let Some(sp) = sky_pipeline {
-            let sky = self.sky_bind.as_ref().ok_or_else(|| {
-                GpuError::Limits("the skybox needs the environment's cube map".into())
+            let sky = self.sky_bind.as_ref().ok_or(GpuError::MissingMap {
+                user: "the skybox",
+                map: "the environment's cube map",
             })?;
             pass.set_pipeline(&self.sky_pipelines[sp].2);
             pass.set_bind_group(1, sky, &[]);
@@ -1388,9 +1392,11 @@ impl SceneRenderer {
         use mirrorball_core::cube::face_ab_to_dir;
         let max = gpu.device.limits().max_texture_dimension_2d;
         if size == 0 || size > max {
-            return Err(GpuError::Limits(format!(
-                "a dynamic cube map of {size} texels a face is outside this GPU's limit of 1 to {max}"
-            )));
+            return Err(GpuError::TooLarge {
+                what: "a dynamic cube map".into(),
+                size: format!("{size} texels a face"),
+                limit: max,
+            });
         }
         let format = map_format(gpu);
         if self.dynamic_depth.as_ref().map(|d| d.1) != Some(size) {
@@ -1492,12 +1498,15 @@ impl SceneRenderer {
     ) -> Result<(), GpuError> {
         let max = gpu.device.limits().max_texture_dimension_2d;
         if size == 0 || size > max {
-            return Err(GpuError::Limits(format!(
-                "a sphere map of {size} texels a side is outside this GPU's limit of 1 to {max}"
-            )));
+            return Err(GpuError::TooLarge {
+                what: "a sphere map".into(),
+                size: format!("{size} texels a side"),
+                limit: max,
+            });
         }
-        let sky = self.sky_bind.clone().ok_or_else(|| {
-            GpuError::Limits("a sphere map is made from the environment's cube map".into())
+        let sky = self.sky_bind.clone().ok_or(GpuError::MissingMap {
+            user: "a sphere map for the view",
+            map: "the environment's cube map",
         })?;
         let format = map_format(gpu);
         if self.sphere_pipeline.as_ref().map(|p| p.0) != Some(format) {
@@ -1519,9 +1528,7 @@ impl SceneRenderer {
             self.generated_sphere = Some((tex, v, size));
         }
         if self.next_slot >= self.slots {
-            return Err(GpuError::Limits(
-                "too many passes in one frame (call begin_frame for each frame)".into(),
-            ));
+            return Err(GpuError::TooManyPasses);
         }
         // the shader reads the world-from-eye rotation in place of the world-from-clip matrix
         let u = CameraUniforms {
@@ -1592,6 +1599,17 @@ impl SceneRenderer {
     }
 }
 
+/// The mapping's name in messages.
+fn mapping_name(mapping: GpuMapping) -> &'static str {
+    match mapping {
+        GpuMapping::Sphere => "sphere mapping",
+        GpuMapping::Cube => "cube mapping",
+        GpuMapping::CubeEyeSpace => "eye-space cube mapping",
+        GpuMapping::Direct => "direct mapping",
+        GpuMapping::Matcap => "matcap mapping",
+    }
+}
+
 /// Draws `objects` (world-space meshes and their materials) seen by `camera`, reflecting `env`:
 /// an eye-space sphere map made for the camera, or a world-space cube map. Pixels no object
 /// covers show `sky` (a world-space cube map of the environment) when given, else
@@ -1630,11 +1648,11 @@ pub fn render_each(
         _ => e.projection() == want,
     };
     if let Some(env) = envs.iter().find(|e| !fits(e)) {
-        return Err(GpuError::Limits(format!(
-            "{:?} mapping needs a {want} map, got a {} map",
-            opts.mapping,
-            env.projection()
-        )));
+        return Err(GpuError::WrongProjection {
+            what: mapping_name(opts.mapping),
+            want,
+            got: env.projection(),
+        });
     }
     let target = RenderTarget::new(gpu, camera.width, camera.height, opts.msaa)?;
     let mut r = SceneRenderer::new(gpu, objects)?;
@@ -1713,12 +1731,7 @@ pub fn sphere_map_for(
     camera: &Camera,
     size: u32,
 ) -> Result<EnvMap, GpuError> {
-    if cube.projection() != Projection::Cube {
-        return Err(GpuError::Limits(format!(
-            "a sphere map is made from a cube map, got a {} map",
-            cube.projection()
-        )));
-    }
+    expect_projection(cube, Projection::Cube, "a sphere map for a view")?;
     let mut r = SceneRenderer::new(gpu, &[])?;
     r.set_environment(gpu, cube)?;
     let mut encoder = gpu
