@@ -8,19 +8,24 @@
 
 #![deny(missing_docs)]
 
+mod bindings;
 mod cube_sampler;
 mod device;
+mod oneshot;
+mod passes;
+mod pipelines;
 mod present;
 mod read_back;
 mod renderer;
+mod target;
+mod upload;
 
 pub use cube_sampler::CubeSampler;
 pub use device::{Gpu, GpuError};
+pub use oneshot::{dynamic_cubes, render, render_each, sphere_map_for};
 pub use present::{Curve, Present};
 pub use read_back::ReadBack;
-pub use renderer::{
-    dynamic_cubes, render, render_each, sphere_map_for, FrameOptions, GpuMapping, GpuRenderOptions,
-    RenderTarget, SceneRenderer,
-};
+pub use renderer::{FrameOptions, GpuMapping, GpuRenderOptions, SceneRenderer};
+pub use target::RenderTarget;
 /// The wgpu this crate draws with, for callers that record their own commands.
 pub use wgpu;
