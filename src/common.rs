@@ -1,8 +1,11 @@
 //! What the subcommands share: loading environments, sizes, and error reporting.
 
-use anyhow::{Context, Result};
+use anyhow::Result;
 use mirrorball_core::{EnvMap, Orientation, Procedural, Projection};
+use mirrorball_cpu::RenderError;
+use mirrorball_gpu::GpuError;
 use mirrorball_io::{IoError, Layout, ReadOptions};
+use mirrorball_scene::SceneError;
 use std::process::ExitCode;
 
 /// An error in the command line itself (exit code 2).
@@ -22,9 +25,9 @@ pub fn usage<T>(msg: impl Into<String>) -> Result<T> {
     Err(UsageError(msg.into()).into())
 }
 
-/// Prints `mirrorball: <error chain>` (with the hint to leave out `--gpu` when no GPU adapter
-/// was found) and picks the exit code: 2 for bad input or usage, 0 for a closed pipe, 1 for
-/// everything else.
+/// Prints `mirrorball: <error chain> (<hint>)` and picks the exit code: 2 for bad input or
+/// usage, 0 for a closed pipe, 1 for everything else. The libraries' errors say what is wrong;
+/// the hint says which option changes it.
 pub fn report(e: &anyhow::Error) -> ExitCode {
     for cause in e.chain() {
         if let Some(io) = cause.downcast_ref::<std::io::Error>() {
@@ -41,26 +44,53 @@ pub fn report(e: &anyhow::Error) -> ExitCode {
             msg.push_str(&c);
         }
     }
-    let no_adapter = e.chain().any(|c| {
-        c.downcast_ref::<mirrorball_gpu::GpuError>()
-            .is_some_and(|g| matches!(g, mirrorball_gpu::GpuError::NoAdapter(_)))
-    });
-    if no_adapter {
-        msg.push_str(" (leave out --gpu to render on the CPU)");
+    if let Some(h) = e.chain().find_map(hint) {
+        msg.push_str(&format!(" ({h})"));
     }
     eprintln!("mirrorball: {msg}");
-    let bad_input = e.chain().any(|c| {
-        c.downcast_ref::<UsageError>().is_some()
-            || c.downcast_ref::<mirrorball_core::ShapeError>().is_some()
-            || c.downcast_ref::<IoError>()
-                .is_some_and(|io| io.is_bad_input())
-            // every scene and render error is about the files and options given
-            || c.downcast_ref::<mirrorball_scene::SceneError>().is_some()
-            || c.downcast_ref::<mirrorball_cpu::RenderError>().is_some()
-            || c.downcast_ref::<mirrorball_gpu::GpuError>()
-                .is_some_and(|g| g.is_bad_input())
-    });
-    ExitCode::from(if bad_input { 2 } else { 1 })
+    ExitCode::from(if e.chain().any(is_bad_input) { 2 } else { 1 })
+}
+
+/// Whether an error is about the files or options given (exit code 2).
+fn is_bad_input(c: &(dyn std::error::Error + 'static)) -> bool {
+    c.downcast_ref::<UsageError>().is_some()
+        || c.downcast_ref::<mirrorball_core::ShapeError>().is_some()
+        || c.downcast_ref::<mirrorball_core::NotAMatcap>().is_some()
+        || c.downcast_ref::<IoError>().is_some_and(|io| io.is_bad_input())
+        // every scene and render error is about the files and options given
+        || c.downcast_ref::<SceneError>().is_some()
+        || c.downcast_ref::<RenderError>().is_some()
+        || c.downcast_ref::<GpuError>().is_some_and(|g| g.is_bad_input())
+}
+
+/// The option that changes what an error complains of, where there is one.
+fn hint(c: &(dyn std::error::Error + 'static)) -> Option<&'static str> {
+    if let Some(io) = c.downcast_ref::<IoError>() {
+        return match io {
+            IoError::TooLarge { .. } | IoError::DecodeLimit { .. } => {
+                Some("raise the limit with --max-texels")
+            }
+            IoError::UnknownLayout { .. } => Some("name it with --from"),
+            IoError::NonFinite { .. } => Some("pass --replace-non-finite to set them to 0"),
+            _ => None,
+        };
+    }
+    if c.downcast_ref::<mirrorball_core::NotAMatcap>().is_some() {
+        return Some("pass the matcap with --env IMAGE --from sphere");
+    }
+    if let Some(r) = c.downcast_ref::<RenderError>() {
+        return match r {
+            RenderError::ZeroSpp => Some("--spp must be at least 1"),
+            RenderError::PerVertexRaytrace => Some("leave out --per-vertex"),
+            RenderError::ProbesNeedCube { .. } => Some("use --probe-at with --mapping cube"),
+            _ => None,
+        };
+    }
+    match c.downcast_ref::<GpuError>() {
+        Some(GpuError::NoAdapter(_)) => Some("leave out --gpu to render on the CPU"),
+        Some(GpuError::Unsupported { .. }) => Some("leave out --gpu to render it on the CPU"),
+        _ => None,
+    }
 }
 
 /// Parses `yaw,pitch,roll` in degrees.
@@ -105,12 +135,14 @@ pub fn is_builtin(input: &str) -> bool {
 }
 
 /// Loads `input`: a built-in name or a file / `{face}` pattern read with `layout`.
-/// Non-finite texels are refused unless `replace_non_finite`, which sets them to 0.
+/// Non-finite texels are refused unless `replace_non_finite`, which sets them to 0 (and says
+/// how many unless `quiet`).
 pub fn load_env(
     input: &str,
     layout: Option<Layout>,
     max_texels: u64,
     replace_non_finite: bool,
+    quiet: bool,
 ) -> Result<EnvSource> {
     if is_builtin(input) {
         let p: Procedural = input.parse().map_err(UsageError)?;
@@ -118,43 +150,11 @@ pub fn load_env(
     }
     let opts = ReadOptions { layout, max_texels };
     let map = mirrorball_io::read_env(input, &opts)?;
-    let (nan, inf) = map.base().count_non_finite();
-    if nan + inf > 0 {
-        if !replace_non_finite {
-            return usage(format!(
-                "{input}: {nan} texels are NaN and {inf} are infinite; pass --replace-non-finite to set them to 0"
-            ));
-        }
-        let projection = map.projection();
-        let mut base = map.into_base();
-        let n = base.replace_non_finite(0.0);
-        eprintln!("mirrorball: {input}: replaced {n} non-finite texels with 0");
-        let map = EnvMap::new(projection, base)
-            .with_context(|| format!("{input}: rebuilding the map"))?;
-        return Ok(EnvSource::Map(map));
+    let (map, replaced) = mirrorball_io::check_finite(map, input, replace_non_finite)?;
+    if replaced > 0 && !quiet {
+        eprintln!("mirrorball: {input}: replaced {replaced} non-finite texels with 0");
     }
     Ok(EnvSource::Map(map))
-}
-
-/// The angle between neighbouring texel centres at the middle of a map (radians).
-fn centre_texel_angle(p: Projection, size: u32) -> f64 {
-    let s = size as f64;
-    match p {
-        Projection::LatLong => std::f64::consts::PI / s,
-        Projection::Cube => 2.0 / s,
-        Projection::Sphere => 4.0 / s,
-        Projection::Angular => 2.0 * std::f64::consts::PI / s,
-        Projection::Octahedral => (4.0 * std::f64::consts::PI).sqrt() / s,
-    }
-}
-
-/// The `size` of a map (face edge, lat-long height, square edge).
-pub fn map_size(map: &EnvMap) -> u32 {
-    let (w, h) = map.face_size(0);
-    match map.projection() {
-        Projection::LatLong => h,
-        _ => w.max(1),
-    }
 }
 
 /// The default output size: the power of two whose centre texels are closest in angle to the
@@ -166,10 +166,19 @@ pub fn default_size(source: &EnvSource, to: Projection) -> u32 {
             _ => 1024,
         },
         EnvSource::Map(map) => {
-            let angle = centre_texel_angle(map.projection(), map_size(map));
-            let want = centre_texel_angle(to, 1) / angle;
+            let angle = map.projection().centre_texel_angle(map.size());
+            let want = to.centre_texel_angle(1) / angle;
             let p = want.max(1.0).log2().round() as u32;
             1u32 << p.min(15)
         }
+    }
+}
+
+/// Parses `1` or `4` samples per pixel (`--msaa`).
+pub fn parse_msaa(s: &str) -> Result<u32, String> {
+    match s {
+        "1" => Ok(1),
+        "4" => Ok(4),
+        _ => Err(format!("expected 1 or 4 samples per pixel, got '{s}'")),
     }
 }

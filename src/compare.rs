@@ -4,9 +4,8 @@ use crate::common::usage;
 use crate::figure::{draw_text, fill, short_number, text_width};
 use anyhow::Result;
 use glam::Vec3;
-use mirrorball_core::compare::{
-    diff_stats, heat_colour, heat_map, linear_to_srgb, srgb_to_linear, DiffStats,
-};
+use mirrorball_core::compare::{diff_stats, heat_colour, heat_map, DiffStats};
+use mirrorball_core::srgb::{linear_to_srgb, srgb_to_linear};
 use mirrorball_core::Image;
 use serde_json::json;
 use std::path::Path;

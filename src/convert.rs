@@ -95,7 +95,7 @@ pub fn run(a: Args, quiet: bool) -> Result<()> {
             eprintln!("{what:>10}: {:.1} ms", since.elapsed().as_secs_f64() * 1e3);
         }
     };
-    let source = common::load_env(&a.input, a.from, a.max_texels, a.replace_non_finite)?;
+    let source = common::load_env(&a.input, a.from, a.max_texels, a.replace_non_finite, quiet)?;
     lap("read", t0);
     let t1 = std::time::Instant::now();
     let to = a.to.projection();

@@ -2,12 +2,13 @@
 //! pictures and numbers in one folder with an index.html.
 
 use crate::compare::{compare_images, stats_json, Space};
-use crate::scene_input::{self, SceneArgs};
+use crate::scene_input;
 use anyhow::{Context, Result};
 use glam::{Vec3, Vec4};
 use mirrorball_core::Image;
-use mirrorball_cpu::{Background, Mapping, RenderOptions};
+use mirrorball_cpu::{Background, RenderOptions};
 use mirrorball_io::WriteOptions;
+use mirrorball_scene::{Mapping, Overrides, Scene};
 use serde_json::json;
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
@@ -110,30 +111,18 @@ pub fn run(a: Args, quiet: bool) -> Result<()> {
     mirrorball_io::write_image(&checker(), &dir.join("checker.png"), &wopts)?;
     let scene_path = dir.join("scene.toml");
     write_text(&scene_path, SCENE)?;
-    let args = SceneArgs {
-        scene: Some(scene_path.display().to_string()),
-        mesh: None,
+    let overrides = Overrides {
+        size: Some(a.size),
         env: a.env.clone(),
-        from: None,
-        rotate_env: None,
-        mirror_x: false,
-        eye: None,
-        target: None,
-        up: None,
-        fov: None,
-        blend: None,
-        color: None,
-        texture: None,
-        fresnel: false,
-        max_texels: 1 << 28,
+        ..Overrides::default()
     };
-    let loaded = scene_input::load(&args, Some(a.size))?;
+    let scene = Scene::load(&scene_path)?.resolve(&overrides)?;
     let base = RenderOptions {
         spp: a.spp,
         background: Background::Env,
         ..RenderOptions::default()
     };
-    let mut stale_view = loaded.camera;
+    let mut stale_view = scene.camera;
     stale_view.eye = Vec3::new(5.2, 1.6, 0.0);
     let shots = [
         Shot {
@@ -172,14 +161,7 @@ pub fn run(a: Args, quiet: bool) -> Result<()> {
         if !quiet {
             eprintln!("rendering {}", s.file);
         }
-        let img = mirrorball_cpu::render(
-            &loaded.geometry,
-            &loaded.camera,
-            &loaded.environment,
-            &s.opts,
-            &|_| {},
-        )?
-        .image;
+        let img = mirrorball_cpu::render(&scene, &s.opts, &|_| {})?.image;
         mirrorball_io::write_image(&img, &dir.join(s.file), &wopts)?;
         images.push(img);
     }

@@ -59,8 +59,8 @@ pub fn run(a: Args, quiet: bool) -> Result<()> {
         ));
     }
     mirrorball_io::format_from_path(Path::new(&a.output.replace("{face}", "posx")))?;
-    let loaded = scene_input::load(&a.scene, Some((16, 16)))?;
-    let at = a.at.unwrap_or_else(|| loaded.geometry.bounds().center());
+    let scene = scene_input::load(&a.scene, Some((16, 16)), quiet)?;
+    let at = a.at.unwrap_or_else(|| scene.bounds().center());
     if !at.is_finite() {
         return crate::common::usage("--at must be a finite point");
     }
@@ -74,9 +74,7 @@ pub fn run(a: Args, quiet: bool) -> Result<()> {
         spp: a.spp,
         max_depth: a.max_depth,
     };
-    let map = mirrorball_cpu::probe(&loaded.geometry, &loaded.environment, &spec, &|n| {
-        bar.inc(n)
-    });
+    let map = mirrorball_cpu::probe(&scene, &spec, &|n| bar.inc(n));
     bar.finish();
     let wopts = WriteOptions {
         exposure: a.exposure,

@@ -4,8 +4,9 @@ use crate::common::usage;
 use crate::progress::Progress;
 use crate::scene_input::{self, SceneArgs};
 use anyhow::Result;
-use mirrorball_cpu::{Background, Mapping, RenderOptions};
+use mirrorball_cpu::{Background, RenderOptions};
 use mirrorball_io::{Tonemap, WriteOptions};
+use mirrorball_scene::{Mapping, RenderScene};
 use std::path::Path;
 
 /// Arguments of `mirrorball render`.
@@ -78,13 +79,14 @@ pub struct Args {
     /// caster.
     #[arg(long)]
     pub gpu: bool,
-    /// With --gpu --mapping cube: compute the reflection in eye space and turn it to world
-    /// space (the lecture's first cube-mapping shader) instead of computing it in world space.
-    #[arg(long, requires = "gpu")]
+    /// With --mapping cube or dynamic-cube: compute the reflection in eye space and turn it to
+    /// world space (the lecture's first cube-mapping shader) instead of computing it in world
+    /// space; the two agree up to rounding.
+    #[arg(long)]
     pub cube_eye_space: bool,
     /// With --gpu: samples per pixel of the colour and depth buffers, 1 or 4 (4x MSAA smooths
     /// silhouettes; each pixel is still shaded once, at its centre).
-    #[arg(long, default_value_t = 4, value_parser = parse_msaa)]
+    #[arg(long, default_value_t = 4, value_parser = crate::common::parse_msaa)]
     pub msaa: u32,
     /// With --gpu: draw the frame N times and print the median time per frame (set-up, the
     /// first frame and the read back not counted; dynamic cube maps are redrawn every frame,
@@ -104,98 +106,58 @@ pub struct Args {
 
 /// `render --gpu`: the same scene, camera and maps drawn by the GPU renderer, the environment
 /// behind the objects drawn as a skybox from its cube map.
-fn render_gpu(
-    a: &Args,
-    loaded: &scene_input::Loaded,
-    opts: &RenderOptions,
-    quiet: bool,
-) -> Result<()> {
-    use mirrorball_gpu::{FrameOptions, GpuMapping, RenderTarget, SceneRenderer};
-    let mapping = match opts.mapping {
-        Mapping::Sphere => GpuMapping::Sphere,
-        Mapping::Cube | Mapping::DynamicCube if a.cube_eye_space => GpuMapping::CubeEyeSpace,
-        Mapping::Cube | Mapping::DynamicCube => GpuMapping::Cube,
-        Mapping::Direct => GpuMapping::Direct,
-        Mapping::Matcap => GpuMapping::Matcap,
-        m => {
-            return usage(format!(
-                "--gpu draws sphere, cube, dynamic-cube, direct and matcap mapping; --mapping {m} \
-                 renders on the CPU (leave out --gpu)"
-            ))
-        }
-    };
+fn render_gpu(a: &Args, scene: &RenderScene, opts: &RenderOptions, quiet: bool) -> Result<()> {
+    use mirrorball_gpu::{FrameOptions, RenderTarget, SceneRenderer, SphereMap};
     if opts.probe_at_centre || opts.trilinear {
         return usage("--gpu draws without probes or trilinear lookups (leave out --gpu for them)");
     }
-    let gpu = mirrorball_gpu::Gpu::new()?;
-    let camera = loaded.camera;
-    let objects: Vec<_> = (0..loaded.geometry.len() as u32)
-        .map(|k| (loaded.geometry.mesh(k), loaded.geometry.material(k)))
-        .collect();
-    let background = match opts.background {
-        Background::Color(c) => Some(c),
-        Background::Env => None,
-    };
-    let setup = std::time::Instant::now();
-    // the environment as a cube map: the sky behind the objects, what cube mapping reads, and
-    // what the sphere map for the view and the dynamic cube maps are drawn from
-    let cube = loaded.environment.cube_map(opts.cube_size);
-    let target = RenderTarget::new(&gpu, camera.width, camera.height, a.msaa)?;
-    let mut renderer = SceneRenderer::new(&gpu, &objects)?;
-    renderer.set_environment(&gpu, &cube)?;
-    match mapping {
-        // the lat-long map itself when the environment is one
-        GpuMapping::Direct => {
-            renderer.set_latlong(&gpu, &loaded.environment.latlong_map(opts.cube_size))?
-        }
-        GpuMapping::Matcap => {
-            let m = loaded.environment.map();
-            let (w, h) = m.face_size(0);
-            if w != h || m.projection() == mirrorball_core::Projection::Cube {
-                return usage(format!(
-                    "a matcap must be a square image, got {w}x{h} (pass the matcap with --from sphere)"
-                ));
-            }
-            renderer.set_matcap(&gpu, m)?
-        }
-        _ => {}
-    }
-    let frame = FrameOptions {
-        mapping,
-        per_vertex: opts.per_vertex,
-        sky: background.is_none(),
-        background,
-    };
-    let sphere_view = opts.sphere_from_view.unwrap_or(camera);
     // the camera does not move between the frames: the sphere map for its view is made once,
     // the dynamic cube maps every frame
-    let draw = |r: &mut SceneRenderer, first: bool| -> Result<()> {
-        r.begin_frame();
+    let sphere = match &opts.sphere_from_view {
+        Some(view) => SphereMap::ForView {
+            world_from_eye: glam::Mat3::from_mat4(view.world_from_eye()),
+            size: opts.sphere_size,
+        },
+        None => SphereMap::PerView {
+            size: opts.sphere_size,
+        },
+    };
+    let frame = FrameOptions {
+        mapping: opts.mapping,
+        cube_eye_space: opts.cube_eye_space,
+        per_vertex: opts.per_vertex,
+        sphere,
+        dynamic_size: opts.cube_size,
+        background: match opts.background {
+            Background::Color(c) => Some(c),
+            Background::Env => None,
+        },
+    };
+    // a mapping the GPU does not draw is refused before the GPU is opened
+    frame.check()?;
+    let gpu = mirrorball_gpu::Gpu::new()?;
+    let camera = scene.camera;
+    let setup = std::time::Instant::now();
+    let target = RenderTarget::new(&gpu, camera.width, camera.height, a.msaa)?;
+    let mut renderer = SceneRenderer::for_scene(&gpu, scene, opts.cube_size)?;
+    let draw = |r: &mut SceneRenderer| -> Result<()> {
         let mut encoder =
             gpu.device
                 .create_command_encoder(&mirrorball_gpu::wgpu::CommandEncoderDescriptor {
                     label: Some("mirrorball render"),
                 });
-        // sphere mapping: the sphere map for this view, made on the GPU from the cube map
-        if mapping == GpuMapping::Sphere && first {
-            r.draw_sphere_map(&gpu, &mut encoder, &sphere_view, opts.sphere_size)?;
-        }
-        // dynamic cube mapping: every mirror's own cube map, drawn from its centre first
-        if opts.mapping == Mapping::DynamicCube {
-            r.draw_dynamic_cubes(&gpu, &mut encoder, opts.cube_size, opts.per_vertex)?;
-        }
-        r.draw(&gpu, &mut encoder, &target, &camera, &frame)?;
+        r.frame(&gpu, &mut encoder, &target, &camera, &frame)?;
         gpu.queue.submit([encoder.finish()]);
         gpu.wait()?;
         Ok(())
     };
-    draw(&mut renderer, true)?;
+    draw(&mut renderer)?;
     let setup_ms = setup.elapsed().as_secs_f64() * 1e3;
     if a.frames > 1 {
         let mut times = Vec::with_capacity(a.frames as usize);
         for _ in 1..a.frames {
             let t = std::time::Instant::now();
-            draw(&mut renderer, false)?;
+            draw(&mut renderer)?;
             times.push(t.elapsed().as_secs_f64() * 1e3);
         }
         times.sort_by(f64::total_cmp);
@@ -209,7 +171,7 @@ fn render_gpu(
             times[0],
             camera.width,
             camera.height,
-            loaded.geometry.bvh().triangle_count(),
+            scene.triangle_count(),
             a.msaa,
         );
     } else if std::env::var_os("MIRRORBALL_TIMING").is_some() {
@@ -227,14 +189,6 @@ fn render_gpu(
 pub enum ProbeAt {
     /// The centre of each object's bounds.
     Centre,
-}
-
-fn parse_msaa(s: &str) -> Result<u32, String> {
-    match s {
-        "1" => Ok(1),
-        "4" => Ok(4),
-        _ => Err(format!("expected 1 or 4 samples per pixel, got '{s}'")),
-    }
 }
 
 fn parse_probe_at(s: &str) -> Result<ProbeAt, String> {
@@ -259,10 +213,10 @@ pub fn run(a: Args, quiet: bool) -> Result<()> {
     mirrorball_io::check_output_not_input(&a.output, &inputs)?;
     mirrorball_io::format_from_path(Path::new(&a.output))?;
     let started = std::time::Instant::now();
-    let loaded = scene_input::load(&a.scene, a.size)?;
-    let camera = loaded.camera;
+    let scene = scene_input::load(&a.scene, a.size, quiet)?;
+    let camera = scene.camera;
     let sphere_from_view = a.sphere_from_view.map(|eye| {
-        let mut c = loaded.camera;
+        let mut c = camera;
         c.eye = eye;
         c
     });
@@ -277,6 +231,7 @@ pub fn run(a: Args, quiet: bool) -> Result<()> {
         background: a.background,
         sphere_size: a.sphere_size,
         cube_size: a.cube_size,
+        cube_eye_space: a.cube_eye_space,
         trilinear: a.trilinear,
         sphere_from_view,
         max_depth: a.max_depth,
@@ -284,16 +239,10 @@ pub fn run(a: Args, quiet: bool) -> Result<()> {
     };
     let load_seconds = started.elapsed().as_secs_f64();
     if a.gpu {
-        return render_gpu(&a, &loaded, &opts, quiet);
+        return render_gpu(&a, &scene, &opts, quiet);
     }
     let bar = Progress::new(camera.height as u64, "rendering", quiet);
-    let done = mirrorball_cpu::render(
-        &loaded.geometry,
-        &camera,
-        &loaded.environment,
-        &opts,
-        &|n| bar.inc(n),
-    )?;
+    let done = mirrorball_cpu::render(&scene, &opts, &|n| bar.inc(n))?;
     bar.finish();
     if std::env::var_os("MIRRORBALL_TIMING").is_some() {
         eprintln!(
@@ -303,7 +252,7 @@ pub fn run(a: Args, quiet: bool) -> Result<()> {
             done.trace_seconds * 1e3,
             done.rays,
             done.rays as f64 / done.trace_seconds / 1e6,
-            loaded.geometry.bvh().triangle_count(),
+            scene.triangle_count(),
         );
     }
     write_output(&a, &done.image, quiet, &format!("{} spp", a.spp))

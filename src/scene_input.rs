@@ -1,15 +1,12 @@
-//! The scene options shared by `render`, `probe` and `demo`: what is drawn, from where, in
-//! which environment.
+//! The scene options shared by `render`, `probe`, `view` and `demo`: what is drawn, from
+//! where, in which environment, as [`Overrides`] of `mirrorball_scene::Scene::resolve`.
 
-use crate::common::{self, usage, EnvSource};
-use anyhow::{Context, Result};
-use glam::{Vec3, Vec4};
-use mirrorball_core::{Orientation, Procedural, Projection};
-use mirrorball_cpu::{Environment, Geometry, Object};
+use crate::common;
+use anyhow::Result;
+use glam::Vec3;
 use mirrorball_io::Layout;
-use mirrorball_scene::{Blend, Camera, Material, Scene};
-use std::path::Path;
-use std::sync::Arc;
+use mirrorball_scene::{Blend, Overrides, RenderScene, Scene};
+use std::path::PathBuf;
 
 /// Parses `x,y,z`.
 pub fn parse_vec3(s: &str) -> Result<Vec3, String> {
@@ -95,147 +92,51 @@ pub struct SceneArgs {
     /// Refuse input images with more texels than this.
     #[arg(long, default_value_t = 1 << 28)]
     pub max_texels: u64,
+    /// Set NaN and infinite texels of the environment to 0 (and say how many) instead of
+    /// refusing the file.
+    #[arg(long)]
+    pub replace_non_finite: bool,
 }
 
-/// A scene ready to render.
-pub struct Loaded {
-    /// World-space objects and their BVH.
-    pub geometry: Geometry,
-    /// The camera, with every override applied.
-    pub camera: Camera,
-    /// The environment, placed.
-    pub environment: Environment,
+impl SceneArgs {
+    /// What the scene or mesh is: `--scene`, else `--mesh`, else the teapot.
+    pub fn source(&self) -> &str {
+        self.scene
+            .as_deref()
+            .or(self.mesh.as_deref())
+            .unwrap_or("teapot")
+    }
+
+    /// The options as scene overrides, with the image size `size` (default: the scene's).
+    pub fn overrides(&self, size: Option<(u32, u32)>) -> Overrides {
+        Overrides {
+            blend: self.blend,
+            color: self.color,
+            texture: self.texture.as_ref().map(PathBuf::from),
+            fresnel: self.fresnel,
+            size,
+            eye: self.eye,
+            target: self.target,
+            up: self.up,
+            fov: self.fov,
+            env: self.env.clone(),
+            from: self.from,
+            rotate: self.rotate_env,
+            mirror_x: self.mirror_x,
+            max_texels: self.max_texels,
+            replace_non_finite: self.replace_non_finite,
+        }
+    }
 }
 
-/// Loads the environment named by `spec` (a file or a built-in) in its orientation.
-pub fn load_environment(
-    spec: &str,
-    from: Option<Layout>,
-    orientation: Orientation,
-    max_texels: u64,
-) -> Result<Environment> {
-    let map = match common::load_env(spec, from, max_texels, false)? {
-        EnvSource::Builtin(p) => builtin_map(p),
-        EnvSource::Map(m) => m,
-    };
-    Ok(Environment::new(map, orientation))
-}
-
-/// A built-in environment as a 2048 x 1024 lat-long, sampled at the texel centres (the
-/// built-ins' edges are soft enough for that).
-pub fn builtin_map(p: Procedural) -> mirrorball_core::EnvMap {
-    p.render(Projection::LatLong, 1024, 1, &Orientation::default())
-}
-
-/// Loads everything `args` names.
-/// `size` is the image size (default: a scene file's, else 1024 x 768).
-pub fn load(args: &SceneArgs, size: Option<(u32, u32)>) -> Result<Loaded> {
-    let scene = match (&args.scene, &args.mesh) {
-        (Some(path), _) if path.to_ascii_lowercase().ends_with(".toml") => {
-            Scene::load(Path::new(path))?
+/// Reads the scene `args` name and resolves it with their overrides (image size `size`,
+/// default the scene's); prints what was changed on the way.
+pub fn load(args: &SceneArgs, size: Option<(u32, u32)>, quiet: bool) -> Result<RenderScene> {
+    let scene = Scene::open(args.source())?.resolve(&args.overrides(size))?;
+    if !quiet {
+        for w in &scene.warnings {
+            eprintln!("mirrorball: {w}");
         }
-        (Some(path), _) => Scene::from_mesh(path, Path::new("."), &Material::default())?,
-        (None, m) => Scene::from_mesh(
-            m.as_deref().unwrap_or("teapot"),
-            Path::new("."),
-            &Material::default(),
-        )?,
-    };
-    // material overrides
-    let texture = match &args.texture {
-        Some(t) => Some(Arc::new(mirrorball_scene::texture::load_texture(
-            Path::new(t),
-        )?)),
-        None => None,
-    };
-    let mut objects = Vec::with_capacity(scene.objects.len());
-    let mut names = Vec::with_capacity(scene.objects.len());
-    for (o, mesh) in scene.objects.iter().zip(scene.world_meshes()) {
-        let mut material = o.material.clone();
-        if let Some(b) = args.blend {
-            material.blend = b;
-            material.mirror = true;
-        }
-        if let Some(c) = args.color {
-            material.base_color = Vec4::new(c.x, c.y, c.z, 1.0);
-        }
-        if texture.is_some() {
-            material.base_texture = texture.clone();
-        }
-        if args.fresnel {
-            material.fresnel = true;
-        }
-        objects.push(Object { mesh, material });
-        names.push(o.name.clone());
     }
-    if objects.iter().all(|o| o.mesh.triangle_count() == 0) {
-        return usage(format!(
-            "{}: the scene has no faces to draw",
-            args.scene
-                .as_deref()
-                .or(args.mesh.as_deref())
-                .unwrap_or("scene")
-        ));
-    }
-    let geometry = Geometry::new(objects, |k| names[k].clone())?;
-    let is_toml = args
-        .scene
-        .as_deref()
-        .is_some_and(|p| p.to_ascii_lowercase().ends_with(".toml"));
-    let (w, h) = size.unwrap_or(if is_toml {
-        (scene.camera.width, scene.camera.height)
-    } else {
-        (1024, 768)
-    });
-    let framed = Camera::framing(
-        &scene.bounds(),
-        40.0,
-        scene.camera.width,
-        scene.camera.height,
-    );
-    let mut camera = if scene.camera == framed {
-        // no camera in the files: frame the scene for the image's own aspect ratio
-        Camera::framing(&geometry.bounds(), args.fov.unwrap_or(40.0), w, h)
-    } else {
-        scene.camera
-    };
-    camera.width = w;
-    camera.height = h;
-    if let Some(e) = args.eye {
-        camera.eye = e;
-    }
-    if let Some(t) = args.target {
-        camera.target = t;
-    }
-    if let Some(u) = args.up {
-        camera.up = u;
-    }
-    if let Some(f) = args.fov {
-        camera.fov_y_deg = f;
-    }
-    camera.validate("camera")?;
-    let scene_env = scene.environment.clone();
-    let (spec, from, rotate) = match (&args.env, &scene_env) {
-        (Some(e), _) => (e.clone(), args.from, args.rotate_env),
-        (None, Some(se)) => {
-            let from = match (&args.from, &se.from) {
-                (Some(f), _) => Some(*f),
-                (None, Some(f)) => {
-                    Some(common::parse_layout(f).map_err(crate::common::UsageError)?)
-                }
-                (None, None) => None,
-            };
-            let r = se.rotate.map(|v| v as f64);
-            (se.path.clone(), from, args.rotate_env.or(Some(r)))
-        }
-        (None, None) => ("builtin:sky".to_string(), args.from, args.rotate_env),
-    };
-    let orientation = common::orientation(rotate, args.mirror_x);
-    let environment = load_environment(&spec, from, orientation, args.max_texels)
-        .with_context(|| format!("loading the environment {spec}"))?;
-    Ok(Loaded {
-        geometry,
-        camera,
-        environment,
-    })
+    Ok(scene)
 }

@@ -1,48 +1,9 @@
-//! `render`, `probe`, `compare` and `demo` through the real binary: golden images, bad scenes.
-//!
-//! Golden images are compared exactly (the CPU renderer is deterministic). To accept new
-//! ones after an intended change, run with `MIRRORBALL_BLESS=1`; a mismatch writes the actual
-//! image under `target/golden-mismatch/` and names it.
+//! `render`, `probe`, `compare` and `demo` through the real binary: scenes, models, bad
+//! input (the golden images are in `golden.rs`).
 
 mod common;
 
 use common::{bad, bin, ok, run};
-use std::path::{Path, PathBuf};
-
-fn golden_dir() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/golden")
-}
-
-/// Compares `actual` (a PNG just rendered) with the golden image `name`.
-fn check_golden(actual: &Path, name: &str) {
-    let golden = golden_dir().join(name);
-    if std::env::var_os("MIRRORBALL_BLESS").is_some() {
-        std::fs::copy(actual, &golden).unwrap();
-        return;
-    }
-    let read = |p: &Path| mirrorball_io::read_image(p, 1 << 24).unwrap();
-    assert!(
-        golden.exists(),
-        "no golden image {}; run with MIRRORBALL_BLESS=1",
-        golden.display()
-    );
-    let (a, g) = (read(actual), read(&golden));
-    let same = a.width() == g.width()
-        && a.height() == g.height()
-        && a.texels().iter().zip(g.texels()).all(|(x, y)| x == y);
-    if !same {
-        let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("target/golden-mismatch");
-        std::fs::create_dir_all(&dir).unwrap();
-        let keep = dir.join(name);
-        std::fs::copy(actual, &keep).unwrap();
-        panic!(
-            "{name} differs from its golden image; the actual image is {}",
-            keep.display()
-        );
-    }
-}
-
-const SMALL: [&str; 4] = ["--size", "96x72", "--spp", "1"];
 
 #[test]
 fn default_render_needs_no_arguments() {
@@ -53,80 +14,6 @@ fn default_render_needs_no_arguments() {
     // a mirror teapot in the middle: the centre differs from the sky behind it
     let s = img.stats();
     assert!(s.max[0] > 0.5 && s.min[0] < 0.2, "{s:?}");
-}
-
-#[test]
-fn golden_images_of_every_mapping_and_blend() {
-    let dir = tempfile::tempdir().unwrap();
-    let d = dir.path();
-    let mut cases: Vec<(String, Vec<String>)> = vec![("default".into(), vec![])];
-    for m in ["sphere", "cube", "direct", "raytrace"] {
-        cases.push((format!("mapping_{m}"), vec!["--mapping".into(), m.into()]));
-    }
-    for m in ["sphere", "cube"] {
-        cases.push((
-            format!("mapping_{m}_per_vertex"),
-            vec![
-                "--mapping".into(),
-                m.into(),
-                "--per-vertex".into(),
-                "--mesh".into(),
-                "sphere:8".into(),
-            ],
-        ));
-    }
-    for (name, b) in [
-        ("env", "env"),
-        ("add", "add:0.4"),
-        ("mix", "mix:0.8"),
-        ("multiply", "multiply"),
-    ] {
-        cases.push((
-            format!("blend_{name}"),
-            vec![
-                "--blend".into(),
-                b.into(),
-                "--color".into(),
-                "0.8,0.3,0.1".into(),
-            ],
-        ));
-    }
-    cases.push((
-        "fresnel".into(),
-        vec!["--blend".into(), "mix:0.1".into(), "--fresnel".into()],
-    ));
-    ok(
-        &[
-            "convert",
-            "builtin:sky",
-            "matcap.png",
-            "--to",
-            "sphere",
-            "--size",
-            "64",
-            "-q",
-        ],
-        d,
-    );
-    cases.push((
-        "mapping_matcap".into(),
-        vec![
-            "--mapping".into(),
-            "matcap".into(),
-            "--env".into(),
-            "matcap.png".into(),
-            "--from".into(),
-            "sphere".into(),
-        ],
-    ));
-    for (name, extra) in &cases {
-        let out = format!("{name}.png");
-        let mut args: Vec<&str> = vec!["render", "-q", "-o", &out];
-        args.extend(SMALL);
-        args.extend(extra.iter().map(String::as_str));
-        ok(&args, d);
-        check_golden(&d.join(&out), &out);
-    }
 }
 
 #[test]

@@ -2,12 +2,15 @@
 //! the CPU renderer: the same scene, camera and maps give the same picture within 1/255 on the
 //! display-encoded output (silhouettes differ between rasterizing and ray casting).
 
+use glam::Mat3;
 use glam::{Vec3, Vec4};
-use mirrorball_core::compare::{diff_stats, linear_to_srgb};
-use mirrorball_core::{Image, Orientation, Procedural, Projection};
-use mirrorball_cpu::{render, Background, Environment, Geometry, Mapping, Object, RenderOptions};
-use mirrorball_gpu::{Gpu, GpuMapping, GpuRenderOptions};
-use mirrorball_scene::{primitives, Blend, Camera, Material};
+use mirrorball_core::compare::diff_stats;
+use mirrorball_core::srgb::linear_to_srgb;
+use mirrorball_core::{Environment, Image, Orientation, Procedural, Projection};
+use mirrorball_cpu::{Background, RenderError, RenderOptions, Rendered};
+use mirrorball_gpu::{Gpu, GpuRenderOptions};
+use mirrorball_scene::{primitives, Blend, Camera, Mapping, Material, RenderScene};
+use mirrorball_testkit::{posed, scene_of};
 
 fn gpu() -> Option<Gpu> {
     match Gpu::new() {
@@ -33,15 +36,24 @@ fn view_camera() -> Camera {
 }
 
 /// A scene of one object.
-fn one_object(mesh: &mirrorball_scene::Mesh, material: &Material) -> Geometry {
-    Geometry::new(
-        vec![Object {
-            mesh: mesh.clone(),
-            material: material.clone(),
-        }],
-        |_| "object".into(),
-    )
-    .unwrap()
+fn one_object(mesh: &mirrorball_scene::Mesh, material: &Material) -> RenderScene {
+    scene_of(vec![("object".into(), mesh.clone(), material.clone())])
+}
+
+/// Renders `scene`'s objects on the CPU, seen by `cam` reflecting `env`.
+fn render(
+    scene: &RenderScene,
+    cam: &Camera,
+    env: &Environment,
+    opts: &RenderOptions,
+    progress: &(dyn Fn(u64) + Sync),
+) -> Result<Rendered, RenderError> {
+    mirrorball_cpu::render(&posed(scene, cam, env), opts, progress)
+}
+
+/// The world-from-eye rotation of `camera`.
+fn rotation(camera: &Camera) -> Mat3 {
+    Mat3::from_mat4(camera.world_from_eye())
 }
 
 fn srgb(img: &Image) -> Image {
@@ -59,7 +71,7 @@ fn gpu_matches_cpu_for_each_mapping_and_blend() {
     let env = Environment::new(map, Orientation::default());
     let camera = view_camera();
     let cube = env.cube_map(256);
-    let sphere = env.sphere_map_for(&camera, 256);
+    let sphere = env.sphere_map(rotation(&camera), 256);
     let mesh = primitives::sphere(64);
     let blends = [
         Blend::Env,
@@ -67,15 +79,15 @@ fn gpu_matches_cpu_for_each_mapping_and_blend() {
         Blend::Mix(0.8),
         Blend::Multiply,
     ];
-    for (mapping, per_vertex) in [
-        (GpuMapping::Cube, false),
-        (GpuMapping::Cube, true),
-        (GpuMapping::CubeEyeSpace, false),
-        (GpuMapping::CubeEyeSpace, true),
-        (GpuMapping::Sphere, true),
-        (GpuMapping::Sphere, false),
-        (GpuMapping::Direct, false),
-        (GpuMapping::Direct, true),
+    for (mapping, eye_space, per_vertex) in [
+        (Mapping::Cube, false, false),
+        (Mapping::Cube, false, true),
+        (Mapping::Cube, true, false),
+        (Mapping::Cube, true, true),
+        (Mapping::Sphere, false, true),
+        (Mapping::Sphere, false, false),
+        (Mapping::Direct, false, false),
+        (Mapping::Direct, false, true),
     ] {
         for (blend, fresnel) in blends
             .iter()
@@ -89,13 +101,10 @@ fn gpu_matches_cpu_for_each_mapping_and_blend() {
                 ..Material::default()
             };
             let geo = one_object(&mesh, &material);
+            // the CPU computes the reflection in world space: the eye-space variant on the
+            // GPU must agree with it
             let opts = RenderOptions {
-                mapping: match mapping {
-                    GpuMapping::Cube | GpuMapping::CubeEyeSpace => Mapping::Cube,
-                    GpuMapping::Sphere => Mapping::Sphere,
-                    GpuMapping::Direct => Mapping::Direct,
-                    GpuMapping::Matcap => Mapping::Matcap,
-                },
+                mapping,
                 per_vertex,
                 background: Background::Color(Vec3::ZERO),
                 cube_size: 256,
@@ -104,9 +113,9 @@ fn gpu_matches_cpu_for_each_mapping_and_blend() {
             };
             let cpu = render(&geo, &camera, &env, &opts, &|_| {}).unwrap().image;
             let map = match mapping {
-                GpuMapping::Cube | GpuMapping::CubeEyeSpace => &cube,
-                GpuMapping::Sphere | GpuMapping::Matcap => &sphere,
-                GpuMapping::Direct => env.map(),
+                Mapping::Sphere => &sphere,
+                Mapping::Direct => env.map(),
+                _ => &cube,
             };
             let gpu_img = mirrorball_gpu::render(
                 &gpu,
@@ -116,6 +125,7 @@ fn gpu_matches_cpu_for_each_mapping_and_blend() {
                 None,
                 &GpuRenderOptions {
                     mapping,
+                    cube_eye_space: eye_space,
                     per_vertex,
                     background: Some(Vec3::ZERO),
                     msaa: 1,
@@ -124,7 +134,7 @@ fn gpu_matches_cpu_for_each_mapping_and_blend() {
             .unwrap();
             let s = diff_stats(&srgb(&cpu), &srgb(&gpu_img), 0.1, None).unwrap();
             println!(
-                "{mapping:?} per vertex {per_vertex} {blend} fresnel {fresnel}: mean {:.2e} ({:.4}/255), max {:.3}, over 0.1 {:.4}%",
+                "{mapping:?} eye space {eye_space} per vertex {per_vertex} {blend} fresnel {fresnel}: mean {:.2e} ({:.4}/255), max {:.3}, over 0.1 {:.4}%",
                 s.mean_abs,
                 s.mean_abs * 255.0,
                 s.max,
@@ -165,7 +175,8 @@ fn gpu_picture_is_not_empty() {
         &env.cube_map(64),
         None,
         &GpuRenderOptions {
-            mapping: GpuMapping::Cube,
+            mapping: Mapping::Cube,
+            cube_eye_space: false,
             per_vertex: false,
             background: Some(Vec3::new(1.0, 0.0, 1.0)),
             msaa: 1,
@@ -196,7 +207,8 @@ fn sizes_over_the_gpu_limits_are_clear_errors() {
     };
     let mesh = primitives::sphere(8);
     let opts = GpuRenderOptions {
-        mapping: GpuMapping::Cube,
+        mapping: Mapping::Cube,
+        cube_eye_space: false,
         per_vertex: false,
         background: None,
         msaa: 1,
@@ -257,8 +269,8 @@ fn gpu_sphere_map_per_view_matches_the_cpu_one() {
         width: 64,
         height: 64,
     };
-    let cpu = env.sphere_map_for(&camera, 512);
-    let gpu_map = mirrorball_gpu::sphere_map_for(&gpu, &map, &camera, 512).unwrap();
+    let cpu = env.sphere_map(rotation(&camera), 512);
+    let gpu_map = mirrorball_gpu::sphere_map_for(&gpu, &map, rotation(&camera), 512).unwrap();
     let (mut sum, mut n, mut worst) = (0.0f64, 0usize, 0.0f32);
     for (a, b) in cpu.base().texels().iter().zip(gpu_map.base().texels()) {
         if a.w == 0.0 || b.w == 0.0 {
@@ -309,7 +321,8 @@ fn msaa_brings_silhouettes_towards_the_supersampled_cpu_render() {
             &cube,
             None,
             &GpuRenderOptions {
-                mapping: GpuMapping::Cube,
+                mapping: Mapping::Cube,
+                cube_eye_space: false,
                 per_vertex: false,
                 background: Some(Vec3::ONE),
                 msaa,
@@ -364,7 +377,8 @@ fn gpu_matcap_matches_the_cpu_one() {
             &matcap,
             None,
             &GpuRenderOptions {
-                mapping: GpuMapping::Matcap,
+                mapping: Mapping::Matcap,
+                cube_eye_space: false,
                 per_vertex,
                 background: Some(Vec3::ZERO),
                 msaa: 1,
@@ -384,7 +398,7 @@ fn gpu_matcap_matches_the_cpu_one() {
 
 #[test]
 fn textured_objects_match_the_cpu_whatever_the_texture_shape() {
-    use mirrorball_core::compare::srgb_to_linear;
+    use mirrorball_core::srgb::srgb_to_linear;
     let Some(gpu) = gpu() else { return };
     let map = Procedural::Sky.render(Projection::LatLong, 256, 1, &Orientation::default());
     let env = Environment::new(map, Orientation::default());
@@ -422,7 +436,8 @@ fn textured_objects_match_the_cpu_whatever_the_texture_shape() {
             &cube,
             None,
             &GpuRenderOptions {
-                mapping: GpuMapping::Cube,
+                mapping: Mapping::Cube,
+                cube_eye_space: false,
                 per_vertex: false,
                 background: Some(Vec3::ZERO),
                 msaa: 1,

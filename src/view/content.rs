@@ -5,72 +5,57 @@ use super::orbit::Orbit;
 use super::{App, MESHES};
 use crate::scene_input::{self, SceneArgs};
 use anyhow::Result;
-use mirrorball_core::{EnvMap, Projection};
-use mirrorball_cpu::{Environment, Mapping};
+use mirrorball_core::Environment;
 use mirrorball_gpu::{Gpu, SceneRenderer};
+use mirrorball_scene::{Mapping, RenderScene};
 
 /// The scene as loaded, and the maps made from it.
 pub(super) struct Content {
     pub(super) scene: SceneArgs,
-    pub(super) loaded: scene_input::Loaded,
+    pub(super) loaded: RenderScene,
     /// The environment turned by the viewer's yaw.
     pub(super) environment: Environment,
-    pub(super) latlong_ready: bool,
     pub(super) matcap_ready: bool,
     pub(super) matcap_note: Option<String>,
 }
 
-/// The scene and the environment's cube map on the GPU (the other maps are made when a mapping
-/// needs them).
+/// The scene and the environment (turned by the viewer's yaw) on the GPU; the renderer makes
+/// the other maps when a mapping needs them.
 pub(super) fn make_renderer(
     content: &mut Content,
     cube_size: u32,
     gpu: &Gpu,
 ) -> Result<SceneRenderer> {
-    let geo = &content.loaded.geometry;
-    let objects: Vec<_> = (0..geo.len() as u32)
-        .map(|k| (geo.mesh(k), geo.material(k)))
-        .collect();
-    let mut r = SceneRenderer::new(gpu, &objects)?;
-    let cube = content.environment.cube_map(cube_size);
-    r.set_environment(gpu, &cube)?;
-    content.latlong_ready = false;
+    let mut r = SceneRenderer::new(gpu, &content.loaded)?;
+    r.place_environment(gpu, &content.environment, cube_size)?;
     content.matcap_ready = false;
     Ok(r)
 }
 
 impl App {
-    /// Uploads what the current mapping needs and has not been made yet.
+    /// With matcap mapping, the matcap image: the environment when it is one, else the
+    /// environment's sphere map from the first view.
     fn prepare_maps(&mut self) -> Result<()> {
         let Some(win) = self.win.as_mut() else {
             return Ok(());
         };
         let c = &mut self.content;
-        match self.settings.mapping {
-            Mapping::Direct if !c.latlong_ready => {
-                let ll = c.environment.latlong_map(self.args.cube_size);
-                win.renderer.set_latlong(&win.gpu, &ll)?;
-                c.latlong_ready = true;
-            }
-            Mapping::Matcap if !c.matcap_ready => {
-                let m = c.environment.map();
-                let (w, h) = m.face_size(0);
-                let matcap: EnvMap = if w == h && m.projection() != Projection::Cube {
-                    c.matcap_note = None;
-                    m.clone()
-                } else {
-                    c.matcap_note = Some(
-                        "matcap: the sphere map of the environment from the first view \
-                         (drop a square matcap image to use one)"
-                            .into(),
-                    );
-                    c.environment
-                        .sphere_map_for(&self.home.camera(1, 1), self.args.sphere_size)
-                };
-                win.renderer.set_matcap(&win.gpu, &matcap)?;
-                c.matcap_ready = true;
-            }
-            _ => {}
+        if self.settings.mapping == Mapping::Matcap && !c.matcap_ready {
+            let matcap = if c.environment.check_matcap().is_ok() {
+                c.matcap_note = None;
+                c.environment.map().clone()
+            } else {
+                c.matcap_note = Some(
+                    "matcap: the sphere map of the environment from the first view \
+                     (drop a square matcap image to use one)"
+                        .into(),
+                );
+                let first = self.home.camera(1, 1).world_from_eye();
+                c.environment
+                    .sphere_map(glam::Mat3::from_mat4(first), self.args.sphere_size)
+            };
+            win.renderer.set_matcap(&win.gpu, &matcap)?;
+            c.matcap_ready = true;
         }
         Ok(())
     }
@@ -87,9 +72,9 @@ impl App {
         let Some(win) = self.win.as_mut() else {
             return;
         };
-        let geo = &self.content.loaded.geometry;
-        for k in 0..geo.len() {
-            let mut m = geo.material(k as u32).clone();
+        let scene = &self.content.loaded;
+        for k in 0..scene.len() {
+            let mut m = scene.material(k as u32).clone();
             if m.mirror && self.materials_set {
                 m.blend = self.settings.blend;
                 m.fresnel = self.settings.fresnel;
@@ -122,7 +107,7 @@ impl App {
             scene.from = None;
         }
         let (w, h) = self.args.size;
-        match scene_input::load(&scene, Some((w, h))) {
+        match scene_input::load(&scene, Some((w, h)), true) {
             Ok(loaded) => {
                 let kind = if is_mesh { "mesh" } else { "environment" };
                 self.say(format!("loaded the {kind} {what}"), false);
@@ -153,14 +138,12 @@ impl App {
                 rotation: yaw.rotation * o.rotation,
                 mirror_x: o.mirror_x,
             };
-            self.content.environment =
-                Environment::new(self.content.loaded.environment.map().clone(), orientation);
+            self.content.environment = self.content.loaded.environment.reoriented(orientation);
         }
         if self.dirty_scene || self.dirty_env {
             if let Some(win) = self.win.as_mut() {
                 win.renderer = make_renderer(&mut self.content, self.args.cube_size, &win.gpu)?;
                 self.dirty_materials = true;
-                self.sphere_view = None;
             }
             self.dirty_scene = false;
             self.dirty_env = false;

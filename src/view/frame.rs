@@ -7,8 +7,7 @@ use super::surface::Acquired;
 use super::App;
 use anyhow::{Context, Result};
 use glam::Vec3;
-use mirrorball_cpu::Mapping;
-use mirrorball_gpu::{wgpu, FrameOptions, Gpu, GpuMapping, ReadBack, RenderTarget};
+use mirrorball_gpu::{wgpu, FrameOptions, Gpu, ReadBack, RenderTarget, SphereMap};
 use mirrorball_io::{Tonemap, WriteOptions};
 use mirrorball_scene::Camera;
 use std::path::Path;
@@ -20,15 +19,6 @@ fn curve(t: Tonemap) -> mirrorball_gpu::Curve {
         Tonemap::None => mirrorball_gpu::Curve::Clamp,
         Tonemap::Reinhard => mirrorball_gpu::Curve::Reinhard,
         Tonemap::Aces => mirrorball_gpu::Curve::Aces,
-    }
-}
-
-fn gpu_mapping(m: Mapping) -> GpuMapping {
-    match m {
-        Mapping::Sphere => GpuMapping::Sphere,
-        Mapping::Direct => GpuMapping::Direct,
-        Mapping::Matcap => GpuMapping::Matcap,
-        _ => GpuMapping::Cube,
     }
 }
 
@@ -111,40 +101,28 @@ impl App {
         }))
     }
 
-    /// Records the scene into the render target: with sphere mapping the sphere map first
-    /// (where there is none yet, or the view moved and it is not frozen), with dynamic-cube
-    /// mapping the dynamic cubes, then the picture.
+    /// Records the scene into the render target (the GPU renderer's frame: with sphere mapping
+    /// the sphere map first where there is none yet, or the view turned and it is not frozen;
+    /// with dynamic-cube mapping the dynamic cubes; then the picture).
     fn record_scene(&mut self, encoder: &mut wgpu::CommandEncoder, camera: &Camera) -> Result<()> {
         let win = self.win.as_mut().expect("acquired");
         let s = &self.settings;
-        let gm = gpu_mapping(s.mapping);
-        let r = &mut win.renderer;
-        r.begin_frame();
-        let view_now = Some((camera.eye, camera.target));
-        if gm == GpuMapping::Sphere
-            && (!r.has_sphere_map() || (!s.freeze && self.sphere_view != view_now))
-        {
-            r.draw_sphere_map(&win.gpu, encoder, camera, self.args.sphere_size)?;
-            self.sphere_view = view_now;
-        }
-        if s.mapping == Mapping::DynamicCube {
-            r.draw_dynamic_cubes(&win.gpu, encoder, self.args.dynamic_size, s.per_vertex)?;
-        } else {
-            r.clear_dynamic_cubes();
-        }
-        let target = win.target.as_ref().expect("made");
-        r.draw(
-            &win.gpu,
-            encoder,
-            target,
-            camera,
-            &FrameOptions {
-                mapping: gm,
-                per_vertex: s.per_vertex,
-                sky: true,
-                background: None,
+        let size = self.args.sphere_size;
+        let opts = FrameOptions {
+            mapping: s.mapping,
+            cube_eye_space: false,
+            per_vertex: s.per_vertex,
+            sphere: if s.freeze {
+                SphereMap::Frozen { size }
+            } else {
+                SphereMap::PerView { size }
             },
-        )?;
+            dynamic_size: self.args.dynamic_size,
+            background: None,
+        };
+        let target = win.target.as_ref().expect("made");
+        win.renderer
+            .frame(&win.gpu, encoder, target, camera, &opts)?;
         Ok(())
     }
 
@@ -362,7 +340,7 @@ fn read_surface(
     };
     let data = copy.bytes(gpu)?;
     let lut: Vec<f32> = (0..256)
-        .map(|v| mirrorball_core::compare::srgb_to_linear(Vec3::splat(v as f32 / 255.0)).x)
+        .map(|v| mirrorball_core::srgb::srgb_to_linear(Vec3::splat(v as f32 / 255.0)).x)
         .collect();
     let image = mirrorball_core::Image::from_fn(w, h, |i, j| {
         let p = &data[(j * w + i) as usize * 4..][..4];

@@ -4,9 +4,9 @@
 use super::script::Command;
 use super::{App, Panel, ENVS, MAPPINGS, MESHES};
 use anyhow::{Context, Result};
-use mirrorball_cpu::Mapping;
 use mirrorball_io::Tonemap;
 use mirrorball_scene::Blend;
+use mirrorball_scene::Mapping;
 use winit::event_loop::ActiveEventLoop;
 use winit::keyboard::{Key, NamedKey};
 

@@ -18,10 +18,9 @@ use crate::common::usage;
 use crate::scene_input::{self, SceneArgs};
 use anyhow::{Context, Result};
 use content::{make_renderer, Content};
-use glam::Vec3;
-use mirrorball_cpu::{Environment, Mapping};
 use mirrorball_gpu::{wgpu, Gpu, Present, RenderTarget, SceneRenderer};
 use mirrorball_io::Tonemap;
+use mirrorball_scene::Mapping;
 use mirrorball_scene::{Blend, Camera};
 use orbit::Orbit;
 use script::Command;
@@ -81,7 +80,7 @@ pub struct Args {
     #[arg(long)]
     pub per_vertex: bool,
     /// Samples per pixel, 1 or 4 (4x MSAA).
-    #[arg(long, default_value_t = 4, value_parser = parse_msaa)]
+    #[arg(long, default_value_t = 4, value_parser = crate::common::parse_msaa)]
     pub msaa: u32,
     /// Face edge of the environment's cube map (and height of the lat-long map for direct).
     #[arg(long, default_value_t = 512)]
@@ -108,14 +107,6 @@ pub struct Args {
     /// A script of camera moves, keys, settings and screenshots (see below).
     #[arg(long)]
     pub script: Option<String>,
-}
-
-fn parse_msaa(s: &str) -> Result<u32, String> {
-    match s {
-        "1" => Ok(1),
-        "4" => Ok(4),
-        _ => Err(format!("expected 1 or 4 samples per pixel, got '{s}'")),
-    }
 }
 
 /// What the panel and the keys change.
@@ -180,8 +171,6 @@ struct App {
     /// A grab of the window asked for: its path.
     grab: Option<String>,
     grabs: u32,
-    /// The view the sphere map was last made for (remade only when the view changes).
-    sphere_view: Option<(Vec3, Vec3)>,
     messages: Vec<(Instant, String, bool)>,
     fatal: Option<anyhow::Error>,
     drag: Option<(MouseButton, winit::dpi::PhysicalPosition<f64>)>,
@@ -216,13 +205,13 @@ pub fn run(args: Args, quiet: bool) -> Result<()> {
         Some(p) => script::load(Path::new(p))?.into(),
         None => VecDeque::new(),
     };
-    let loaded = scene_input::load(&args.scene, Some(args.size))?;
+    let loaded = scene_input::load(&args.scene, Some(args.size), quiet)?;
     // the panel starts from the first mirror's material (each object keeps its own until the
     // blend or Fresnel is changed)
-    let first_mirror = (0..loaded.geometry.len() as u32)
-        .map(|k| loaded.geometry.material(k))
+    let first_mirror = (0..loaded.len() as u32)
+        .map(|k| loaded.material(k))
         .find(|m| m.mirror)
-        .unwrap_or(loaded.geometry.material(0));
+        .unwrap_or(loaded.material(0));
     let (blend, fresnel) = (first_mirror.blend, first_mirror.fresnel);
     let settings = Settings {
         mapping: args.mapping,
@@ -235,10 +224,7 @@ pub fn run(args: Args, quiet: bool) -> Result<()> {
         env_yaw: 0.0,
         panel: Panel::Full,
     };
-    let environment = Environment::new(
-        loaded.environment.map().clone(),
-        loaded.environment.orientation(),
-    );
+    let environment = loaded.environment.clone();
     let orbit = Orbit::from_camera(&loaded.camera);
     if cfg!(all(unix, not(target_os = "macos")))
         && std::env::var_os("DISPLAY").is_none()
@@ -261,7 +247,6 @@ pub fn run(args: Args, quiet: bool) -> Result<()> {
             scene: args.scene.clone(),
             loaded,
             environment,
-            latlong_ready: false,
             matcap_ready: false,
             matcap_note: None,
         },
@@ -276,7 +261,6 @@ pub fn run(args: Args, quiet: bool) -> Result<()> {
         screenshots: 0,
         grab: None,
         grabs: 0,
-        sphere_view: None,
         messages: Vec::new(),
         fatal: None,
         drag: None,
@@ -290,7 +274,6 @@ pub fn run(args: Args, quiet: bool) -> Result<()> {
         dirty_scene: false,
         dirty_env: false,
     };
-    let _ = quiet;
     event_loop.set_control_flow(ControlFlow::Poll);
     event_loop
         .run_app(&mut app)

@@ -3,9 +3,9 @@
 
 use super::input::{blend_factor, with_factor};
 use super::{App, Panel, Settings, ENVS, MAPPINGS, MESHES};
-use mirrorball_cpu::Mapping;
 use mirrorball_io::Tonemap;
 use mirrorball_scene::Blend;
+use mirrorball_scene::Mapping;
 use winit::event_loop::ActiveEventLoop;
 
 /// What the panel asks for besides settings.
@@ -196,9 +196,9 @@ impl App {
     /// What the panel shows this frame: the settings, the timings, the recent messages (errors
     /// until the end) and the mesh and environment loaded.
     pub(super) fn ui_state(&self) -> UiState {
-        let geo = &self.content.loaded.geometry;
-        let mirrors: Vec<_> = (0..geo.len() as u32)
-            .map(|k| geo.material(k))
+        let scene = &self.content.loaded;
+        let mirrors: Vec<_> = (0..scene.len() as u32)
+            .map(|k| scene.material(k))
             .filter(|m| m.mirror)
             .map(|m| (m.blend, m.fresnel))
             .collect();

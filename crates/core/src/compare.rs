@@ -8,6 +8,9 @@
 use crate::Image;
 use glam::{Vec3, Vec4};
 
+/// The sRGB curves (TEMPORARY re-export).
+pub use crate::srgb::{linear_to_srgb, srgb_to_linear};
+
 /// Error statistics of one image against another.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct DiffStats {
@@ -116,35 +119,6 @@ pub fn heat_map(a: &Image, b: &Image, scale: f32) -> Image {
         let e = texel_error(a.get(i, j), b.get(i, j));
         srgb_to_linear(heat_colour(e / s)).extend(1.0)
     })
-}
-
-/// The exact sRGB decoding curve, per channel.
-pub fn srgb_to_linear(c: Vec3) -> Vec3 {
-    let f = |v: f32| {
-        if v <= 0.04045 {
-            v / 12.92
-        } else {
-            ((v + 0.055) / 1.055).powf(2.4)
-        }
-    };
-    Vec3::new(f(c.x), f(c.y), f(c.z))
-}
-
-/// The exact sRGB encoding curve, per channel (values clamped to `[0, 1]` first).
-pub fn linear_to_srgb(c: Vec3) -> Vec3 {
-    let f = |v: f32| {
-        let v = if v.is_finite() {
-            v.clamp(0.0, 1.0)
-        } else {
-            0.0
-        };
-        if v <= 0.003_130_8 {
-            v * 12.92
-        } else {
-            1.055 * v.powf(1.0 / 2.4) - 0.055
-        }
-    };
-    Vec3::new(f(c.x), f(c.y), f(c.z))
 }
 
 #[cfg(test)]

@@ -110,6 +110,37 @@ impl EnvMap {
         self.levels.swap_remove(0)
     }
 
+    /// A map of projection `to` and `size` (see [`Projection::image_size`]) whose texel
+    /// `(i, j)` of face `face` is `texel(face, i, j, w, h)`, faces `w` x `h` (one face but for
+    /// cube maps). Rows are filled in parallel and reported to `progress` as they finish; the
+    /// result does not depend on the number of threads.
+    ///
+    /// ```
+    /// use mirrorball_core::{EnvMap, Projection};
+    /// let m = EnvMap::from_fn(Projection::Cube, 4, &|_| {}, |face, i, j, _, _| {
+    ///     glam::Vec4::new(face as f32, i as f32, j as f32, 1.0)
+    /// });
+    /// assert_eq!(m.texel(0, 5, 3, 1).x, 5.0);
+    /// ```
+    pub fn from_fn(
+        to: Projection,
+        size: u32,
+        progress: &(dyn Fn(u64) + Sync),
+        texel: impl Fn(u8, u32, u32, u32, u32) -> Vec4 + Sync,
+    ) -> EnvMap {
+        crate::resample::fill_map(to, size, progress, texel)
+    }
+
+    /// The map's size as [`Projection::image_size`] takes it: the face edge of a cube map,
+    /// the height of a lat-long map, the edge of a square map.
+    pub fn size(&self) -> u32 {
+        let (w, h) = self.face_size(0);
+        match self.projection {
+            Projection::LatLong => h,
+            _ => w,
+        }
+    }
+
     /// Width and height of one face at `level` (the whole image for non-cube maps).
     pub fn face_size(&self, level: usize) -> (u32, u32) {
         let img = &self.levels[level];

@@ -6,6 +6,9 @@
 //! - sampling ([`Filter`]): nearest, bilinear and trilinear, seamless across every edge;
 //! - [`resample()`]: any projection to any other at any size, area-integrating when shrinking,
 //!   with rotation and mirroring;
+//! - [`Environment`]: a map placed in the world (its orientation), looked up in world
+//!   directions, with the sphere map of a view and the world-space cube and lat-long maps made
+//!   from it;
 //! - [`reflect`]: reflection vectors and the lookups of the lecture notes (sphere-map `(s, t)`,
 //!   cube face and `(s, t)`, camera position from a view matrix).
 //!
@@ -19,6 +22,7 @@
 pub mod angular;
 pub mod compare;
 pub mod cube;
+mod environment;
 mod envmap;
 mod image;
 pub mod latlong;
@@ -30,8 +34,10 @@ mod resample;
 mod rotation;
 mod sample;
 pub mod sphere;
+pub mod srgb;
 mod stats;
 
+pub use environment::{Environment, NotAMatcap};
 pub use envmap::{EnvMap, ShapeError};
 pub use image::Image;
 pub use procedural::{sun_direction, Procedural};

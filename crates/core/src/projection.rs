@@ -80,6 +80,32 @@ impl Projection {
         }
     }
 
+    /// The size of one face of a map of `size`: `size` x `size` for cube maps and the square
+    /// maps, `2 size` x `size` for lat-long (whose one face is the whole image).
+    pub fn face_size(self, size: u32) -> (u32, u32) {
+        match self {
+            Projection::Cube => (size, size),
+            _ => self.image_size(size),
+        }
+    }
+
+    /// The angle between neighbouring texel centres at the middle of a map of `size`
+    /// (radians): pi / N for lat-long (N rows over 180 degrees), 2 / N for a cube face (its
+    /// centre spans tan = 1 in N / 2 texels), 4 / N for the sphere map (its centre spans
+    /// 180 degrees of reflection in N / 2 texels: r = 2 sin(theta / 2) doubles the angle),
+    /// 2 pi / N for the angular map (360 degrees over N) and sqrt(4 pi) / N for the equal-area
+    /// octahedral map (4 pi steradians over N^2 texels).
+    pub fn centre_texel_angle(self, size: u32) -> f64 {
+        let s = size as f64;
+        match self {
+            Projection::LatLong => std::f64::consts::PI / s,
+            Projection::Cube => 2.0 / s,
+            Projection::Sphere => 4.0 / s,
+            Projection::Angular => 2.0 * std::f64::consts::PI / s,
+            Projection::Octahedral => (4.0 * std::f64::consts::PI).sqrt() / s,
+        }
+    }
+
     /// The texture coordinate of a direction (normalised here). `None` where the projection is
     /// singular (-Z for the disc maps) or the direction is zero or not finite.
     #[inline]

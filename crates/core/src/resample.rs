@@ -77,10 +77,7 @@ fn max_footprint(src: &EnvMap, to: Projection, w: u32, h: u32) -> f64 {
 /// so that a mip chain of the source ([`EnvMap::build_mips`]) is worth building first; false
 /// when every output texel only interpolates.
 pub fn needs_mips(src: &EnvMap, to: Projection, size: u32, filter: Filter) -> bool {
-    let (w, h) = match to {
-        Projection::Cube => (size, size),
-        _ => to.image_size(size),
-    };
+    let (w, h) = to.face_size(size);
     filter != Filter::Nearest && max_footprint(src, to, w, h) > std::f64::consts::SQRT_2
 }
 
@@ -127,10 +124,7 @@ pub(crate) fn fill_map(
     texel: impl Fn(u8, u32, u32, u32, u32) -> Vec4 + Sync,
 ) -> EnvMap {
     let (width, height) = to.image_size(size);
-    let (fw, fh) = match to {
-        Projection::Cube => (size, size),
-        _ => (width, height),
-    };
+    let (fw, fh) = to.face_size(size);
     let mut data = vec![Vec4::ZERO; width as usize * height as usize];
     data.par_chunks_mut(width as usize)
         .enumerate()
@@ -162,10 +156,7 @@ pub fn resample(
     let top = src.levels().len() - 1;
     let orient = opts.orientation;
     let identity = orient.is_identity();
-    let (ow, oh) = match to {
-        Projection::Cube => (size, size),
-        _ => to.image_size(size),
-    };
+    let (ow, oh) = to.face_size(size);
     let interpolate_only = opts.filter == Filter::Nearest
         || max_footprint(src, to, ow, oh) <= std::f64::consts::SQRT_2;
     let source_coord = |d: DVec3| -> Option<TexCoord> {
@@ -258,7 +249,7 @@ fn latlong_rows(
 ) -> EnvMap {
     let identity = orient.is_identity();
     let (width, height) = to.image_size(size);
-    let fh = if to == Projection::Cube { size } else { height };
+    let fh = to.face_size(size).1;
     let n = width as usize;
     let mut data = vec![Vec4::ZERO; n * height as usize];
     data.par_chunks_mut(n).enumerate().for_each(|(row, out)| {

@@ -5,6 +5,7 @@ use glam::{DVec3, Vec4};
 use mirrorball_core::{
     resample, EnvMap, Filter, Image, Orientation, Procedural, Projection, ResampleOptions, TexCoord,
 };
+use mirrorball_testkit::point_map;
 
 fn opts() -> ResampleOptions {
     ResampleOptions::default()
@@ -14,21 +15,6 @@ fn opts() -> ResampleOptions {
 fn wavy(d: DVec3) -> Vec4 {
     let v = (5.0 * d.x).sin() * (4.0 * d.y).cos() + d.z;
     Vec4::new(v as f32, (0.5 * v) as f32, 1.0, 1.0)
-}
-
-/// A map of `f` sampled at the exact texel centres.
-fn point_map(p: Projection, size: u32, f: impl Fn(DVec3) -> Vec4 + Sync) -> EnvMap {
-    let (w, h) = p.image_size(size);
-    let fh = if p == Projection::Cube { size } else { h };
-    let img = Image::from_fn(w, h, |i, row| {
-        let c = TexCoord {
-            face: (row / fh) as u8,
-            u: (i as f64 + 0.5) / w as f64,
-            v: ((row % fh) as f64 + 0.5) / fh as f64,
-        };
-        p.coord_to_dir(c).map(&f).unwrap_or(Vec4::ZERO)
-    });
-    EnvMap::new(p, img).unwrap()
 }
 
 fn great_circle_normals() -> Vec<DVec3> {

@@ -1,26 +1,8 @@
 //! Randomised round trips for every projection: direction -> coordinate -> direction, and
 //! coordinate -> direction -> coordinate at texel centres.
 
-use glam::DVec3;
 use mirrorball_core::{Projection, TexCoord};
-
-/// A small deterministic generator (SplitMix64).
-struct Rng(u64);
-impl Rng {
-    fn next(&mut self) -> f64 {
-        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        ((z ^ (z >> 31)) >> 11) as f64 / (1u64 << 53) as f64
-    }
-    fn dir(&mut self) -> DVec3 {
-        let z = 2.0 * self.next() - 1.0;
-        let phi = 2.0 * std::f64::consts::PI * self.next();
-        let r = (1.0 - z * z).sqrt();
-        DVec3::new(r * phi.cos(), r * phi.sin(), z)
-    }
-}
+use mirrorball_testkit::Rng;
 
 #[test]
 fn direction_coordinate_direction() {

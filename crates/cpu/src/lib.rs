@@ -7,19 +7,33 @@
 //! normal, per pixel or per vertex; or, as the reference, traced for real with inter-object and
 //! self reflection. The reflection is mixed with the surface's colour as the lecture's shaders do
 //! (`mirrorball_scene::Material::shade`).
+//!
+//! Every render reads a [`mirrorball_scene::RenderScene`] (world-space meshes, materials, the
+//! camera and the placed environment), as the GPU renderer does:
+//!
+//! ```
+//! use mirrorball_cpu::{render, RenderOptions};
+//! use mirrorball_scene::{Mapping, Overrides, Scene};
+//! let scene = Scene::open("sphere:16")?.resolve(&Overrides {
+//!     size: Some((32, 24)),
+//!     env: Some("builtin:smooth".into()),
+//!     ..Overrides::default()
+//! })?;
+//! let opts = RenderOptions { mapping: Mapping::Cube, cube_size: 32, ..RenderOptions::default() };
+//! let done = render(&scene, &opts, &|_| {})?;
+//! assert_eq!((done.image.width(), done.image.height()), (32, 24));
+//! # Ok::<(), Box<dyn std::error::Error>>(())
+//! ```
 
 #![forbid(unsafe_code)]
 #![deny(missing_docs)]
 
-mod environment;
 mod error;
-mod geometry;
 mod options;
 mod render;
 pub mod sampler;
+mod surface;
 
-pub use environment::Environment;
 pub use error::RenderError;
-pub use geometry::{Geometry, Object, SurfacePoint};
-pub use options::{Background, Mapping, RenderOptions};
+pub use options::{Background, RenderOptions};
 pub use render::{probe, render, ProbeSpec, Rendered};

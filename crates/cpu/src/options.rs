@@ -1,72 +1,8 @@
 //! What a render does: the mapping, sampling and background.
 
 use glam::Vec3;
-use mirrorball_scene::Camera;
-use std::fmt;
+use mirrorball_scene::{Camera, Mapping};
 use std::str::FromStr;
-
-/// How the reflection is looked up.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Default)]
-pub enum Mapping {
-    /// The eye-space reflection vector through GL_SPHERE_MAP's formula into a sphere map made
-    /// for the camera (or for `sphere_from_view`).
-    Sphere,
-    /// The world-space reflection vector into a cube map.
-    Cube,
-    /// The world-space reflection vector into the source environment, with no intermediate
-    /// map: the ideal that sphere and cube mapping approximate (the default).
-    #[default]
-    Direct,
-    /// The eye-space normal into a matcap image: `uv = n.xy / 2 + 1/2`.
-    Matcap,
-    /// Real reflection rays: inter-object and self reflection, up to `max_depth` bounces.
-    Raytrace,
-    /// Cube mapping where every object reflects its own cube map seen from its centre, the
-    /// object left out (on the CPU the probes are ray traced; on the GPU they are drawn).
-    DynamicCube,
-}
-
-impl Mapping {
-    /// Every mapping, in a fixed order.
-    pub const ALL: [Mapping; 6] = [
-        Mapping::Sphere,
-        Mapping::Cube,
-        Mapping::Direct,
-        Mapping::Matcap,
-        Mapping::Raytrace,
-        Mapping::DynamicCube,
-    ];
-
-    /// The name as the command line spells it.
-    pub fn name(self) -> &'static str {
-        match self {
-            Mapping::Sphere => "sphere",
-            Mapping::Cube => "cube",
-            Mapping::Direct => "direct",
-            Mapping::Matcap => "matcap",
-            Mapping::Raytrace => "raytrace",
-            Mapping::DynamicCube => "dynamic-cube",
-        }
-    }
-}
-
-impl fmt::Display for Mapping {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        f.write_str(self.name())
-    }
-}
-
-impl FromStr for Mapping {
-    type Err = String;
-    fn from_str(s: &str) -> Result<Self, Self::Err> {
-        Mapping::ALL
-            .into_iter()
-            .find(|m| m.name() == s.to_ascii_lowercase())
-            .ok_or_else(|| {
-                format!("unknown mapping '{s}' (expected sphere, cube, direct, matcap, raytrace or dynamic-cube)")
-            })
-    }
-}
 
 /// What primary rays that miss every object see.
 #[derive(Clone, Copy, Debug, PartialEq, Default)]
@@ -120,6 +56,10 @@ pub struct RenderOptions {
     pub sphere_size: u32,
     /// Face edge of the cube map made when the environment is not one (default 512).
     pub cube_size: u32,
+    /// With [`Mapping::Cube`] and [`Mapping::DynamicCube`]: compute the reflection in eye
+    /// space and turn it to world space, as the lecture's first cube-mapping shader does
+    /// (default off: in world space; the two agree up to rounding).
+    pub cube_eye_space: bool,
     /// Trilinear cube lookups with the level chosen from the reflected ray's footprint
     /// (default off: bilinear).
     pub trilinear: bool,
@@ -143,6 +83,7 @@ impl Default for RenderOptions {
             background: Background::Env,
             sphere_size: 512,
             cube_size: 512,
+            cube_eye_space: false,
             trilinear: false,
             sphere_from_view: None,
             max_depth: 8,

@@ -11,15 +11,14 @@
 //! perspective-correct interpolation of a rasterizer. Sphere mapping interpolates the sphere
 //! map's `(s, t)`; cube and direct mapping interpolate the world-space reflection vector.
 
-use crate::environment::Environment;
-use crate::geometry::{Geometry, SurfacePoint};
-use crate::options::{Background, Mapping, RenderOptions};
+use crate::options::{Background, RenderOptions};
 use crate::sampler::pixel_offset;
+use crate::surface::{epsilon, plane_weights, surface, SurfacePoint};
 use crate::RenderError;
 use glam::{Mat3, Vec2, Vec3, Vec4};
 use mirrorball_core::reflect::{matcap_uv, reflect, sphere_map_st};
-use mirrorball_core::{EnvMap, Filter, Image, Projection, TexCoord};
-use mirrorball_scene::{Camera, Hit, Ray};
+use mirrorball_core::{EnvMap, Environment, Filter, Image, Projection, TexCoord};
+use mirrorball_scene::{Hit, Mapping, Ray, RenderScene};
 use rayon::prelude::*;
 
 /// The map a mapping reads, made once per render.
@@ -33,7 +32,7 @@ enum Lookup {
 
 /// Everything fixed during one render.
 struct Frame<'a> {
-    geo: &'a Geometry,
+    scene: &'a RenderScene,
     env: &'a Environment,
     opts: &'a RenderOptions,
     lookup: Lookup,
@@ -64,20 +63,20 @@ thread_local! {
     static REFLECTION_RAYS: std::cell::Cell<u64> = const { std::cell::Cell::new(0) };
 }
 
-/// Renders `geo` seen by `camera` reflecting `env`. `progress` receives finished rows.
+/// Renders `scene` seen by its camera reflecting its environment. `progress` receives
+/// finished rows.
 pub fn render(
-    geo: &Geometry,
-    camera: &Camera,
-    env: &Environment,
+    scene: &RenderScene,
     opts: &RenderOptions,
     progress: &(dyn Fn(u64) + Sync),
 ) -> Result<Rendered, RenderError> {
+    let camera = &scene.camera;
     camera.validate("camera")?;
     if opts.spp == 0 {
-        return Err(RenderError::Options("--spp must be at least 1".into()));
+        return Err(RenderError::ZeroSpp);
     }
     let start = std::time::Instant::now();
-    let frame = Frame::new(geo, camera, env, opts)?;
+    let frame = Frame::new(scene, opts)?;
     let prepared = std::time::Instant::now();
     let reflections = std::sync::atomic::AtomicU64::new(0);
     let differentials =
@@ -134,12 +133,7 @@ pub struct ProbeSpec {
 /// An environment map seen from `spec.at` in the scene, each texel ray traced from there: the
 /// lecture's "cube map rendered from the centre of the object", in any projection. Texels
 /// outside a disc map's disc are black with alpha 0.
-pub fn probe(
-    geo: &Geometry,
-    env: &Environment,
-    spec: &ProbeSpec,
-    progress: &(dyn Fn(u64) + Sync),
-) -> EnvMap {
+pub fn probe(scene: &RenderScene, spec: &ProbeSpec, progress: &(dyn Fn(u64) + Sync)) -> EnvMap {
     let ProbeSpec {
         at,
         projection: to,
@@ -152,8 +146,9 @@ pub fn probe(
         max_depth,
         ..RenderOptions::default()
     };
+    let env = &scene.environment;
     let frame = Frame {
-        geo,
+        scene,
         env,
         opts: &opts,
         lookup: Lookup::Raytrace,
@@ -161,60 +156,49 @@ pub fn probe(
         eye_from_world: Mat3::IDENTITY,
         vertex_data: Vec::new(),
         probes: Vec::new(),
-        eps: geo.epsilon(),
+        eps: epsilon(scene),
     };
     let spp = spp.max(1);
-    let (width, height) = to.image_size(size);
-    let fh = if to == Projection::Cube { size } else { height };
-    let mut data = vec![Vec4::ZERO; width as usize * height as usize];
-    data.par_chunks_mut(width as usize)
-        .enumerate()
-        .for_each(|(row, out)| {
-            let row = row as u32;
-            let (face, j) = ((row / fh) as u8, row % fh);
-            for (i, t) in out.iter_mut().enumerate() {
-                let i = i as u32;
-                let centre = TexCoord {
-                    face,
-                    u: (i as f64 + 0.5) / width as f64,
-                    v: (j as f64 + 0.5) / fh as f64,
+    EnvMap::from_fn(to, size, progress, |face, i, j, w, h| {
+        let centre = TexCoord {
+            face,
+            u: (i as f64 + 0.5) / w as f64,
+            v: (j as f64 + 0.5) / h as f64,
+        };
+        if to.coord_to_dir(centre).is_none() {
+            return Vec4::ZERO;
+        }
+        // the sample pattern is seeded by the row of the whole image
+        let row = face as u32 * h + j;
+        let mut sum = Vec3::ZERO;
+        let mut n = 0u32;
+        for s in 0..spp {
+            let (ox, oy) = pixel_offset(i, row, s, spp, 0);
+            let c = TexCoord {
+                face,
+                u: (i as f64 + ox as f64) / w as f64,
+                v: (j as f64 + oy as f64) / h as f64,
+            };
+            if let Some(d) = to.coord_to_dir(c) {
+                let ray = Ray::new(at, d.as_vec3());
+                sum += match scene.intersect(&ray, 0.0) {
+                    None => env.lookup(ray.dir).truncate(),
+                    Some(hit) => frame.shade(&ray, &hit, 0, None),
                 };
-                if to.coord_to_dir(centre).is_none() {
-                    continue;
-                }
-                let mut sum = Vec3::ZERO;
-                let mut n = 0u32;
-                for s in 0..spp {
-                    let (ox, oy) = pixel_offset(i, row, s, spp, 0);
-                    let c = TexCoord {
-                        face,
-                        u: (i as f64 + ox as f64) / width as f64,
-                        v: (j as f64 + oy as f64) / fh as f64,
-                    };
-                    if let Some(d) = to.coord_to_dir(c) {
-                        let ray = Ray::new(at, d.as_vec3());
-                        sum += match geo.intersect(&ray, 0.0) {
-                            None => env.lookup(ray.dir).truncate(),
-                            Some(hit) => frame.shade(&ray, &hit, 0, None),
-                        };
-                        n += 1;
-                    }
-                }
-                *t = (sum / n.max(1) as f32).extend(1.0);
+                n += 1;
             }
-            progress(1);
-        });
-    let img = Image::from_texels(width, height, data).expect("size matches");
-    EnvMap::new(to, img).expect("shape matches the projection")
+        }
+        (sum / n.max(1) as f32).extend(1.0)
+    })
 }
 
 /// One cube map per object, seen from the centre of its bounds with the object itself left
 /// out: reflections of the other objects at the cost of environment mapping.
-fn object_probes(geo: &Geometry, env: &Environment, opts: &RenderOptions) -> Vec<EnvMap> {
-    (0..geo.len() as u32)
+fn object_probes(scene: &RenderScene, opts: &RenderOptions) -> Vec<EnvMap> {
+    (0..scene.len() as u32)
         .map(|k| {
-            let sub = geo.without(k);
-            let centre = geo.mesh(k).bounds().center();
+            let sub = scene.without(k);
+            let centre = scene.mesh(k).bounds().center();
             let size = opts.cube_size.max(1);
             let spec = ProbeSpec {
                 at: centre,
@@ -223,29 +207,22 @@ fn object_probes(geo: &Geometry, env: &Environment, opts: &RenderOptions) -> Vec
                 spp: 1,
                 max_depth: opts.max_depth,
             };
-            let map = probe(&sub, env, &spec, &|_| {});
+            let map = probe(&sub, &spec, &|_| {});
             map.with_mips()
         })
         .collect()
 }
 
 impl<'a> Frame<'a> {
-    fn new(
-        geo: &'a Geometry,
-        camera: &Camera,
-        env: &'a Environment,
-        opts: &'a RenderOptions,
-    ) -> Result<Self, RenderError> {
+    fn new(scene: &'a RenderScene, opts: &'a RenderOptions) -> Result<Self, RenderError> {
+        let (camera, env) = (&scene.camera, &scene.environment);
         if opts.per_vertex && opts.mapping == Mapping::Raytrace {
-            return Err(RenderError::Options(
-                "--per-vertex interpolates environment lookups; ray tracing has none".into(),
-            ));
+            return Err(RenderError::PerVertexRaytrace);
         }
         if opts.probe_at_centre && !matches!(opts.mapping, Mapping::Cube | Mapping::DynamicCube) {
-            return Err(RenderError::Options(
-                "probes from the objects' centres are cube maps: use them with --mapping cube"
-                    .into(),
-            ));
+            return Err(RenderError::ProbesNeedCube {
+                mapping: opts.mapping,
+            });
         }
         let eye_from_world = Mat3::from_mat4(camera.eye_from_world());
         let lookup = match opts.mapping {
@@ -262,27 +239,23 @@ impl<'a> Frame<'a> {
             }
             Mapping::Sphere => {
                 let from = opts.sphere_from_view.as_ref().unwrap_or(camera);
+                let world_from_eye = Mat3::from_mat4(from.world_from_eye());
                 Lookup::Sphere {
-                    map: env.sphere_map_for(from, opts.sphere_size.max(1)),
+                    map: env.sphere_map(world_from_eye, opts.sphere_size.max(1)),
                 }
             }
             Mapping::Matcap => {
-                let (w, h) = env.map().face_size(0);
-                if w != h || env.map().projection() == mirrorball_core::Projection::Cube {
-                    return Err(RenderError::Options(format!(
-                        "a matcap must be a square image, got {w}x{h} (pass the matcap with --from sphere)"
-                    )));
-                }
+                env.check_matcap()?;
                 Lookup::Matcap
             }
         };
         let probes = if opts.probe_at_centre || opts.mapping == Mapping::DynamicCube {
-            object_probes(geo, env, opts)
+            object_probes(scene, opts)
         } else {
             Vec::new()
         };
         let mut frame = Frame {
-            geo,
+            scene,
             env,
             opts,
             lookup,
@@ -290,7 +263,7 @@ impl<'a> Frame<'a> {
             eye_from_world,
             vertex_data: Vec::new(),
             probes,
-            eps: geo.epsilon(),
+            eps: epsilon(scene),
         };
         if opts.per_vertex {
             frame.vertex_data = frame.per_vertex_data();
@@ -300,10 +273,10 @@ impl<'a> Frame<'a> {
 
     fn per_vertex_data(&self) -> Vec<Vec<Vec3>> {
         let efw = self.eye_from_world;
-        (0..self.geo.len() as u32)
+        (0..self.scene.len() as u32)
             .into_par_iter()
             .map(|k| {
-                let m = self.geo.mesh(k);
+                let m = self.scene.mesh(k);
                 m.positions
                     .iter()
                     .zip(&m.normals)
@@ -317,6 +290,7 @@ impl<'a> Frame<'a> {
                                 sphere_map_st(r_eye).extend(0.0)
                             }
                             Mapping::Matcap => efw * n,
+                            _ if self.cube_eye_space() => self.world_reflection_via_eye(e, n),
                             _ => reflect(e, n),
                         }
                     })
@@ -328,7 +302,7 @@ impl<'a> Frame<'a> {
     /// The interpolated per-vertex quantity of the hit triangle at barycentric weights `w`.
     #[inline]
     fn vertex_value(&self, hit: &Hit, w: [f32; 3]) -> Vec3 {
-        let mesh = self.geo.mesh(hit.object);
+        let mesh = self.scene.mesh(hit.object);
         let [a, b, c] = mesh.indices[hit.triangle as usize].map(|i| i as usize);
         let d = &self.vertex_data[hit.object as usize];
         d[a] * w[0] + d[b] * w[1] + d[c] * w[2]
@@ -342,7 +316,7 @@ impl<'a> Frame<'a> {
     }
 
     fn primary(&self, ray: &Ray, diff: Option<&[Ray; 2]>) -> Vec3 {
-        match self.geo.intersect(ray, 0.0) {
+        match self.scene.intersect(ray, 0.0) {
             None => self.background(ray.dir),
             Some(hit) => self.shade(ray, &hit, 0, diff),
         }
@@ -363,8 +337,22 @@ impl<'a> Frame<'a> {
         }
         match self.opts.mapping {
             Mapping::Matcap => self.eye_from_world * sp.normal,
+            _ if self.cube_eye_space() => self.world_reflection_via_eye(ray.dir, sp.normal),
             _ => reflect(ray.dir, sp.normal),
         }
+    }
+
+    /// Whether cube lookups take the reflection computed in eye space.
+    fn cube_eye_space(&self) -> bool {
+        self.opts.cube_eye_space
+            && matches!(self.opts.mapping, Mapping::Cube | Mapping::DynamicCube)
+    }
+
+    /// The reflection of `e` about `n` computed in eye space and turned back to world space,
+    /// as the lecture's first cube-mapping shader does.
+    fn world_reflection_via_eye(&self, e: Vec3, n: Vec3) -> Vec3 {
+        let efw = self.eye_from_world;
+        efw.transpose() * reflect(efw * e, efw * n)
     }
 
     /// The environment's colour for one surface point.
@@ -416,7 +404,7 @@ impl<'a> Frame<'a> {
                 let origin = sp.position + sp.geometric * self.eps;
                 let next = Ray::new(origin, q.normalize_or_zero());
                 REFLECTION_RAYS.with(|c| c.set(c.get() + 1));
-                match self.geo.intersect(&next, 0.0) {
+                match self.scene.intersect(&next, 0.0) {
                     None => self.env.lookup(next.dir).truncate(),
                     Some(h2) => self.shade(&next, &h2, depth + 1, None),
                 }
@@ -437,13 +425,13 @@ impl<'a> Frame<'a> {
         let r = r.normalize_or_zero();
         let mut spread: f32 = 0.0;
         for d in diff {
-            let Some(w) = self.geo.plane_weights(hit.object, hit.triangle, d) else {
+            let Some(w) = plane_weights(self.scene, hit.object, hit.triangle, d) else {
                 continue;
             };
             let r2 = if self.opts.per_vertex {
                 self.vertex_value(hit, w)
             } else {
-                let mesh = self.geo.mesh(hit.object);
+                let mesh = self.scene.mesh(hit.object);
                 let [a, b, c] = mesh.indices[hit.triangle as usize].map(|i| i as usize);
                 let mut n =
                     (mesh.normals[a] * w[0] + mesh.normals[b] * w[1] + mesh.normals[c] * w[2])
@@ -463,8 +451,8 @@ impl<'a> Frame<'a> {
     }
 
     fn shade(&self, ray: &Ray, hit: &Hit, depth: u32, diff: Option<&[Ray; 2]>) -> Vec3 {
-        let sp = self.geo.surface(ray, hit);
-        let material = self.geo.material(hit.object);
+        let sp = surface(self.scene, ray, hit);
+        let material = self.scene.material(hit.object);
         let env = if material.mirror {
             self.env_colour(ray, hit, &sp, diff, depth)
         } else {

@@ -1,36 +1,25 @@
 //! The renderer against analytic answers and the mappings against each other.
 
 use glam::{DVec3, Vec3, Vec4};
-use mirrorball_core::{reflect::reflect, EnvMap, Image, Orientation, Projection, TexCoord};
-use mirrorball_cpu::{render, Background, Environment, Geometry, Mapping, Object, RenderOptions};
-use mirrorball_scene::{primitives::sphere, Camera, Material};
+use mirrorball_core::{reflect::reflect, Environment, Image};
+use mirrorball_cpu::{Background, RenderError, RenderOptions, Rendered};
+use mirrorball_scene::{primitives::sphere, Camera, Mapping, Material, RenderScene};
+use mirrorball_testkit::{analytic, analytic_env, posed, scene_of};
 
-/// An HDR test environment: smooth, with values up to about 4.
-fn analytic(d: Vec3) -> Vec3 {
-    let d = d.normalize();
-    Vec3::new(
-        2.0 + 1.5 * d.x + 0.5 * d.y * d.z,
-        1.0 + 0.8 * d.y + 0.6 * d.x * d.x,
-        1.5 - 1.0 * d.z + 0.3 * (2.0 * d.x).sin() * d.y,
-    )
+/// Renders `scene`'s objects seen by `cam` reflecting `env`.
+fn render(
+    scene: &RenderScene,
+    cam: &Camera,
+    env: &Environment,
+    opts: &RenderOptions,
+    progress: &(dyn Fn(u64) + Sync),
+) -> Result<Rendered, RenderError> {
+    mirrorball_cpu::render(&posed(scene, cam, env), opts, progress)
 }
 
 /// The analytic environment point-sampled at the texel centres of a 2048 x 1024 lat-long.
 fn env() -> Environment {
-    let (w, h) = (2048u32, 1024u32);
-    let img = Image::from_fn(w, h, |i, j| {
-        let d = Projection::LatLong
-            .coord_to_dir(TexCoord::new(
-                (i as f64 + 0.5) / w as f64,
-                (j as f64 + 0.5) / h as f64,
-            ))
-            .unwrap();
-        analytic(d.as_vec3()).extend(1.0)
-    });
-    Environment::new(
-        EnvMap::new(Projection::LatLong, img).unwrap(),
-        Orientation::default(),
-    )
+    analytic_env(1024)
 }
 
 fn camera(eye: Vec3) -> Camera {
@@ -44,15 +33,8 @@ fn camera(eye: Vec3) -> Camera {
     }
 }
 
-fn mirror_sphere(rings: u32) -> Geometry {
-    Geometry::new(
-        vec![Object {
-            mesh: sphere(rings),
-            material: Material::default(),
-        }],
-        |_| "sphere".into(),
-    )
-    .unwrap()
+fn mirror_sphere(rings: u32) -> RenderScene {
+    scene_of(vec![("sphere".into(), sphere(rings), Material::default())])
 }
 
 fn opts(mapping: Mapping) -> RenderOptions {

@@ -2,13 +2,33 @@
 
 use glam::{DVec3, Mat4, Vec3, Vec4};
 use mirrorball_core::{
-    reflect::reflect, resample, EnvMap, Image, Orientation, Procedural, Projection,
+    reflect::reflect, resample, EnvMap, Environment, Image, Orientation, Procedural, Projection,
     ResampleOptions, TexCoord,
 };
-use mirrorball_cpu::{
-    probe, render, Background, Environment, Geometry, Mapping, Object, ProbeSpec, RenderOptions,
-};
-use mirrorball_scene::{primitives, Camera, Material};
+use mirrorball_cpu::{Background, ProbeSpec, RenderError, RenderOptions, Rendered};
+use mirrorball_scene::{primitives, Camera, Mapping, Material, RenderScene};
+use mirrorball_testkit::{posed, scene_of};
+
+/// Renders `scene`'s objects seen by `cam` reflecting `env`.
+fn render(
+    scene: &RenderScene,
+    cam: &Camera,
+    env: &Environment,
+    opts: &RenderOptions,
+    progress: &(dyn Fn(u64) + Sync),
+) -> Result<Rendered, RenderError> {
+    mirrorball_cpu::render(&posed(scene, cam, env), opts, progress)
+}
+
+/// The probe of `scene`'s objects in `env`.
+fn probe(
+    scene: &RenderScene,
+    env: &Environment,
+    spec: &ProbeSpec,
+    progress: &(dyn Fn(u64) + Sync),
+) -> EnvMap {
+    mirrorball_cpu::probe(&posed(scene, &scene.camera, env), spec, progress)
+}
 
 fn spec(at: Vec3, projection: Projection, size: u32, spp: u32) -> ProbeSpec {
     ProbeSpec {
@@ -33,7 +53,7 @@ const B: Vec3 = Vec3::new(3.0, 0.0, 0.0);
 const RB: f32 = 2.0;
 
 /// A mirror sphere at A and a matte red sphere at B.
-fn two_spheres() -> Geometry {
+fn two_spheres() -> RenderScene {
     let at = |c: Vec3, r: f32| {
         primitives::sphere(128)
             .transformed(&(Mat4::from_translation(c) * Mat4::from_scale(Vec3::splat(r))))
@@ -43,20 +63,10 @@ fn two_spheres() -> Geometry {
         mirror: false,
         ..Material::default()
     };
-    Geometry::new(
-        vec![
-            Object {
-                mesh: at(A, RA),
-                material: Material::default(),
-            },
-            Object {
-                mesh: at(B, RB),
-                material: red,
-            },
-        ],
-        |k| format!("sphere {k}"),
-    )
-    .unwrap()
+    scene_of(vec![
+        ("sphere 0".into(), at(A, RA), Material::default()),
+        ("sphere 1".into(), at(B, RB), red),
+    ])
 }
 
 fn camera() -> Camera {
@@ -118,7 +128,7 @@ fn analytic_mask(cam: &Camera) -> Vec<(usize, bool, f64)> {
     out
 }
 
-fn render_with(geo: &Geometry, e: &Environment, mapping: Mapping, probes: bool) -> Image {
+fn render_with(geo: &RenderScene, e: &Environment, mapping: Mapping, probes: bool) -> Image {
     let opts = RenderOptions {
         mapping,
         probe_at_centre: probes,
@@ -188,7 +198,7 @@ fn a_probe_from_the_centre_brings_back_the_other_sphere() {
 #[test]
 fn probe_of_an_empty_scene_is_the_converted_environment() {
     let e = env();
-    let geo = Geometry::new(Vec::new(), |_| String::new()).unwrap();
+    let geo = scene_of(Vec::new());
     for (to, size) in [
         (Projection::Cube, 128),
         (Projection::Sphere, 512),
@@ -240,16 +250,21 @@ fn probe_inside_a_box_sees_the_walls() {
     let objects = place
         .iter()
         .zip(colours)
-        .map(|(m, c)| Object {
-            mesh: primitives::plane().transformed(m),
-            material: Material {
+        .enumerate()
+        .map(|(k, (m, c))| {
+            let material = Material {
                 base_color: c.extend(1.0),
                 mirror: false,
                 ..Material::default()
-            },
+            };
+            (
+                format!("wall {k}"),
+                primitives::plane().transformed(m),
+                material,
+            )
         })
         .collect();
-    let geo = Geometry::new(objects, |k| format!("wall {k}")).unwrap();
+    let geo = scene_of(objects);
     let at = Vec3::new(1.0, 2.0, -0.5);
     let n = 32;
     let p = probe(&geo, &env(), &spec(at, Projection::Cube, n, 1), &|_| {});
@@ -297,7 +312,7 @@ fn probe_inside_a_box_sees_the_walls() {
 
 #[test]
 fn disc_probes_leave_the_outside_empty() {
-    let geo = Geometry::new(Vec::new(), |_| String::new()).unwrap();
+    let geo = scene_of(Vec::new());
     let p = probe(
         &geo,
         &env(),

@@ -1,6 +1,7 @@
 //! Opening a headless GPU device, and what stops GPU work ([`GpuError`]).
 
 use mirrorball_core::Projection;
+use mirrorball_scene::Mapping;
 use thiserror::Error;
 
 /// What stops GPU work.
@@ -62,6 +63,12 @@ pub enum GpuError {
         /// The device's limit in the same unit.
         limit: u32,
     },
+    /// A mapping the GPU renderer does not draw (ray tracing).
+    #[error("the GPU renderer draws sphere, cube, dynamic-cube, direct and matcap mapping, not {mapping}")]
+    Unsupported {
+        /// The mapping asked for.
+        mapping: Mapping,
+    },
     /// A sample count other than 1 or 4.
     #[error("MSAA takes 1 or 4 samples per pixel, not {0}")]
     BadSamples(u32),
@@ -100,6 +107,7 @@ impl GpuError {
                 | GpuError::TooLarge { .. }
                 | GpuError::BadSamples(_)
                 | GpuError::WrongMapCount { .. }
+                | GpuError::Unsupported { .. }
         )
     }
 }

@@ -2,23 +2,12 @@
 //! [`render_each`] (a picture as an [`Image`]), [`dynamic_cubes`] (the mirrors' cube maps) and
 //! [`sphere_map_for`] (a sphere map for a view).
 
+use crate::renderer::{Lookup, PassOptions};
 use crate::upload::expect_projection;
-use crate::{
-    FrameOptions, Gpu, GpuError, GpuMapping, GpuRenderOptions, RenderTarget, SceneRenderer,
-};
+use crate::{Gpu, GpuError, GpuRenderOptions, RenderTarget, SceneRenderer};
+use glam::Mat3;
 use mirrorball_core::{EnvMap, Image, Projection};
 use mirrorball_scene::{Camera, Material, Mesh};
-
-/// The mapping's name in messages.
-fn mapping_name(mapping: GpuMapping) -> &'static str {
-    match mapping {
-        GpuMapping::Sphere => "sphere mapping",
-        GpuMapping::Cube => "cube mapping",
-        GpuMapping::CubeEyeSpace => "eye-space cube mapping",
-        GpuMapping::Direct => "direct mapping",
-        GpuMapping::Matcap => "matcap mapping",
-    }
-}
 
 /// Draws `objects` (world-space meshes and their materials) seen by `camera`, reflecting `env`:
 /// an eye-space sphere map made for the camera, or a world-space cube map. Pixels no object
@@ -47,25 +36,21 @@ pub fn render_each(
     opts: &GpuRenderOptions,
 ) -> Result<Image, GpuError> {
     assert_eq!(envs.len(), objects.len(), "one map per object");
-    let want = match opts.mapping {
-        GpuMapping::Sphere => Projection::Sphere,
-        GpuMapping::Cube | GpuMapping::CubeEyeSpace => Projection::Cube,
-        GpuMapping::Direct => Projection::LatLong,
-        GpuMapping::Matcap => Projection::Sphere,
-    };
-    let fits = |e: &EnvMap| match opts.mapping {
-        GpuMapping::Matcap => e.projection() != Projection::Cube,
+    let lookup = Lookup::of(opts.mapping, opts.cube_eye_space)?;
+    let want = lookup.projection();
+    let fits = |e: &EnvMap| match lookup {
+        Lookup::Matcap => e.projection() != Projection::Cube,
         _ => e.projection() == want,
     };
     if let Some(env) = envs.iter().find(|e| !fits(e)) {
         return Err(GpuError::WrongProjection {
-            what: mapping_name(opts.mapping),
+            what: lookup.name(),
             want,
             got: env.projection(),
         });
     }
     let target = RenderTarget::new(gpu, camera.width, camera.height, opts.msaa)?;
-    let mut r = SceneRenderer::new(gpu, objects)?;
+    let mut r = SceneRenderer::from_objects(gpu, objects)?;
     if let Some(s) = sky {
         r.set_environment(gpu, s)?;
     }
@@ -87,8 +72,8 @@ pub fn render_each(
         &mut encoder,
         &target,
         camera,
-        &FrameOptions {
-            mapping: opts.mapping,
+        &PassOptions {
+            mapping: lookup,
             per_vertex: opts.per_vertex,
             sky: sky.is_some(),
             background: opts.background,
@@ -108,7 +93,7 @@ pub fn dynamic_cubes(
     size: u32,
     per_vertex: bool,
 ) -> Result<Vec<EnvMap>, GpuError> {
-    let mut r = SceneRenderer::new(gpu, objects)?;
+    let mut r = SceneRenderer::from_objects(gpu, objects)?;
     r.set_environment(gpu, env)?;
     let mut encoder = gpu
         .device
@@ -133,23 +118,24 @@ pub fn dynamic_cubes(
     Ok(out)
 }
 
-/// The sphere map of `cube` (a world-space cube map) for `camera`'s orientation, `size` texels
-/// square, made on the GPU (see [`SceneRenderer::draw_sphere_map`]).
+/// The sphere map of `cube` (a world-space cube map) for the view turned by `world_from_eye`
+/// (a rotation), `size` texels square, made on the GPU (see
+/// [`SceneRenderer::draw_sphere_map`]).
 pub fn sphere_map_for(
     gpu: &Gpu,
     cube: &EnvMap,
-    camera: &Camera,
+    world_from_eye: Mat3,
     size: u32,
 ) -> Result<EnvMap, GpuError> {
     expect_projection(cube, Projection::Cube, "a sphere map for a view")?;
-    let mut r = SceneRenderer::new(gpu, &[])?;
+    let mut r = SceneRenderer::from_objects(gpu, &[])?;
     r.set_environment(gpu, cube)?;
     let mut encoder = gpu
         .device
         .create_command_encoder(&wgpu::CommandEncoderDescriptor {
             label: Some("mirrorball sphere map"),
         });
-    r.draw_sphere_map(gpu, &mut encoder, camera, size)?;
+    r.draw_sphere_map(gpu, &mut encoder, world_from_eye, size)?;
     gpu.queue.submit([encoder.finish()]);
     Ok(r.read_sphere_map(gpu)?.expect("made"))
 }

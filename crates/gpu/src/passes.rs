@@ -4,10 +4,10 @@
 //! read-backs.
 
 use crate::pipelines::{Cull, PipelineKey};
-use crate::renderer::SceneRenderer;
+use crate::renderer::{Lookup, PassOptions, SceneRenderer};
 use crate::target::{read_texture, Attachments};
 use crate::upload::{map_format, pass_texture, view};
-use crate::{FrameOptions, Gpu, GpuError, GpuMapping, RenderTarget};
+use crate::{Gpu, GpuError, RenderTarget};
 use glam::{Mat3, Mat4, Vec3, Vec4};
 use mirrorball_core::{EnvMap, Image, Projection};
 use mirrorball_scene::{Aabb, Camera};
@@ -48,16 +48,16 @@ impl CameraUniforms {
         }
     }
 
-    /// The pass making a sphere map for `camera`: the shader reads the world-from-eye rotation
-    /// in place of the world-from-clip matrix.
-    fn sphere_map(camera: &Camera) -> CameraUniforms {
+    /// The pass making a sphere map for the view turned by `world_from_eye`: the shader reads
+    /// the rotation in place of the world-from-clip matrix.
+    fn sphere_map(world_from_eye: Mat3) -> CameraUniforms {
         CameraUniforms {
             model_view: Mat4::IDENTITY.to_cols_array_2d(),
             pvm: Mat4::IDENTITY.to_cols_array_2d(),
             normal: Mat4::IDENTITY.to_cols_array_2d(),
             view: Mat4::IDENTITY.to_cols_array_2d(),
             view_inverse: Mat4::IDENTITY.to_cols_array_2d(),
-            world_from_clip: camera.world_from_eye().to_cols_array_2d(),
+            world_from_clip: Mat4::from_mat3(world_from_eye).to_cols_array_2d(),
             eye: [0.0; 4],
         }
     }
@@ -225,7 +225,7 @@ impl SceneRenderer {
         &self,
         gpu: &Gpu,
         k: usize,
-        opts: &FrameOptions,
+        opts: &PassOptions,
         own: bool,
     ) -> Result<wgpu::BindGroup, GpuError> {
         let o = &self.objects[k];
@@ -233,25 +233,25 @@ impl SceneRenderer {
         let (maps, white) = (&self.maps, &self.fallbacks);
         let missing = |user, map| GpuError::MissingMap { user, map };
         let (sphere, cube) = match opts.mapping {
-            GpuMapping::Sphere => {
+            Lookup::Sphere => {
                 let s = own
                     .or(maps.sphere.as_ref())
                     .ok_or_else(|| missing("sphere mapping", "a sphere map"))?;
                 (s, &white.white_cube)
             }
-            GpuMapping::Cube | GpuMapping::CubeEyeSpace => {
+            Lookup::Cube | Lookup::CubeEyeSpace => {
                 let c = own
                     .or(maps.env.as_ref())
                     .ok_or_else(|| missing("cube mapping", "a cube map"))?;
                 (&white.white, c)
             }
-            GpuMapping::Direct => {
+            Lookup::Direct => {
                 let s = own
                     .or(maps.latlong.as_ref())
                     .ok_or_else(|| missing("direct mapping", "a lat-long map"))?;
                 (s, &white.white_cube)
             }
-            GpuMapping::Matcap => {
+            Lookup::Matcap => {
                 let s = own
                     .or(maps.matcap.as_ref())
                     .ok_or_else(|| missing("matcap mapping", "a matcap image"))?;
@@ -302,7 +302,7 @@ impl SceneRenderer {
         gpu: &Gpu,
         target: &Attachments<'_>,
         camera: &Camera,
-        opts: &FrameOptions,
+        opts: &PassOptions,
         skip: Option<usize>,
     ) -> Result<Vec<(usize, usize, wgpu::BindGroup)>, GpuError> {
         let flip_x = skip.is_some();
@@ -339,7 +339,7 @@ impl SceneRenderer {
         encoder: &mut wgpu::CommandEncoder,
         target: &Attachments<'_>,
         camera: &Camera,
-        opts: &FrameOptions,
+        opts: &PassOptions,
         cube_face_of: Option<usize>,
     ) -> Result<(), GpuError> {
         let bounds = match cube_face_of {
@@ -383,14 +383,14 @@ impl SceneRenderer {
         Ok(())
     }
 
-    /// Records a frame seen by `camera` into `target`.
-    pub fn draw(
+    /// Records a pass seen by `camera` into `target`.
+    pub(crate) fn draw(
         &mut self,
         gpu: &Gpu,
         encoder: &mut wgpu::CommandEncoder,
         target: &RenderTarget,
         camera: &Camera,
-        opts: &FrameOptions,
+        opts: &PassOptions,
     ) -> Result<(), GpuError> {
         self.pass(gpu, encoder, &target.attachments(), camera, opts, None)
     }
@@ -428,8 +428,8 @@ impl SceneRenderer {
             );
             self.maps.dynamic_depth = Some((view(&depth, false), size));
         }
-        let opts = FrameOptions {
-            mapping: GpuMapping::Cube,
+        let opts = PassOptions {
+            mapping: Lookup::Cube,
             per_vertex,
             sky: true,
             background: None,
@@ -464,14 +464,14 @@ impl SceneRenderer {
         Ok(())
     }
 
-    /// Records the sphere map of the environment's cube map for `camera`'s orientation,
-    /// `size` texels square, by a pass applying the inverse of the sphere-map formula to every
-    /// texel; sphere mapping then reads it (sphere mapping stays right when the camera turns).
+    /// Records the sphere map of the environment's cube map for the view turned by
+    /// `world_from_eye` (a rotation), `size` texels square, by a pass applying the inverse of
+    /// the sphere-map formula to every texel; sphere mapping then reads it.
     pub fn draw_sphere_map(
         &mut self,
         gpu: &Gpu,
         encoder: &mut wgpu::CommandEncoder,
-        camera: &Camera,
+        world_from_eye: Mat3,
         size: u32,
     ) -> Result<(), GpuError> {
         let max = gpu.device.limits().max_texture_dimension_2d;
@@ -504,7 +504,7 @@ impl SceneRenderer {
         }
         let offset = self
             .cameras
-            .push(gpu, &CameraUniforms::sphere_map(camera))?;
+            .push(gpu, &CameraUniforms::sphere_map(world_from_eye))?;
         let camera_bind = self.cameras.bind(gpu, &self.layouts.camera);
         let target = self.maps.generated_sphere.as_ref().expect("made").1.clone();
         {
@@ -530,6 +530,7 @@ impl SceneRenderer {
             pass.draw(0..3, 0..1);
         }
         self.maps.sphere = Some(target);
+        self.maps.sphere_for = Some((world_from_eye, size));
         Ok(())
     }
 

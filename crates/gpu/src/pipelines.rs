@@ -4,7 +4,8 @@
 //! map made from the cube map), each made on first use.
 
 use crate::bindings::Layouts;
-use crate::{Gpu, GpuMapping};
+use crate::renderer::Lookup;
+use crate::Gpu;
 use mirrorball_scene::{Blend, Material};
 
 /// How an object's colour is made, fixed per shader variant.
@@ -54,15 +55,15 @@ impl Shading {
     }
 }
 
-impl GpuMapping {
+impl Lookup {
     /// The shader variant's preprocessor defines.
     fn defines(self, per_vertex: bool) -> Vec<(&'static str, &'static str)> {
         let mut d = match self {
-            GpuMapping::Sphere => vec![("SPHERE", "1")],
-            GpuMapping::Cube => vec![],
-            GpuMapping::CubeEyeSpace => vec![("CUBE_EYE", "1")],
-            GpuMapping::Direct => vec![("DIRECT", "1")],
-            GpuMapping::Matcap => vec![("MATCAP", "1")],
+            Lookup::Sphere => vec![("SPHERE", "1")],
+            Lookup::Cube => vec![],
+            Lookup::CubeEyeSpace => vec![("CUBE_EYE", "1")],
+            Lookup::Direct => vec![("DIRECT", "1")],
+            Lookup::Matcap => vec![("MATCAP", "1")],
         };
         if per_vertex {
             d.push(("PER_VERTEX", "1"));
@@ -95,7 +96,7 @@ pub(crate) struct Vertex {
 }
 
 /// A compiled pair of reflect shaders: mapping, per vertex, shading, 16-bit target.
-type ShaderVariant = (GpuMapping, bool, Shading, bool);
+type ShaderVariant = (Lookup, bool, Shading, bool);
 
 /// What a reflect pipeline is made for.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -105,7 +106,7 @@ pub(crate) struct PipelineKey {
     /// Its samples per pixel.
     pub(crate) samples: u32,
     /// The lookup.
-    pub(crate) mapping: GpuMapping,
+    pub(crate) mapping: Lookup,
     /// Reflections per vertex.
     pub(crate) per_vertex: bool,
     /// The object's colour.

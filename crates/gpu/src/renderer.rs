@@ -15,14 +15,14 @@ use crate::passes::CameraSlots;
 use crate::pipelines::{Pipelines, Shading, Vertex};
 use crate::upload::{expect_projection, upload_base_texture, upload_map, view};
 use crate::{Gpu, GpuError};
-use glam::Vec3;
-use mirrorball_core::{EnvMap, Projection};
-use mirrorball_scene::{Aabb, Blend, Material, Mesh};
+use glam::{Mat3, Vec3};
+use mirrorball_core::{EnvMap, Environment, Projection};
+use mirrorball_scene::{Aabb, Blend, Mapping, Material, Mesh, RenderScene};
 use wgpu::util::DeviceExt;
 
-/// How reflections are looked up on the GPU.
+/// The lookup a reflect shader variant makes (see `shaders/reflect.frag`).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum GpuMapping {
+pub(crate) enum Lookup {
     /// The eye-space reflection into a sphere map.
     Sphere,
     /// The world-space reflection into a cube map (the camera position from the view matrix).
@@ -37,11 +37,49 @@ pub enum GpuMapping {
     Matcap,
 }
 
+impl Lookup {
+    /// The lookup that draws `mapping` (the eye-space variant of cube mapping where
+    /// `cube_eye_space`); ray tracing is not drawn on the GPU.
+    pub(crate) fn of(mapping: Mapping, cube_eye_space: bool) -> Result<Lookup, GpuError> {
+        Ok(match mapping {
+            Mapping::Sphere => Lookup::Sphere,
+            Mapping::Cube | Mapping::DynamicCube if cube_eye_space => Lookup::CubeEyeSpace,
+            Mapping::Cube | Mapping::DynamicCube => Lookup::Cube,
+            Mapping::Direct => Lookup::Direct,
+            Mapping::Matcap => Lookup::Matcap,
+            Mapping::Raytrace => return Err(GpuError::Unsupported { mapping }),
+        })
+    }
+
+    /// The projection of the map the lookup reads (any square 2D map for a matcap).
+    pub(crate) fn projection(self) -> Projection {
+        match self {
+            Lookup::Sphere | Lookup::Matcap => Projection::Sphere,
+            Lookup::Cube | Lookup::CubeEyeSpace => Projection::Cube,
+            Lookup::Direct => Projection::LatLong,
+        }
+    }
+
+    /// Its name in messages.
+    pub(crate) fn name(self) -> &'static str {
+        match self {
+            Lookup::Sphere => "sphere mapping",
+            Lookup::Cube => "cube mapping",
+            Lookup::CubeEyeSpace => "eye-space cube mapping",
+            Lookup::Direct => "direct mapping",
+            Lookup::Matcap => "matcap mapping",
+        }
+    }
+}
+
 /// Options of [`render`](crate::render).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct GpuRenderOptions {
-    /// The lookup.
-    pub mapping: GpuMapping,
+    /// The lookup: sphere, cube, direct or matcap mapping.
+    pub mapping: Mapping,
+    /// With cube mapping: the reflection computed in eye space and turned to world space, as
+    /// the lecture's first cube-mapping shader does.
+    pub cube_eye_space: bool,
     /// Reflections per vertex (the seed's shaders) instead of per pixel.
     pub per_vertex: bool,
     /// What the pixels that miss every object show (linear colour); `None` leaves them
@@ -55,7 +93,8 @@ pub struct GpuRenderOptions {
 impl Default for GpuRenderOptions {
     fn default() -> Self {
         GpuRenderOptions {
-            mapping: GpuMapping::Cube,
+            mapping: Mapping::Cube,
+            cube_eye_space: false,
             per_vertex: false,
             background: None,
             msaa: 1,
@@ -63,18 +102,70 @@ impl Default for GpuRenderOptions {
     }
 }
 
-/// What one frame of a [`SceneRenderer`] draws.
+/// Which sphere map sphere mapping reads in a frame.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum SphereMap {
+    /// Made on the GPU for the frame's camera, again whenever the camera turns (`size` texels
+    /// square): sphere mapping stays right from every view.
+    PerView {
+        /// Edge of the sphere map.
+        size: u32,
+    },
+    /// Made once for the first frame's camera and kept however the camera turns: shows how a
+    /// sphere map goes stale.
+    Frozen {
+        /// Edge of the sphere map.
+        size: u32,
+    },
+    /// Made for the view turned by `world_from_eye` (a rotation), whatever the camera.
+    ForView {
+        /// The view's world-from-eye rotation.
+        world_from_eye: Mat3,
+        /// Edge of the sphere map.
+        size: u32,
+    },
+    /// The one given with [`SceneRenderer::set_sphere_map`].
+    Given,
+}
+
+/// What one frame of [`SceneRenderer::frame`] draws.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct FrameOptions {
-    /// The lookup.
-    pub mapping: GpuMapping,
+    /// The lookup: sphere, cube, dynamic-cube, direct or matcap mapping.
+    pub mapping: Mapping,
+    /// With cube and dynamic-cube mapping: the reflection computed in eye space and turned to
+    /// world space, as the lecture's first cube-mapping shader does.
+    pub cube_eye_space: bool,
     /// Reflections per vertex instead of per pixel.
     pub per_vertex: bool,
+    /// Which sphere map sphere mapping reads.
+    pub sphere: SphereMap,
+    /// Face edge of the dynamic cube maps, drawn every frame with dynamic-cube mapping.
+    pub dynamic_size: u32,
+    /// `None`: the environment's cube map behind the objects (a skybox); else the target is
+    /// cleared to this linear colour.
+    pub background: Option<Vec3>,
+}
+
+impl FrameOptions {
+    /// `Ok` when the GPU renderer draws the options' mapping.
+    pub fn check(&self) -> Result<(), GpuError> {
+        Lookup::of(self.mapping, self.cube_eye_space).map(|_| ())
+    }
+}
+
+/// What one pass draws.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub(crate) struct PassOptions {
+    /// The lookup.
+    pub(crate) mapping: Lookup,
+    /// Reflections per vertex instead of per pixel.
+    pub(crate) per_vertex: bool,
     /// Draw the environment's cube map behind the objects (needs
     /// [`SceneRenderer::set_environment`]); otherwise the target is cleared to `background`.
-    pub sky: bool,
+    pub(crate) sky: bool,
     /// The clear colour (linear); `None` clears to transparent black.
-    pub background: Option<Vec3>,
+    pub(crate) background: Option<Vec3>,
 }
 
 /// What the reflect shaders read of a material.
@@ -171,52 +262,12 @@ impl Object {
             mirror: material.mirror,
             shading: Shading::of(material),
             bounds: mesh.bounds(),
-            closed: closed_outward(mesh),
+            closed: mesh.is_closed_outward(),
             base,
             own: None,
             dynamic: None,
         }))
     }
-}
-
-/// Whether the triangles close a volume with every edge shared by two triangles that run it
-/// in opposite directions, wound counter-clockwise seen from outside (positive volume).
-fn closed_outward(mesh: &Mesh) -> bool {
-    use std::collections::HashMap;
-    // vertices at the same position (to a millionth of the mesh's size) are one: the seams of
-    // uv maps, poles
-    let b = mesh.bounds();
-    let scale = 1e6 / b.extent().max_element().max(f32::MIN_POSITIVE);
-    let mut ids: HashMap<[i64; 3], u32> = HashMap::with_capacity(mesh.positions.len());
-    let welded: Vec<u32> = mesh
-        .positions
-        .iter()
-        .map(|p| {
-            let n = ids.len() as u32;
-            let q = ((*p - b.min) * scale).round().as_i64vec3().to_array();
-            *ids.entry(q).or_insert(n)
-        })
-        .collect();
-    let mut edges: HashMap<(u32, u32), i32> = HashMap::with_capacity(mesh.indices.len() * 3);
-    let mut volume = 0.0f64;
-    for t in &mesh.indices {
-        let w = t.map(|i| welded.get(i as usize).copied().unwrap_or(u32::MAX));
-        if w.contains(&u32::MAX) {
-            return false;
-        }
-        if w[0] == w[1] || w[1] == w[2] || w[2] == w[0] {
-            // a degenerate triangle covers nothing
-            continue;
-        }
-        for k in 0..3 {
-            let (a, b) = (w[k], w[(k + 1) % 3]);
-            *edges.entry((a.min(b), a.max(b))).or_default() += if a < b { 1 } else { -1 };
-        }
-        let p = |i: u32| mesh.positions[i as usize].as_dvec3();
-        volume += p(t[0]).dot(p(t[1]).cross(p(t[2])));
-    }
-    // every undirected edge used once each way (a welded, consistently wound surface)
-    edges.values().all(|&n| n == 0) && volume > 0.0
 }
 
 /// The maps the objects and the sky read, given or drawn, and the textures drawn into to make
@@ -238,6 +289,11 @@ pub(crate) struct Maps {
     pub(crate) generated_sphere: Option<(wgpu::Texture, wgpu::TextureView, u32)>,
     /// The depth buffer of the dynamic cube maps' faces, and its size.
     pub(crate) dynamic_depth: Option<(wgpu::TextureView, u32)>,
+    /// The world-from-eye rotation and size the sphere map was made for (`None` for one given).
+    pub(crate) sphere_for: Option<(Mat3, u32)>,
+    /// The environment placed with [`SceneRenderer::place_environment`] and its cube size:
+    /// what the lat-long map of direct mapping and the matcap are made from when first needed.
+    pub(crate) placed: Option<(Environment, u32)>,
 }
 
 /// A scene kept on the GPU, drawn frame after frame (see the module's documentation).
@@ -261,9 +317,33 @@ pub struct SceneRenderer {
 }
 
 impl SceneRenderer {
+    /// Uploads the objects of `scene` (world-space meshes and their materials) and makes the
+    /// layouts and samplers; the environment comes with [`Self::place_environment`].
+    pub fn new(gpu: &Gpu, scene: &RenderScene) -> Result<SceneRenderer, GpuError> {
+        let objects: Vec<_> = (0..scene.len() as u32)
+            .map(|k| (scene.mesh(k), scene.material(k)))
+            .collect();
+        Self::from_objects(gpu, &objects)
+    }
+
+    /// The objects of `scene` and its environment, with a cube map of `cube_size` texels a
+    /// face: ready for [`Self::frame`].
+    pub fn for_scene(
+        gpu: &Gpu,
+        scene: &RenderScene,
+        cube_size: u32,
+    ) -> Result<SceneRenderer, GpuError> {
+        let mut r = Self::new(gpu, scene)?;
+        r.place_environment(gpu, &scene.environment, cube_size)?;
+        Ok(r)
+    }
+
     /// Uploads `objects` (world-space meshes and their materials; meshes without faces are
-    /// skipped) and compiles the shaders.
-    pub fn new(gpu: &Gpu, objects: &[(&Mesh, &Material)]) -> Result<SceneRenderer, GpuError> {
+    /// skipped) and makes the layouts and samplers.
+    pub fn from_objects(
+        gpu: &Gpu,
+        objects: &[(&Mesh, &Material)],
+    ) -> Result<SceneRenderer, GpuError> {
         let layouts = Layouts::new(gpu);
         let pipelines = Pipelines::new(gpu);
         // a frame: the sphere map, six faces per mirror, the picture
@@ -336,6 +416,30 @@ impl SceneRenderer {
         Ok(())
     }
 
+    /// Places `env` in the scene: its world-space cube map of `cube_size` texels a face
+    /// becomes the environment ([`Self::set_environment`]); the lat-long map of direct mapping
+    /// and the matcap are made from it when a frame first needs them.
+    pub fn place_environment(
+        &mut self,
+        gpu: &Gpu,
+        env: &Environment,
+        cube_size: u32,
+    ) -> Result<(), GpuError> {
+        let max = gpu.device.limits().max_texture_dimension_2d;
+        if cube_size == 0 || cube_size > max {
+            return Err(GpuError::TooLarge {
+                what: "the environment's cube map".into(),
+                size: format!("{cube_size} texels a face"),
+                limit: max,
+            });
+        }
+        self.set_environment(gpu, &env.cube_map(cube_size))?;
+        self.maps.latlong = None;
+        self.maps.matcap = None;
+        self.maps.placed = Some((env.clone(), cube_size));
+        Ok(())
+    }
+
     /// A sphere map for sphere mapping, made elsewhere (it is used as it is whatever the view).
     pub fn set_sphere_map(&mut self, gpu: &Gpu, sphere: &EnvMap) -> Result<(), GpuError> {
         expect_projection(sphere, Projection::Sphere, "sphere mapping")?;
@@ -343,6 +447,7 @@ impl SceneRenderer {
             &upload_map(gpu, sphere, "mirrorball sphere map")?,
             false,
         ));
+        self.maps.sphere_for = None;
         Ok(())
     }
 
@@ -412,28 +517,5 @@ impl SceneRenderer {
         for o in &mut self.objects {
             o.own = None;
         }
-    }
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-    use mirrorball_scene::primitives;
-
-    #[test]
-    fn closed_meshes_are_told_from_open_ones() {
-        assert!(closed_outward(&primitives::sphere(16)));
-        assert!(closed_outward(&primitives::cube()));
-        assert!(!closed_outward(&primitives::plane()));
-        // turned inside out: the volume is negative
-        let mut inside_out = primitives::sphere(16);
-        for t in &mut inside_out.indices {
-            t.swap(1, 2);
-        }
-        assert!(!closed_outward(&inside_out));
-        // a hole
-        let mut holed = primitives::sphere(16);
-        holed.indices.remove(100);
-        assert!(!closed_outward(&holed));
     }
 }

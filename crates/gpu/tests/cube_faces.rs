@@ -8,6 +8,7 @@
 use glam::{DVec3, Vec3, Vec4};
 use mirrorball_core::{EnvMap, Image, Projection, TexCoord};
 use mirrorball_gpu::{CubeSampler, Gpu};
+use mirrorball_testkit::Rng;
 
 fn gpu() -> Option<Gpu> {
     match Gpu::new() {
@@ -29,18 +30,6 @@ fn labelled(n: u32) -> EnvMap {
         Image::from_fn(n, n, |i, j| Vec4::new(f as f32, i as f32, j as f32, 1.0))
     });
     EnvMap::from_faces(&faces).unwrap()
-}
-
-/// SplitMix64 in [0, 1).
-struct Rng(u64);
-impl Rng {
-    fn next(&mut self) -> f64 {
-        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        ((z ^ (z >> 31)) >> 11) as f64 / (1u64 << 53) as f64
-    }
 }
 
 #[test]

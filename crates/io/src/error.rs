@@ -155,8 +155,7 @@ pub enum IoError {
     },
     /// The file declares more texels than the limit allows; nothing was allocated for them.
     #[error(
-        "{}: declares {width}x{height} texels ({}), over the limit of {limit} \
-         (raise it with --max-texels)",
+        "{}: declares {width}x{height} texels ({}), over the limit of {limit}",
         path.display(),
         count(*width, *height)
     )]
@@ -203,6 +202,42 @@ pub enum IoError {
         /// What to change.
         message: String,
     },
+    /// Decoding the file needs more memory than the texel limit allows.
+    #[error("{}: decoding needs more memory than the limit allows ({message})", path.display())]
+    DecodeLimit {
+        /// The file.
+        path: PathBuf,
+        /// What the decoder said.
+        message: String,
+    },
+    /// The layout of an image cannot be told from its shape and none was named.
+    #[error(
+        "{}: {}",
+        path.display(),
+        if width == height {
+            format!("a square {width}x{height} image may be a sphere, angular or octahedral map; its layout must be named")
+        } else {
+            format!("cannot tell the layout of a {width}x{height} image (lat-long is 2:1, crosses 4:3 or 3:4, strips 6:1 or 1:6); its layout must be named")
+        }
+    )]
+    UnknownLayout {
+        /// The file.
+        path: PathBuf,
+        /// Its width.
+        width: u32,
+        /// Its height.
+        height: u32,
+    },
+    /// The map holds NaN or infinite texels, which would spread into every output.
+    #[error("{}: {nan} texels are NaN and {inf} are infinite", path.display())]
+    NonFinite {
+        /// The file.
+        path: PathBuf,
+        /// NaN texels.
+        nan: u64,
+        /// Infinite texels.
+        inf: u64,
+    },
     /// An output would overwrite one of the inputs.
     #[error("{}: is also an input; refusing to overwrite it", path.display())]
     SameAsInput {
@@ -240,6 +275,9 @@ impl IoError {
             | IoError::UnknownFormat { path, .. }
             | IoError::Layout { path, .. }
             | IoError::Usage { path, .. }
+            | IoError::DecodeLimit { path, .. }
+            | IoError::UnknownLayout { path, .. }
+            | IoError::NonFinite { path, .. }
             | IoError::SameAsInput { path } => path,
         }
     }
@@ -298,12 +336,11 @@ mod tests {
     use super::*;
 
     #[test]
-    fn too_large_message_names_path_count_and_flag() {
+    fn too_large_message_names_path_count_and_limit() {
         let e = IoError::check_size(Path::new("big.exr"), 100_000, 100_000, 1 << 28).unwrap_err();
         assert_eq!(
             e.to_string(),
-            "big.exr: declares 100000x100000 texels (1e10), over the limit of 268435456 \
-             (raise it with --max-texels)"
+            "big.exr: declares 100000x100000 texels (1e10), over the limit of 268435456"
         );
         assert!(e.is_bad_input());
         assert!(IoError::check_size(Path::new("a"), 1 << 14, 1 << 14, 1 << 28).is_ok());

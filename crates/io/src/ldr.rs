@@ -5,7 +5,7 @@
 //! decoded (from the PNG `IHDR` chunk, or the JPEG frame header), and the decoder runs with
 //! `image::Limits` whose allocation cap follows the same limit. Grey, grey-alpha, RGB and RGBA
 //! at 8 or 16 bits (palette PNGs expand to RGB or RGBA) become linear light through the exact
-//! sRGB curve (tables of every code, see [`crate::srgb`]); alpha is linear. Gamma and ICC
+//! sRGB curve (tables of every code, see `mirrorball_core::srgb`); alpha is linear. Gamma and ICC
 //! chunks are ignored: every file is taken as sRGB.
 //!
 //! Writing: colour goes through exposure, the tone map and the sRGB curve (see
@@ -13,12 +13,12 @@
 //! alpha and drops it.
 
 use crate::error::IoError;
-use crate::srgb;
 use crate::tonemap::{self, Tonemap};
 use glam::Vec4;
 use image::codecs::jpeg::{JpegDecoder, JpegEncoder};
 use image::codecs::png::{CompressionType, FilterType, PngDecoder, PngEncoder};
 use image::{ColorType, ExtendedColorType, ImageDecoder, ImageEncoder, ImageError, Limits};
+use mirrorball_core::srgb;
 use mirrorball_core::Image;
 use rayon::prelude::*;
 use std::io::{Cursor, Write};
@@ -50,10 +50,10 @@ fn decode_error(path: &Path, kind: &str, e: ImageError) -> IoError {
         ImageError::IoError(e) if e.kind() == std::io::ErrorKind::UnexpectedEof => {
             IoError::truncated(path, format!("the {kind} data ends early"))
         }
-        ImageError::Limits(e) => IoError::unsupported(
-            path,
-            format!("decoding needs more memory than the limit allows ({e}; raise it with --max-texels)"),
-        ),
+        ImageError::Limits(e) => IoError::DecodeLimit {
+            path: path.to_path_buf(),
+            message: e.to_string(),
+        },
         ImageError::Unsupported(e) => {
             IoError::unsupported(path, format!("unsupported {kind} file ({e})"))
         }

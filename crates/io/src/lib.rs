@@ -2,7 +2,7 @@
 //!
 //! - Formats: Radiance HDR (own RGBE codec, run-length and flat scanlines), OpenEXR (through
 //!   the `exr` crate), PNG and JPEG (through the `image` crate), 8 and 16 bits with the exact
-//!   sRGB curve. Pixel values in memory are linear-light `f32`; HDR and EXR files are linear,
+//!   sRGB curve (`mirrorball_core::srgb`). Pixel values in memory are linear-light `f32`; HDR and EXR files are linear,
 //!   PNG and JPEG files sRGB-encoded.
 //! - Layouts ([`Layout`]): lat-long, cube faces (six files through a `{face}` pattern, or the
 //!   `N` x `6N` stack), horizontal and vertical crosses and strips, sphere, angular and
@@ -28,14 +28,13 @@ mod ldr;
 mod openexr;
 mod read;
 mod rgbe;
-pub mod srgb;
 mod tonemap;
 mod write;
 
 pub use error::{IoError, LayoutError, UnknownName};
 pub use layout::{detect_layout, env_to_image, image_to_env, Layout};
 pub use openexr::ExrCompression;
-pub use read::{decode_image, expand_faces, read_env, read_image, ReadOptions};
+pub use read::{check_finite, decode_image, expand_faces, read_env, read_image, ReadOptions};
 pub use tonemap::Tonemap;
 pub use write::{
     check_output_not_input, format_from_path, write_env, write_image, Format, WriteOptions,

@@ -161,29 +161,41 @@ pub fn read_env(path: &str, opts: &ReadOptions) -> Result<EnvMap, IoError> {
     let (w, h) = (img.width(), img.height());
     let layout = match opts.layout.or_else(|| detect_layout(w, h)) {
         Some(l) => l,
-        None if w == h => {
-            return Err(IoError::usage(
-                p,
-                format!(
-                    "a square {w}x{h} image may be a sphere, angular or octahedral map; \
-                     name its layout with --from"
-                ),
-            ))
-        }
         None => {
-            return Err(IoError::usage(
-                p,
-                format!(
-                    "cannot tell the layout of a {w}x{h} image (lat-long is 2:1, crosses 4:3 or \
-                     3:4, strips 6:1 or 1:6); name it with --from"
-                ),
-            ))
+            return Err(IoError::UnknownLayout {
+                path: p.to_path_buf(),
+                width: w,
+                height: h,
+            })
         }
     };
     image_to_env(img, layout).map_err(|source| IoError::Layout {
         path: p.to_path_buf(),
         source,
     })
+}
+
+/// Counts the NaN and infinite texels of `map` (read from `path`): none gives the map back;
+/// some are refused ([`IoError::NonFinite`]) unless `replace`, which sets them to 0 and returns
+/// how many it replaced.
+pub fn check_finite(map: EnvMap, path: &str, replace: bool) -> Result<(EnvMap, u64), IoError> {
+    let (nan, inf) = map.base().count_non_finite();
+    if nan + inf == 0 {
+        return Ok((map, 0));
+    }
+    if !replace {
+        return Err(IoError::NonFinite {
+            path: PathBuf::from(path),
+            nan,
+            inf,
+        });
+    }
+    let projection = map.projection();
+    let mut base = map.into_base();
+    let n = base.replace_non_finite(0.0);
+    let map = EnvMap::new(projection, base)
+        .map_err(|e| IoError::corrupt(Path::new(path), e.to_string()))?;
+    Ok((map, n))
 }
 
 /// Reads six square faces of one size, in face order, as a cube map.

@@ -161,8 +161,7 @@ fn huge_declared_size_is_refused_before_allocating() {
     assert_eq!(
         e.to_string(),
         format!(
-            "{}: declares 100000x100000 texels (1e10), over the limit of 268435456 \
-             (raise it with --max-texels)",
+            "{}: declares 100000x100000 texels (1e10), over the limit of 268435456",
             path.display()
         )
     );

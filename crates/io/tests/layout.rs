@@ -331,7 +331,18 @@ fn single_files_detect_or_take_their_layout() {
     mirrorball_io::write_image(&Image::new(8, 8, Vec4::ONE), &sq, &opts).unwrap();
     let sq = sq.to_str().unwrap();
     let e = common::fails(read_env(sq, &ReadOptions::default()), "square");
-    assert!(e.to_string().contains("--from"), "{e}");
+    assert!(
+        matches!(
+            e,
+            mirrorball_io::IoError::UnknownLayout {
+                width: 8,
+                height: 8,
+                ..
+            }
+        ),
+        "{e}"
+    );
+    assert!(e.to_string().contains("layout must be named"), "{e}");
     assert!(e.to_string().starts_with(sq), "{e}");
     let as_sphere = ReadOptions {
         layout: Some(Layout::Sphere),

@@ -5,8 +5,8 @@ mod common;
 use glam::Vec4;
 use image::codecs::png::PngEncoder;
 use image::{ExtendedColorType, ImageDecoder, ImageEncoder};
+use mirrorball_core::srgb;
 use mirrorball_core::Image;
-use mirrorball_io::srgb;
 use mirrorball_io::{read_image, write_image, IoError, Tonemap, WriteOptions};
 use std::path::Path;
 

@@ -478,40 +478,22 @@ mod tests {
         best
     }
 
-    /// A deterministic pseudo-random generator (xorshift), so the test rays never change.
-    struct Rng(u64);
-    impl Rng {
-        fn next(&mut self) -> f32 {
-            self.0 ^= self.0 << 13;
-            self.0 ^= self.0 >> 7;
-            self.0 ^= self.0 << 17;
-            (self.0 >> 40) as f32 / (1u64 << 24) as f32
-        }
-        fn dir(&mut self) -> Vec3 {
-            loop {
-                let v = Vec3::new(self.next(), self.next(), self.next()) * 2.0 - 1.0;
-                if v.length_squared() > 1e-4 && v.length_squared() <= 1.0 {
-                    return v.normalize();
-                }
-            }
-        }
-    }
-
     #[test]
     fn bvh_hits_equal_brute_force_on_the_teapot() {
         let mesh = primitives::builtin_mesh("teapot:6").unwrap().unwrap();
         let bvh = Bvh::from_meshes(&[&mesh]);
         assert_eq!(bvh.triangle_count(), mesh.triangle_count());
-        let mut rng = Rng(0x9e3779b97f4a7c15);
+        let mut rng = mirrorball_testkit::Rng::new(0x9e3779b97f4a7c15);
+        let mut dir = || rng.dir().as_vec3();
         let (mut hits, mut occluded) = (0, 0);
         for k in 0..1000 {
             // Half the rays start outside and aim at the teapot, half start inside it.
             let ray = if k % 2 == 0 {
-                let o = rng.dir() * 2.5;
-                let aim = (rng.dir() * 0.5 - o).normalize();
+                let o = dir() * 2.5;
+                let aim = (dir() * 0.5 - o).normalize();
                 Ray::new(o, aim)
             } else {
-                Ray::new(rng.dir() * 0.1, rng.dir())
+                Ray::new(dir() * 0.1, dir())
             };
             let expect = brute(&mesh, &ray, 1e-4, f32::INFINITY);
             let got = bvh.intersect(&ray, 1e-4, f32::INFINITY);

@@ -98,6 +98,23 @@ pub enum SceneError {
         message: String,
     },
 
+    /// A scene whose objects have no triangles at all.
+    #[error("{name}: the scene has no faces to draw")]
+    EmptyScene {
+        /// The scene file, mesh file or built-in name.
+        name: String,
+    },
+
+    /// The environment map could not be read (the message names the file).
+    #[error("loading the environment {spec}: {source}")]
+    Environment {
+        /// The environment as named: a file, a `{face}` pattern.
+        spec: String,
+        /// What went wrong.
+        #[source]
+        source: mirrorball_io::IoError,
+    },
+
     /// A value in a scene that makes no sense (a camera whose eye is its target, a zero scale).
     #[error("{context}: {message}")]
     Invalid {

@@ -15,7 +15,10 @@
 //!   environment's reflection (`env`, `add:K`, `mix:K`, `multiply`), with a bilinear,
 //!   repeating base colour texture ([`texture`]).
 //! - [`Scene`]: objects, a camera and an environment, from a TOML scene file
-//!   (`SCENE_FORMAT.md`, [`scene_file`]) or from one mesh.
+//!   (`SCENE_FORMAT.md`, [`scene_file`]) or from one mesh; [`Scene::resolve`] applies
+//!   [`Overrides`] and makes the [`RenderScene`] every renderer draws: world-space meshes and
+//!   their BVH, materials, the camera and the placed environment.
+//! - [`Mapping`]: how a renderer looks reflections up (the lecture's mappings and ray tracing).
 //! - [`Bvh`]: a binned-SAH bounding volume hierarchy, 4 wide, for closest-hit and occlusion
 //!   rays ([`Hit`], [`Ray`]); [`SceneGeometry`] holds a scene in world space with its BVH and
 //!   interpolates normals and texture coordinates at a hit ([`Surface`]).
@@ -33,12 +36,14 @@ mod camera;
 mod error;
 mod geometry;
 pub mod gltf_file;
+mod mapping;
 mod material;
 mod mesh;
 mod model;
 pub mod obj;
 pub mod primitives;
 pub mod ray;
+mod render_scene;
 mod scene;
 pub mod scene_file;
 pub mod teapot;
@@ -51,9 +56,14 @@ pub use bvh_build::MAX_LEAF;
 pub use camera::{Camera, PrimaryRays};
 pub use error::SceneError;
 pub use geometry::{SceneGeometry, Surface};
+pub use mapping::Mapping;
 pub use material::{Blend, Material, ADD_DEFAULT, MIX_DEFAULT};
 pub use mesh::Mesh;
 pub use model::{load_mesh, load_model, Model, Part, MODEL_EXTENSIONS};
 pub use primitives::builtin_mesh;
 pub use ray::{Hit, Ray};
-pub use scene::{Environment, Object, Scene};
+pub use render_scene::{
+    builtin_map, load_environment, Overrides, RenderObject, RenderScene, DEFAULT_ENVIRONMENT,
+    DEFAULT_IMAGE_SIZE, FRAMING_FOV,
+};
+pub use scene::{Object, Scene, SceneEnvironment};

@@ -106,6 +106,47 @@ impl Mesh {
         Ok(())
     }
 
+    /// Whether the triangles close a volume: every edge shared by two triangles that run it in
+    /// opposite directions, wound counter-clockwise seen from outside (positive volume).
+    /// Vertices at the same position (to a millionth of the mesh's size) count as one, so uv
+    /// seams and poles do not open the surface. A renderer may cull the back faces of such a
+    /// mesh while the eye is outside it.
+    pub fn is_closed_outward(&self) -> bool {
+        use std::collections::HashMap;
+        let b = self.bounds();
+        let scale = 1e6 / b.extent().max_element().max(f32::MIN_POSITIVE);
+        let mut ids: HashMap<[i64; 3], u32> = HashMap::with_capacity(self.positions.len());
+        let welded: Vec<u32> = self
+            .positions
+            .iter()
+            .map(|p| {
+                let n = ids.len() as u32;
+                let q = ((*p - b.min) * scale).round().as_i64vec3().to_array();
+                *ids.entry(q).or_insert(n)
+            })
+            .collect();
+        let mut edges: HashMap<(u32, u32), i32> = HashMap::with_capacity(self.indices.len() * 3);
+        let mut volume = 0.0f64;
+        for t in &self.indices {
+            let w = t.map(|i| welded.get(i as usize).copied().unwrap_or(u32::MAX));
+            if w.contains(&u32::MAX) {
+                return false;
+            }
+            if w[0] == w[1] || w[1] == w[2] || w[2] == w[0] {
+                // a degenerate triangle covers nothing
+                continue;
+            }
+            for k in 0..3 {
+                let (a, b) = (w[k], w[(k + 1) % 3]);
+                *edges.entry((a.min(b), a.max(b))).or_default() += if a < b { 1 } else { -1 };
+            }
+            let p = |i: u32| self.positions[i as usize].as_dvec3();
+            volume += p(t[0]).dot(p(t[1]).cross(p(t[2])));
+        }
+        // every undirected edge used once each way (a welded, consistently wound surface)
+        edges.values().all(|&n| n == 0) && volume > 0.0
+    }
+
     /// Replaces the normals by smooth, area-weighted vertex normals: each vertex gets the
     /// normalised sum of the (unnormalised) cross products of the triangles around it, so a
     /// triangle counts in proportion to its area. A vertex that no triangle with area touches
@@ -196,6 +237,24 @@ impl Mesh {
 
 #[cfg(test)]
 mod tests {
+    #[test]
+    fn closed_meshes_are_told_from_open_ones() {
+        use crate::primitives;
+        assert!(primitives::sphere(16).is_closed_outward());
+        assert!(primitives::cube().is_closed_outward());
+        assert!(!primitives::plane().is_closed_outward());
+        // turned inside out: the volume is negative
+        let mut inside_out = primitives::sphere(16);
+        for t in &mut inside_out.indices {
+            t.swap(1, 2);
+        }
+        assert!(!inside_out.is_closed_outward());
+        // a hole
+        let mut holed = primitives::sphere(16);
+        holed.indices.remove(100);
+        assert!(!holed.is_closed_outward());
+    }
+
     use super::*;
 
     fn quad() -> Mesh {

@@ -3,13 +3,12 @@
 //!
 //! A scene comes from a TOML scene file ([`Scene::load`], format in `SCENE_FORMAT.md` and
 //! [`crate::scene_file`]) or from a single mesh ([`Scene::from_mesh`]: a built-in name or a
-//! model file, with the model's own materials and camera). [`Scene::geometry`] places every
-//! object in world space and builds the BVH over all their triangles for ray casting.
+//! model file, with the model's own materials and camera). [`Scene::resolve`] makes it ready
+//! to render ([`crate::RenderScene`]).
 
-use crate::{
-    builtin_mesh, load_model, Aabb, Camera, Material, Mesh, Model, SceneError, SceneGeometry,
-};
+use crate::{builtin_mesh, load_model, Aabb, Camera, Material, Mesh, Model, SceneError};
 use glam::Mat4;
+use mirrorball_io::Layout;
 use std::path::Path;
 use std::sync::Arc;
 
@@ -26,15 +25,14 @@ pub struct Object {
     pub material: Material,
 }
 
-/// The environment map a scene names (read by the caller, through mirrorball-io).
+/// The environment map a scene names (read when the scene is resolved).
 #[derive(Clone, Debug, PartialEq)]
-pub struct Environment {
+pub struct SceneEnvironment {
     /// The map's file: resolved against the scene file's folder (unless absolute), or a
     /// built-in environment as `builtin:NAME`, kept as written.
     pub path: String,
-    /// Its projection or layout, when given (`latlong`, `cross`, ...; as the command line
-    /// spells it), else told from the file.
-    pub from: Option<String>,
+    /// Its layout, when the scene names one; else told from the file's shape.
+    pub from: Option<Layout>,
     /// Rotation of the environment in degrees: yaw (about +Y), pitch (about +X), roll (about
     /// +Z).
     pub rotate: [f32; 3],
@@ -43,12 +41,17 @@ pub struct Environment {
 /// A scene: what to draw, from where, in what environment.
 #[derive(Clone, Debug)]
 pub struct Scene {
+    /// Where it came from, for messages: the scene or model file, or the built-in mesh.
+    pub source: String,
     /// The objects.
     pub objects: Vec<Object>,
-    /// The camera.
-    pub camera: Camera,
+    /// The camera the files give; `None` frames the objects ([`Scene::resolve`]).
+    pub camera: Option<Camera>,
+    /// The image size the scene file gives (a TOML scene's `[camera]`, 1024 x 1024 by
+    /// default); `None` for model files and built-in meshes.
+    pub image_size: Option<(u32, u32)>,
     /// The environment map, if the scene names one.
-    pub environment: Option<Environment>,
+    pub environment: Option<SceneEnvironment>,
 }
 
 impl Scene {
@@ -58,10 +61,19 @@ impl Scene {
         crate::scene_file::parse(&text, path)
     }
 
+    /// A scene from `spec`: a TOML scene file (`.toml`), a model file or a built-in mesh
+    /// name (see [`Scene::from_mesh`], relative to the working folder).
+    pub fn open(spec: &str) -> Result<Scene, SceneError> {
+        if spec.to_ascii_lowercase().ends_with(".toml") {
+            Scene::load(Path::new(spec))
+        } else {
+            Scene::from_mesh(spec, Path::new("."), &Material::default())
+        }
+    }
+
     /// A scene of one mesh: a built-in name (see [`builtin_mesh`]) or a model file (relative
     /// to `base` unless absolute) with its parts, materials and camera. Objects without a
-    /// material in the file get `material`. The camera is the file's, else one framing the
-    /// mesh ([`Camera::framing`], 40 degrees, 1024 x 1024).
+    /// material in the file get `material`.
     pub fn from_mesh(spec: &str, base: &Path, material: &Material) -> Result<Scene, SceneError> {
         let model = match builtin_mesh(spec) {
             Some(mesh) => {
@@ -89,16 +101,13 @@ impl Scene {
                 material: p.material.unwrap_or_else(|| material.clone()),
             })
             .collect();
-        let mut scene = Scene {
+        Ok(Scene {
+            source: spec.to_string(),
             objects,
-            camera: Camera::default(),
+            camera: model.camera,
+            image_size: None,
             environment: None,
-        };
-        scene.camera = match model.camera {
-            Some(c) => c,
-            None => Camera::framing(&scene.bounds(), 40.0, 1024, 1024),
-        };
-        Ok(scene)
+        })
     }
 
     /// The world-space bounds of every object.
@@ -127,15 +136,6 @@ impl Scene {
             })
             .collect()
     }
-
-    /// The objects in world space with a BVH over all their triangles (object `k` of a hit is
-    /// `objects[k]`). Every mesh is validated first.
-    pub fn geometry(&self) -> Result<SceneGeometry, SceneError> {
-        for o in &self.objects {
-            o.mesh.validate(&o.name)?;
-        }
-        Ok(SceneGeometry::new(self.world_meshes()))
-    }
 }
 
 #[cfg(test)]
@@ -148,14 +148,16 @@ mod tests {
         let s = Scene::from_mesh("teapot:4", Path::new("."), &Material::default()).unwrap();
         assert_eq!(s.objects.len(), 1);
         assert_eq!(s.triangle_count(), 32 * 2 * 16);
-        s.camera.validate("camera").unwrap();
-        // The camera looks at the middle of the teapot.
-        let to_centre = (s.bounds().center() - s.camera.eye).normalize();
-        assert!((to_centre - s.camera.forward()).length() < 1e-5);
-        let g = s.geometry().unwrap();
-        let hit = g
-            .bvh
-            .intersect(&s.camera.primary_ray(512.0, 512.0), 0.0, f32::INFINITY);
+        assert!(
+            s.camera.is_none(),
+            "a built-in mesh has no camera of its own"
+        );
+        let r = s.resolve(&crate::Overrides::default()).unwrap();
+        // The camera looks at the middle of the teapot, 1024 x 768 by default.
+        assert_eq!((r.camera.width, r.camera.height), (1024, 768));
+        let to_centre = (r.bounds().center() - r.camera.eye).normalize();
+        assert!((to_centre - r.camera.forward()).length() < 1e-5);
+        let hit = r.intersect(&r.camera.primary_ray(512.0, 384.0), 0.0);
         assert!(hit.is_some(), "the centre pixel sees the teapot");
         assert!(Scene::from_mesh("sphere:0", Path::new("."), &Material::default()).is_err());
     }

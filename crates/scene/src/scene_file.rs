@@ -7,8 +7,8 @@
 //! folder unless absolute.
 
 use crate::{
-    builtin_mesh, load_model, texture::load_texture, Blend, Camera, Environment, Material, Model,
-    Object, Part, Scene, SceneError,
+    builtin_mesh, load_model, texture::load_texture, Blend, Camera, Material, Model, Object, Part,
+    Scene, SceneEnvironment, SceneError,
 };
 use glam::{Mat4, Vec3, Vec4};
 use mirrorball_core::Image;
@@ -46,7 +46,7 @@ struct CameraSpec {
 #[serde(deny_unknown_fields)]
 struct EnvironmentSpec {
     file: String,
-    from: Option<String>,
+    from: Option<toml::Spanned<String>>,
     rotate: Option<[f32; 3]>,
 }
 
@@ -141,12 +141,7 @@ pub fn parse(text: &str, path: &Path) -> Result<Scene, SceneError> {
             });
         }
     }
-    let mut scene = Scene {
-        objects,
-        camera: Camera::default(),
-        environment: None,
-    };
-    scene.camera = match &spec.camera {
+    let (camera, image_size) = match &spec.camera {
         Some(c) => {
             let cam = Camera {
                 eye: Vec3::from(c.eye),
@@ -157,12 +152,19 @@ pub fn parse(text: &str, path: &Path) -> Result<Scene, SceneError> {
                 height: c.height.unwrap_or(DEFAULT_SIZE),
             };
             cam.validate(&format!("{file}: [camera]"))?;
-            cam
+            (Some(cam), (cam.width, cam.height))
         }
         None => match file_camera {
-            Some(c) => c,
-            None => Camera::framing(&scene.bounds(), DEFAULT_FOV, DEFAULT_SIZE, DEFAULT_SIZE),
+            Some(c) => (Some(c), (c.width, c.height)),
+            None => (None, (DEFAULT_SIZE, DEFAULT_SIZE)),
         },
+    };
+    let mut scene = Scene {
+        source: file.clone(),
+        objects,
+        camera,
+        image_size: Some(image_size),
+        environment: None,
     };
     if let Some(e) = &spec.environment {
         let rotate = e.rotate.unwrap_or([0.0; 3]);
@@ -177,11 +179,17 @@ pub fn parse(text: &str, path: &Path) -> Result<Scene, SceneError> {
         } else {
             base.join(&e.file).to_string_lossy().into_owned()
         };
-        scene.environment = Some(Environment {
-            path,
-            from: e.from.clone(),
-            rotate,
-        });
+        let from = match &e.from {
+            Some(f) => Some(f.get_ref().parse().map_err(|err| {
+                let line = text[..f.span().start.min(text.len())].matches('\n').count() + 1;
+                SceneError::format(
+                    Path::new(&file),
+                    format!("line {line}: [environment] from: {err}"),
+                )
+            })?),
+            None => None,
+        };
+        scene.environment = Some(SceneEnvironment { path, from, rotate });
     }
     Ok(scene)
 }
@@ -305,12 +313,14 @@ mirror = false
     fn the_documented_example_parses() {
         let s = parse(EXAMPLE, Path::new("scenes/demo.toml")).unwrap();
         assert_eq!(s.objects.len(), 2);
-        assert_eq!(s.camera.eye, Vec3::new(0.0, 1.0, 4.0));
-        assert_eq!(s.camera.fov_y_deg, 40.0);
-        assert_eq!((s.camera.width, s.camera.height), (1024, 1024));
+        let camera = s.camera.unwrap();
+        assert_eq!(camera.eye, Vec3::new(0.0, 1.0, 4.0));
+        assert_eq!(camera.fov_y_deg, 40.0);
+        assert_eq!((camera.width, camera.height), (1024, 1024));
+        assert_eq!(s.image_size, Some((1024, 1024)));
         let env = s.environment.as_ref().unwrap();
         assert_eq!(env.path, "scenes/sky.hdr");
-        assert_eq!(env.from.as_deref(), Some("latlong"));
+        assert_eq!(env.from, Some(mirrorball_io::Layout::LatLong));
         assert_eq!(env.rotate, [90.0, 0.0, 0.0]);
         let teapot = &s.objects[0];
         assert_eq!(teapot.name, "teapot");
@@ -393,6 +403,13 @@ mirror = false
             .unwrap_err()
             .to_string();
         assert!(e.starts_with("built-in mesh 'sphere:1'"), "{e}");
+        let e = parse(
+            "[environment]\nfile = \"a.hdr\"\nfrom = \"sideways\"\n",
+            Path::new("s.toml"),
+        )
+        .unwrap_err()
+        .to_string();
+        assert!(e.starts_with("s.toml: line 3: [environment] from: "), "{e}");
         let e = parse("[camera\n", Path::new("s.toml"))
             .unwrap_err()
             .to_string();
@@ -406,7 +423,11 @@ mirror = false
             Path::new("s.toml"),
         )
         .unwrap();
-        assert!((s.camera.target - Vec3::new(5.0, 0.0, 0.0)).length() < 1e-5);
+        assert!(s.camera.is_none());
+        assert_eq!(s.image_size, Some((1024, 1024)));
+        let r = s.resolve(&crate::Overrides::default()).unwrap();
+        assert!((r.camera.target - Vec3::new(5.0, 0.0, 0.0)).length() < 1e-5);
+        assert_eq!((r.camera.width, r.camera.height), (1024, 1024));
         assert!(s.environment.is_none());
         let env = parse(
             "[environment]\nfile = \"builtin:sky\"\n",

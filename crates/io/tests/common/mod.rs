@@ -4,31 +4,7 @@
 use glam::Vec4;
 use mirrorball_core::Image;
 
-/// A small deterministic generator (xorshift64*), never seeded from entropy.
-pub struct Rng(u64);
-
-impl Rng {
-    pub fn new(seed: u64) -> Self {
-        Rng(seed.wrapping_mul(0x9e37_79b9_7f4a_7c15) | 1)
-    }
-
-    pub fn next_u64(&mut self) -> u64 {
-        self.0 ^= self.0 >> 12;
-        self.0 ^= self.0 << 25;
-        self.0 ^= self.0 >> 27;
-        self.0.wrapping_mul(0x2545_f491_4f6c_dd1d)
-    }
-
-    /// Uniform in [0, 1).
-    pub fn unit(&mut self) -> f32 {
-        (self.next_u64() >> 40) as f32 / (1u64 << 24) as f32
-    }
-
-    /// Log-uniform over [2^lo, 2^hi).
-    pub fn log_uniform(&mut self, lo: f32, hi: f32) -> f32 {
-        (lo + (hi - lo) * self.unit()).exp2()
-    }
-}
+pub use mirrorball_testkit::Rng;
 
 /// Random HDR colours spanning 2^-30 .. 2^30, some channels zero, alpha 1.
 pub fn hdr_image(w: u32, h: u32, seed: u64) -> Image {

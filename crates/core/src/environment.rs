@@ -1,13 +1,12 @@
-//! The environment a render reflects, and the maps made from it.
+//! The environment a render reflects: a map placed in the world, and the maps made from it.
 //!
-//! The source map keeps its own projection; its orientation turns it into the world. The
-//! sphere map of a camera is made by resampling the source into eye space: texel directions of
+//! The source map keeps its own projection; its [`Orientation`] turns it into the world. The
+//! sphere map of a view is made by resampling the source into eye space: texel directions of
 //! the sphere map are eye-space reflection vectors, turned to world space by `world_from_eye`
-//! before the source is read. A cube map is made in world space.
+//! before the source is read. Cube and lat-long maps are made in world space.
 
+use crate::{resample, EnvMap, Filter, Orientation, Projection, ResampleOptions};
 use glam::{Mat3, Vec3, Vec4};
-use mirrorball_core::{resample, EnvMap, Filter, Orientation, Projection, ResampleOptions};
-use mirrorball_scene::Camera;
 
 /// An environment map placed in the world.
 #[derive(Clone, Debug)]
@@ -21,6 +20,15 @@ pub struct Environment {
 
 impl Environment {
     /// Places `map` in the world turned by `orientation`; builds its mip chain if it has none.
+    ///
+    /// ```
+    /// use mirrorball_core::{Environment, Orientation, Procedural, Projection};
+    /// let sky = Procedural::Sky.render(Projection::LatLong, 64, 1, &Orientation::default());
+    /// let env = Environment::new(sky, Orientation::from_yaw_pitch_roll(90.0, 0.0, 0.0));
+    /// let up = env.lookup(glam::Vec3::Y);
+    /// assert!(up.x > 0.0 && up.w == 1.0);
+    /// assert_eq!(env.cube_map(16).face_size(0), (16, 16));
+    /// ```
     pub fn new(mut map: EnvMap, orientation: Orientation) -> Self {
         if map.levels().len() == 1 {
             map.build_mips();
@@ -47,6 +55,11 @@ impl Environment {
         self.orientation
     }
 
+    /// The same map turned by `orientation` instead.
+    pub fn reoriented(&self, orientation: Orientation) -> Environment {
+        Environment::new(self.map.clone(), orientation)
+    }
+
     /// Radiance arriving from world direction `d` (bilinear, no intermediate map).
     #[inline]
     pub fn lookup(&self, d: Vec3) -> Vec4 {
@@ -62,14 +75,15 @@ impl Environment {
         self.map.sample(s, Filter::Bilinear)
     }
 
-    /// The sphere map (GL_SPHERE_MAP) of the environment as seen by `camera`'s orientation, at
-    /// `size` texels. A source that is already a sphere map is used as it is: a sphere map is
-    /// valid for the view it was made for, whatever camera then uses it.
-    pub fn sphere_map_for(&self, camera: &Camera, size: u32) -> EnvMap {
+    /// The sphere map (GL_SPHERE_MAP) of the environment for a view turned by
+    /// `world_from_eye` (a rotation), at `size` texels. A source that is already a sphere map
+    /// is used as it is: a sphere map is valid for the view it was made for, whatever view
+    /// then uses it.
+    pub fn sphere_map(&self, world_from_eye: Mat3, size: u32) -> EnvMap {
         if self.map.projection() == Projection::Sphere && self.orientation.is_identity() {
             return self.map.clone();
         }
-        let world_from_eye = Mat3::from_mat4(camera.world_from_eye()).as_dmat3();
+        let world_from_eye = world_from_eye.as_dmat3();
         // source_dir(d_eye) = M R_env^T (world_from_eye d_eye), so the rotation handed to the
         // resampler is eye_from_world R_env
         let orientation = Orientation {
@@ -86,26 +100,60 @@ impl Environment {
     /// A world-space cube map of the environment with `size`-texel faces and a full mip chain.
     /// A source that is already a cube map in world orientation is used as it is.
     pub fn cube_map(&self, size: u32) -> EnvMap {
-        if self.map.projection() == Projection::Cube && self.orientation.is_identity() {
-            return self.map.clone();
-        }
-        let opts = ResampleOptions {
-            filter: Filter::Bilinear,
-            orientation: self.orientation,
-        };
-        resample(&self.map, Projection::Cube, size, &opts, &|_| {}).with_mips()
+        self.world_map(Projection::Cube, size)
     }
 
     /// A world-space lat-long map of the environment, `2 height` x `height` texels, with a full
     /// mip chain. A source that is already a lat-long map in world orientation is used as it is.
     pub fn latlong_map(&self, height: u32) -> EnvMap {
-        if self.map.projection() == Projection::LatLong && self.orientation.is_identity() {
+        self.world_map(Projection::LatLong, height)
+    }
+
+    fn world_map(&self, to: Projection, size: u32) -> EnvMap {
+        if self.map.projection() == to && self.orientation.is_identity() {
             return self.map.clone();
         }
         let opts = ResampleOptions {
             filter: Filter::Bilinear,
             orientation: self.orientation,
         };
-        resample(&self.map, Projection::LatLong, height, &opts, &|_| {}).with_mips()
+        resample(&self.map, to, size, &opts, &|_| {}).with_mips()
+    }
+
+    /// `Ok` when the source can be read as a matcap: a square 2D image (any projection but a
+    /// cube map).
+    pub fn check_matcap(&self) -> Result<(), NotAMatcap> {
+        let (w, h) = self.map.face_size(0);
+        if w != h || self.map.projection() == Projection::Cube {
+            return Err(NotAMatcap {
+                width: w,
+                height: h,
+                projection: self.map.projection(),
+            });
+        }
+        Ok(())
     }
 }
+
+/// An environment that cannot be read as a matcap (see [`Environment::check_matcap`]).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct NotAMatcap {
+    /// Face width of the map.
+    pub width: u32,
+    /// Face height of the map.
+    pub height: u32,
+    /// Its projection.
+    pub projection: Projection,
+}
+
+impl std::fmt::Display for NotAMatcap {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(
+            f,
+            "a matcap must be a square image, got a {}x{} {} map",
+            self.width, self.height, self.projection
+        )
+    }
+}
+
+impl std::error::Error for NotAMatcap {}

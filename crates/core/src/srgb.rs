@@ -11,7 +11,11 @@
 //! `k - 0.5` (the point where rounding to nearest changes from `k - 1` to `k`), so the result
 //! equals rounding the exactly encoded value to the nearest code. Alpha is linear and never
 //! goes through the curve. NaN encodes to 0.
+//!
+//! [`srgb_to_linear`] and [`linear_to_srgb`] are the same curves in single precision on
+//! colours, for per-pixel work (comparisons in display space, heat maps, texture checks).
 
+use glam::Vec3;
 use std::sync::OnceLock;
 
 /// Linear light of an sRGB code value in `[0, 1]`.
@@ -109,6 +113,35 @@ pub fn linear16(a: f32) -> u16 {
     } else {
         (a as f64 * 65535.0 + 0.5) as u16
     }
+}
+
+/// The exact sRGB decoding curve, per channel.
+pub fn srgb_to_linear(c: Vec3) -> Vec3 {
+    let f = |v: f32| {
+        if v <= 0.04045 {
+            v / 12.92
+        } else {
+            ((v + 0.055) / 1.055).powf(2.4)
+        }
+    };
+    Vec3::new(f(c.x), f(c.y), f(c.z))
+}
+
+/// The exact sRGB encoding curve, per channel (values clamped to `[0, 1]` first).
+pub fn linear_to_srgb(c: Vec3) -> Vec3 {
+    let f = |v: f32| {
+        let v = if v.is_finite() {
+            v.clamp(0.0, 1.0)
+        } else {
+            0.0
+        };
+        if v <= 0.003_130_8 {
+            v * 12.92
+        } else {
+            1.055 * v.powf(1.0 / 2.4) - 0.055
+        }
+    };
+    Vec3::new(f(c.x), f(c.y), f(c.z))
 }
 
 #[cfg(test)]
