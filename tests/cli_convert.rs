@@ -160,36 +160,25 @@ fn info_reports_statistics() {
     );
 }
 
-#[test]
-fn bad_inputs_fail_cleanly() {
-    let dir = tempfile::tempdir().unwrap();
-    let d = dir.path();
-    ok(
-        &[
-            "convert",
-            "builtin:sky",
-            "good.hdr",
-            "--to",
-            "latlong",
-            "--size",
-            "64",
-            "-q",
-        ],
-        d,
-    );
-    ok(
-        &[
-            "convert",
-            "builtin:sky",
-            "good.exr",
-            "--to",
-            "latlong",
-            "--size",
-            "64",
-            "-q",
-        ],
-        d,
-    );
+/// Writes the files `bad_inputs_fail_cleanly` feeds to `convert`: good HDR and EXR maps, both
+/// truncated, an EXR magic number followed by garbage, an HDR header declaring 100000 x
+/// 100000 texels, a DWAA EXR, and a 1000 x 700 image to pass as a cross.
+fn write_bad_inputs(d: &Path) {
+    for out in ["good.hdr", "good.exr"] {
+        ok(
+            &[
+                "convert",
+                "builtin:sky",
+                out,
+                "--to",
+                "latlong",
+                "--size",
+                "64",
+                "-q",
+            ],
+            d,
+        );
+    }
     let hdr = std::fs::read(d.join("good.hdr")).unwrap();
     std::fs::write(d.join("truncated.hdr"), &hdr[..hdr.len() / 2]).unwrap();
     let exr = std::fs::read(d.join("good.exr")).unwrap();
@@ -204,7 +193,6 @@ fn bad_inputs_fail_cleanly() {
     .unwrap();
     let dwaa = concat!(env!("CARGO_MANIFEST_DIR"), "/crates/io/tests/data/dwaa.exr");
     std::fs::copy(dwaa, d.join("dwaa.exr")).unwrap();
-    // a 1000 x 700 image passed as a cross
     ok(
         &[
             "convert",
@@ -222,94 +210,43 @@ fn bad_inputs_fail_cleanly() {
     let cropped = img.crop(0, 0, 700, 350);
     let mut big = mirrorball_core::Image::new(1000, 700, glam::Vec4::ONE);
     big.paste(&cropped, 0, 0);
-    mirrorball_io::write_image(
-        &big,
-        &d.join("cross.png"),
-        &mirrorball_io::WriteOptions::default(),
-    )
-    .unwrap();
+    let opts = mirrorball_io::WriteOptions::default();
+    mirrorball_io::write_image(&big, &d.join("cross.png"), &opts).unwrap();
+}
 
+#[test]
+fn bad_inputs_fail_cleanly() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    write_bad_inputs(d);
     let before = files_in(d);
-    bad(
-        &["convert", "truncated.hdr", "o1.exr", "--to", "hcross"],
-        d,
-        "truncated.hdr",
-        "truncated",
-    );
-    bad(
-        &["convert", "truncated.exr", "o2.exr", "--to", "hcross"],
-        d,
-        "truncated.exr",
-        "",
-    );
-    bad(
-        &["convert", "garbage.exr", "o3.exr", "--to", "hcross"],
-        d,
-        "garbage.exr",
-        "",
-    );
-    bad(
-        &["convert", "huge.hdr", "o4.exr", "--to", "hcross"],
-        d,
-        "huge.hdr",
-        "limit",
-    );
-    bad(
-        &["convert", "dwaa.exr", "o5.exr", "--to", "hcross"],
-        d,
-        "dwaa.exr",
-        "DWAA",
-    );
-    bad(
-        &[
-            "convert",
+    // (arguments of convert, what the message names, what it says)
+    let cases = [
+        (
+            "truncated.hdr o1.exr --to hcross",
+            "truncated.hdr",
+            "truncated",
+        ),
+        ("truncated.exr o2.exr --to hcross", "truncated.exr", ""),
+        ("garbage.exr o3.exr --to hcross", "garbage.exr", ""),
+        ("huge.hdr o4.exr --to hcross", "huge.hdr", "limit"),
+        ("dwaa.exr o5.exr --to hcross", "dwaa.exr", "DWAA"),
+        (
+            "cross.png o6.exr --from hcross --to latlong",
             "cross.png",
-            "o6.exr",
-            "--from",
-            "hcross",
-            "--to",
-            "latlong",
-        ],
-        d,
-        "cross.png",
-        "1000x700",
-    );
-    bad(
-        &["convert", "good.hdr", "good.hdr", "--to", "latlong"],
-        d,
-        "good.hdr",
-        "input",
-    );
-    bad(
-        &["convert", "good.hdr", "./good.hdr", "--to", "latlong"],
-        d,
-        "good.hdr",
-        "input",
-    );
-    bad(
-        &["convert", "missing.hdr", "o7.exr", "--to", "latlong"],
-        d,
-        "missing.hdr",
-        "",
-    );
-    bad(
-        &["convert", "good.hdr", "o8.exr", "--to", "cube"],
-        d,
-        "o8.exr",
-        "{face}",
-    );
-    bad(
-        &["convert", "good.hdr", "o9.txt", "--to", "latlong"],
-        d,
-        "o9.txt",
-        "",
-    );
-    bad(
-        &["convert", "builtin:nope", "o10.exr", "--to", "latlong"],
-        d,
-        "builtin:nope",
-        "",
-    );
+            "1000x700",
+        ),
+        ("good.hdr good.hdr --to latlong", "good.hdr", "input"),
+        ("good.hdr ./good.hdr --to latlong", "good.hdr", "input"),
+        ("missing.hdr o7.exr --to latlong", "missing.hdr", ""),
+        ("good.hdr o8.exr --to cube", "o8.exr", "{face}"),
+        ("good.hdr o9.txt --to latlong", "o9.txt", ""),
+        ("builtin:nope o10.exr --to latlong", "builtin:nope", ""),
+    ];
+    for (args, name, what) in cases {
+        let args: Vec<&str> = ["convert"].into_iter().chain(args.split(' ')).collect();
+        bad(&args, d, name, what);
+    }
     // nothing was written by any failing command
     assert_eq!(files_in(d), before, "a failed command left a file behind");
 }

@@ -229,70 +229,73 @@ fn bad_scenes_fail_cleanly() {
 }
 
 #[test]
-fn probe_compare_and_demo_work_from_the_command_line() {
+fn probe_writes_cube_faces_and_sphere_maps() {
     let dir = tempfile::tempdir().unwrap();
     let d = dir.path();
+    let probe = ["probe", "-q", "--mesh", "teapot", "--at", "0,0,3"];
     ok(
         &[
-            "probe",
-            "-q",
-            "--mesh",
-            "teapot",
-            "--at",
-            "0,0,3",
-            "--to",
-            "cube",
-            "--size",
-            "16",
-            "-o",
-            "p_{face}.hdr",
-        ],
+            &probe[..],
+            &["--to", "cube", "--size", "16", "-o", "p_{face}.hdr"],
+        ]
+        .concat(),
         d,
     );
     assert!(d.join("p_posx.hdr").exists() && d.join("p_negz.hdr").exists());
     ok(
         &[
-            "probe", "-q", "--mesh", "teapot", "--at", "0,0,3", "--to", "sphere", "--size", "32",
-            "-o", "p.png",
-        ],
+            &probe[..],
+            &["--to", "sphere", "--size", "32", "-o", "p.png"],
+        ]
+        .concat(),
         d,
     );
-    ok(
-        &[
-            "convert",
-            "builtin:sky",
-            "a.png",
-            "--to",
-            "latlong",
-            "--size",
-            "32",
-            "-q",
-        ],
-        d,
-    );
+    let p = mirrorball_io::read_image(&d.join("p.png"), 1 << 20).unwrap();
+    assert_eq!((p.width(), p.height()), (32, 32));
+}
+
+#[test]
+fn compare_measures_and_draws_the_difference() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let sky = [
+        "convert",
+        "builtin:sky",
+        "--to",
+        "latlong",
+        "--size",
+        "32",
+        "-q",
+    ];
+    ok(&[&sky[..], &["a.png"]].concat(), d);
     let out = ok(&["compare", "a.png", "a.png", "--json"], d);
     let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
     assert_eq!(v["stats"]["max"], 0.0);
     assert_eq!(v["flip"], 0.0);
+    ok(&[&sky[..], &["b.png", "--rotate", "5,0,0"]].concat(), d);
+    ok(&["compare", "a.png", "b.png", "-q", "-o", "c.png"], d);
+    assert!(d.join("c.png").exists());
     ok(
         &[
             "convert",
             "builtin:sky",
-            "b.png",
+            "small.png",
             "--to",
             "latlong",
             "--size",
-            "32",
-            "--rotate",
-            "5,0,0",
+            "16",
             "-q",
         ],
         d,
     );
-    ok(&["compare", "a.png", "b.png", "-q", "-o", "c.png"], d);
-    assert!(d.join("c.png").exists());
-    let err = run(&["compare", "a.png", "p.png"], d);
+    let err = run(&["compare", "a.png", "small.png"], d);
     assert_eq!(err.status.code(), Some(2), "sizes differ");
+}
+
+#[test]
+fn demo_shows_probes_beating_the_plain_cube_map() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
     ok(
         &["demo", "-q", "-o", "demo", "--size", "48x36", "--spp", "1"],
         d,
@@ -310,22 +313,21 @@ fn probe_compare_and_demo_work_from_the_command_line() {
         "--spp",
         "1",
     ];
+    let cube = ["--mapping", "cube"];
+    let sphere = ["--mapping", "sphere"];
     for (out, extra) in [
-        ("cube.png", vec!["--mapping", "cube"]),
+        ("cube.png", &cube[..]),
         (
             "probe.png",
-            vec!["--mapping", "cube", "--probe-at", "centre"],
+            &[&cube[..], &["--probe-at", "centre"]].concat(),
         ),
-        ("sphere.png", vec!["--mapping", "sphere"]),
+        ("sphere.png", &sphere[..]),
         (
             "stale.png",
-            vec!["--mapping", "sphere", "--sphere-from-view", "5,1.6,0"],
+            &[&sphere[..], &["--sphere-from-view", "5,1.6,0"]].concat(),
         ),
     ] {
-        let mut args = base.to_vec();
-        args.extend(extra);
-        args.extend(["-o", out]);
-        ok(&args, d);
+        ok(&[&base[..], extra, &["-o", out]].concat(), d);
     }
     let differs = |a: &str, b: &str| {
         let out = ok(&["compare", a, b, "--json"], d);
@@ -345,18 +347,15 @@ fn probe_compare_and_demo_work_from_the_command_line() {
         assert!(html.contains(f), "index.html lacks {f}");
         assert!(d.join("demo").join(f).exists(), "{f} missing");
     }
-    let res: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(d.join("demo/results.json")).unwrap())
-            .unwrap();
+    let results = std::fs::read_to_string(d.join("demo/results.json")).unwrap();
+    let res: serde_json::Value = serde_json::from_str(&results).unwrap();
     let err_of = |name: &str| {
-        res["results"]
+        let r = res["results"]
             .as_array()
             .unwrap()
             .iter()
-            .find(|r| r["image"] == name)
-            .unwrap()["stats"]["mean_abs"]
-            .as_f64()
-            .unwrap()
+            .find(|r| r["image"] == name);
+        r.unwrap()["stats"]["mean_abs"].as_f64().unwrap()
     };
     assert!(
         err_of("probe.png") < err_of("cube.png"),

@@ -7,7 +7,7 @@ use glam::{Vec3, Vec4};
 use mirrorball_core::compare::diff_stats;
 use mirrorball_core::srgb::linear_to_srgb;
 use mirrorball_core::{Environment, Image, Orientation, Procedural, Projection};
-use mirrorball_cpu::{Background, RenderError, RenderOptions, Rendered};
+use mirrorball_cpu::{Background, RenderOptions};
 use mirrorball_gpu::{Gpu, GpuRenderOptions};
 use mirrorball_scene::{primitives, Blend, Camera, Mapping, Material, RenderScene};
 use mirrorball_testkit::{posed, scene_of};
@@ -38,17 +38,6 @@ fn view_camera() -> Camera {
 /// A scene of one object.
 fn one_object(mesh: &mirrorball_scene::Mesh, material: &Material) -> RenderScene {
     scene_of(vec![("object".into(), mesh.clone(), material.clone())])
-}
-
-/// Renders `scene`'s objects on the CPU, seen by `cam` reflecting `env`.
-fn render(
-    scene: &RenderScene,
-    cam: &Camera,
-    env: &Environment,
-    opts: &RenderOptions,
-    progress: &(dyn Fn(u64) + Sync),
-) -> Result<Rendered, RenderError> {
-    mirrorball_cpu::render(&posed(scene, cam, env), opts, progress)
 }
 
 /// The world-from-eye rotation of `camera`.
@@ -111,7 +100,9 @@ fn gpu_matches_cpu_for_each_mapping_and_blend() {
                 sphere_size: 256,
                 ..RenderOptions::default()
             };
-            let cpu = render(&geo, &camera, &env, &opts, &|_| {}).unwrap().image;
+            let cpu = mirrorball_cpu::render(&posed(&geo, &camera, &env), &opts, &|_| {})
+                .unwrap()
+                .image;
             let map = match mapping {
                 Mapping::Sphere => &sphere,
                 Mapping::Direct => env.map(),
@@ -312,7 +303,11 @@ fn msaa_brings_silhouettes_towards_the_supersampled_cpu_render() {
         spp: 64,
         ..RenderOptions::default()
     };
-    let reference = srgb(&render(&geo, &camera, &env, &opts, &|_| {}).unwrap().image);
+    let reference = srgb(
+        &mirrorball_cpu::render(&posed(&geo, &camera, &env), &opts, &|_| {})
+            .unwrap()
+            .image,
+    );
     let error = |msaa| {
         let img = mirrorball_gpu::render(
             &gpu,
@@ -369,7 +364,9 @@ fn gpu_matcap_matches_the_cpu_one() {
             background: Background::Color(Vec3::ZERO),
             ..RenderOptions::default()
         };
-        let cpu = render(&geo, &camera, &env, &opts, &|_| {}).unwrap().image;
+        let cpu = mirrorball_cpu::render(&posed(&geo, &camera, &env), &opts, &|_| {})
+            .unwrap()
+            .image;
         let img = mirrorball_gpu::render(
             &gpu,
             &[(&mesh, &material)],
@@ -428,7 +425,9 @@ fn textured_objects_match_the_cpu_whatever_the_texture_shape() {
             cube_size: 128,
             ..RenderOptions::default()
         };
-        let cpu = render(&geo, &camera, &env, &opts, &|_| {}).unwrap().image;
+        let cpu = mirrorball_cpu::render(&posed(&geo, &camera, &env), &opts, &|_| {})
+            .unwrap()
+            .image;
         let img = mirrorball_gpu::render(
             &gpu,
             &[(&mesh, &material)],

@@ -41,7 +41,7 @@ impl App {
         };
         let c = &mut self.content;
         if self.settings.mapping == Mapping::Matcap && !c.matcap_ready {
-            let matcap = if c.environment.check_matcap().is_ok() {
+            let matcap = if c.environment.map().check_matcap().is_ok() {
                 c.matcap_note = None;
                 c.environment.map().clone()
             } else {

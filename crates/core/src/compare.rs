@@ -5,11 +5,9 @@
 //! PSNR against a peak of 1, the largest error and the share of texels whose error exceeds a
 //! threshold.
 
+use crate::srgb::srgb_to_linear;
 use crate::Image;
 use glam::{Vec3, Vec4};
-
-/// The sRGB curves (TEMPORARY re-export).
-pub use crate::srgb::{linear_to_srgb, srgb_to_linear};
 
 /// Error statistics of one image against another.
 #[derive(Clone, Copy, Debug, PartialEq)]

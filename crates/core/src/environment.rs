@@ -119,41 +119,4 @@ impl Environment {
         };
         resample(&self.map, to, size, &opts, &|_| {}).with_mips()
     }
-
-    /// `Ok` when the source can be read as a matcap: a square 2D image (any projection but a
-    /// cube map).
-    pub fn check_matcap(&self) -> Result<(), NotAMatcap> {
-        let (w, h) = self.map.face_size(0);
-        if w != h || self.map.projection() == Projection::Cube {
-            return Err(NotAMatcap {
-                width: w,
-                height: h,
-                projection: self.map.projection(),
-            });
-        }
-        Ok(())
-    }
 }
-
-/// An environment that cannot be read as a matcap (see [`Environment::check_matcap`]).
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub struct NotAMatcap {
-    /// Face width of the map.
-    pub width: u32,
-    /// Face height of the map.
-    pub height: u32,
-    /// Its projection.
-    pub projection: Projection,
-}
-
-impl std::fmt::Display for NotAMatcap {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        write!(
-            f,
-            "a matcap must be a square image, got a {}x{} {} map",
-            self.width, self.height, self.projection
-        )
-    }
-}
-
-impl std::error::Error for NotAMatcap {}

@@ -141,6 +141,20 @@ impl EnvMap {
         }
     }
 
+    /// `Ok` when the map can be read as a matcap: a square 2D image (any projection but a
+    /// cube map), read by the eye-space normal as `uv = n.xy / 2 + 1/2`.
+    pub fn check_matcap(&self) -> Result<(), NotAMatcap> {
+        let (w, h) = self.face_size(0);
+        if w != h || self.projection == Projection::Cube {
+            return Err(NotAMatcap {
+                width: w,
+                height: h,
+                projection: self.projection,
+            });
+        }
+        Ok(())
+    }
+
     /// Width and height of one face at `level` (the whole image for non-cube maps).
     pub fn face_size(&self, level: usize) -> (u32, u32) {
         let img = &self.levels[level];
@@ -194,8 +208,16 @@ impl EnvMap {
         self
     }
 
-    /// Replaces the levels; each must have the shape of the level before it halved.
-    /// Returns `None` when a level's size is wrong.
+    /// A map of `levels`, largest first, each the shape of the level before it halved
+    /// (rounded down, at least 1). Returns `None` when a level's size is wrong.
+    ///
+    /// ```
+    /// use mirrorball_core::{EnvMap, Image, Projection};
+    /// let levels = vec![Image::new(8, 4, glam::Vec4::ONE), Image::new(4, 2, glam::Vec4::ONE)];
+    /// assert_eq!(EnvMap::with_levels(Projection::LatLong, levels).unwrap().levels().len(), 2);
+    /// let wrong = vec![Image::new(8, 4, glam::Vec4::ONE), Image::new(3, 2, glam::Vec4::ONE)];
+    /// assert!(EnvMap::with_levels(Projection::LatLong, wrong).is_none());
+    /// ```
     pub fn with_levels(projection: Projection, levels: Vec<Image>) -> Option<Self> {
         let mut it = levels.into_iter();
         let mut map = EnvMap::new(projection, it.next()?).ok()?;
@@ -325,3 +347,26 @@ mod tests {
         }
     }
 }
+
+/// A map that cannot be read as a matcap (see [`EnvMap::check_matcap`]).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct NotAMatcap {
+    /// Face width of the map.
+    pub width: u32,
+    /// Face height of the map.
+    pub height: u32,
+    /// Its projection.
+    pub projection: Projection,
+}
+
+impl fmt::Display for NotAMatcap {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(
+            f,
+            "a matcap must be a square image, got a {}x{} {} map",
+            self.width, self.height, self.projection
+        )
+    }
+}
+
+impl std::error::Error for NotAMatcap {}

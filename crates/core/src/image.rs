@@ -84,11 +84,6 @@ impl Image {
         &mut self.data
     }
 
-    /// Consumes the image, returning its texels.
-    pub fn into_texels(self) -> Vec<Vec4> {
-        self.data
-    }
-
     /// Texel `(i, j)`. Panics when out of range.
     #[inline]
     pub fn get(&self, i: u32, j: u32) -> Vec4 {

@@ -12,6 +12,19 @@
 //! - [`reflect`]: reflection vectors and the lookups of the lecture notes (sphere-map `(s, t)`,
 //!   cube face and `(s, t)`, camera position from a view matrix).
 //!
+//! A built-in environment resampled into a cube map, and the same radiance read through
+//! either map:
+//!
+//! ```
+//! use mirrorball_core::{resample, Filter, Orientation, Procedural, Projection, ResampleOptions};
+//! let sky = Procedural::Sky.render(Projection::LatLong, 128, 1, &Orientation::default());
+//! let cube = resample(&sky, Projection::Cube, 64, &ResampleOptions::default(), &|_| {});
+//! assert_eq!(cube.face_size(0), (64, 64));
+//! let d = glam::DVec3::new(0.3, 0.5, -0.8).normalize();
+//! let (a, b) = (sky.sample(d, Filter::Bilinear), cube.sample(d, Filter::Bilinear));
+//! assert!((a - b).length() < 0.05 * a.length());
+//! ```
+//!
 //! Conventions: world space is right-handed with +Y up; a camera with no rotation looks down
 //! -Z with +X to its right. Images are stored top row first and texel centres sit at
 //! half-integers. Pixel values are linear-light `f32`.
@@ -37,8 +50,8 @@ pub mod sphere;
 pub mod srgb;
 mod stats;
 
-pub use environment::{Environment, NotAMatcap};
-pub use envmap::{EnvMap, ShapeError};
+pub use environment::Environment;
+pub use envmap::{EnvMap, NotAMatcap, ShapeError};
 pub use image::Image;
 pub use procedural::{sun_direction, Procedural};
 pub use projection::{Projection, TexCoord, UnknownProjection};

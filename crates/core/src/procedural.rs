@@ -176,11 +176,7 @@ impl Procedural {
     ) -> EnvMap {
         let k = samples.max(1);
         fill_map(to, size, &|_| {}, |face, i, j, w, h| {
-            let centre = TexCoord {
-                face,
-                u: (i as f64 + 0.5) / w as f64,
-                v: (j as f64 + 0.5) / h as f64,
-            };
+            let centre = TexCoord::centre(face, i, j, w, h);
             if to.coord_to_dir(centre).is_none() {
                 return Vec4::ZERO;
             }

@@ -42,6 +42,17 @@ impl TexCoord {
     pub fn new(u: f64, v: f64) -> Self {
         TexCoord { face: 0, u, v }
     }
+
+    /// The centre of texel `(i, j)` of face `face`, faces `w` x `h` texels:
+    /// `((i + 0.5) / w, (j + 0.5) / h)`.
+    #[inline]
+    pub fn centre(face: u8, i: u32, j: u32, w: u32, h: u32) -> Self {
+        TexCoord {
+            face,
+            u: (i as f64 + 0.5) / w as f64,
+            v: (j as f64 + 0.5) / h as f64,
+        }
+    }
 }
 
 impl Projection {
@@ -201,11 +212,7 @@ impl Projection {
             Projection::LatLong => latlong::texel_solid_angle(j, w, h),
             Projection::Cube => cube::texel_solid_angle(i, j, w),
             _ => {
-                let c = TexCoord {
-                    face,
-                    u: (i as f64 + 0.5) / w as f64,
-                    v: (j as f64 + 0.5) / h as f64,
-                };
+                let c = TexCoord::centre(face, i, j, w, h);
                 self.density(c) / (w as f64 * h as f64)
             }
         }

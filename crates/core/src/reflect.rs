@@ -7,17 +7,11 @@
 //! In world space the camera position comes from the view matrix `V` (eye from world) as
 //! `C = -transpose(mat3(V)) * V[3].xyz`.
 
-use glam::{DVec3, Mat3, Mat4, Vec2, Vec3};
+use glam::{Mat3, Mat4, Vec2, Vec3};
 
 /// `r = e - 2 n (n . e)`.
 #[inline]
 pub fn reflect(e: Vec3, n: Vec3) -> Vec3 {
-    e - 2.0 * n * n.dot(e)
-}
-
-/// `r = e - 2 n (n . e)` in double precision.
-#[inline]
-pub fn reflect_f64(e: DVec3, n: DVec3) -> DVec3 {
     e - 2.0 * n * n.dot(e)
 }
 

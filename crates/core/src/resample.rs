@@ -197,11 +197,7 @@ pub fn resample(
         return latlong_rows(src, to, size, &orient, &centre_dir, progress);
     }
     fill_map(to, size, progress, |face, i, j, w, h| {
-        let centre = TexCoord {
-            face,
-            u: (i as f64 + 0.5) / w as f64,
-            v: (j as f64 + 0.5) / h as f64,
-        };
+        let centre = TexCoord::centre(face, i, j, w, h);
         let Some(d) = centre_dir(centre, i, j) else {
             return Vec4::ZERO;
         };
@@ -271,11 +267,7 @@ fn latlong_rows(
             if to == Projection::Cube && identity {
                 break;
             }
-            let c = TexCoord {
-                face,
-                u: (i as f64 + 0.5) / width as f64,
-                v: (j as f64 + 0.5) / fh as f64,
-            };
+            let c = TexCoord::centre(face, i as u32, j, width, fh);
             if let Some(d) = centre_dir(c, i as u32, j) {
                 let s = if identity {
                     d

@@ -40,11 +40,7 @@ fn texel_centre_coordinate_direction_coordinate() {
             for face in 0..faces {
                 for j in 0..h {
                     for i in 0..w {
-                        let c = TexCoord {
-                            face,
-                            u: (i as f64 + 0.5) / w as f64,
-                            v: (j as f64 + 0.5) / h as f64,
-                        };
+                        let c = TexCoord::centre(face, i, j, w, h);
                         let Some(d) = p.coord_to_dir(c) else {
                             assert!(p.is_disc(), "{p}: texel centre undefined");
                             continue;

@@ -23,6 +23,6 @@ pub enum RenderError {
         mapping: Mapping,
     },
     /// Matcap mapping with an environment that is not a matcap image.
-    #[error(transparent)]
+    #[error("{0}")]
     NotAMatcap(#[from] NotAMatcap),
 }

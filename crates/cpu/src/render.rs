@@ -160,11 +160,7 @@ pub fn probe(scene: &RenderScene, spec: &ProbeSpec, progress: &(dyn Fn(u64) + Sy
     };
     let spp = spp.max(1);
     EnvMap::from_fn(to, size, progress, |face, i, j, w, h| {
-        let centre = TexCoord {
-            face,
-            u: (i as f64 + 0.5) / w as f64,
-            v: (j as f64 + 0.5) / h as f64,
-        };
+        let centre = TexCoord::centre(face, i, j, w, h);
         if to.coord_to_dir(centre).is_none() {
             return Vec4::ZERO;
         }
@@ -245,7 +241,7 @@ impl<'a> Frame<'a> {
                 }
             }
             Mapping::Matcap => {
-                env.check_matcap()?;
+                env.map().check_matcap()?;
                 Lookup::Matcap
             }
         };

@@ -2,20 +2,9 @@
 
 use glam::{DVec3, Vec3, Vec4};
 use mirrorball_core::{reflect::reflect, Environment, Image};
-use mirrorball_cpu::{Background, RenderError, RenderOptions, Rendered};
+use mirrorball_cpu::{Background, RenderOptions};
 use mirrorball_scene::{primitives::sphere, Camera, Mapping, Material, RenderScene};
 use mirrorball_testkit::{analytic, analytic_env, posed, scene_of};
-
-/// Renders `scene`'s objects seen by `cam` reflecting `env`.
-fn render(
-    scene: &RenderScene,
-    cam: &Camera,
-    env: &Environment,
-    opts: &RenderOptions,
-    progress: &(dyn Fn(u64) + Sync),
-) -> Result<Rendered, RenderError> {
-    mirrorball_cpu::render(&posed(scene, cam, env), opts, progress)
-}
 
 /// The analytic environment point-sampled at the texel centres of a 2048 x 1024 lat-long.
 fn env() -> Environment {
@@ -94,10 +83,8 @@ fn mean_abs_between(a: &Image, b: &Image, pixels: &[(usize, Vec3)]) -> f64 {
 #[test]
 fn direct_mirror_sphere_matches_the_analytic_answer() {
     let cam = camera(Vec3::new(0.0, 0.8, 4.0));
-    let img = render(
-        &mirror_sphere(256),
-        &cam,
-        &env(),
+    let img = mirrorball_cpu::render(
+        &posed(&mirror_sphere(256), &cam, &env()),
         &opts(Mapping::Direct),
         &|_| {},
     )
@@ -117,10 +104,10 @@ fn direct_mirror_sphere_matches_the_analytic_answer() {
 fn raytrace_of_one_convex_mirror_equals_direct() {
     let cam = camera(Vec3::new(0.0, 0.8, 4.0));
     let (g, e) = (mirror_sphere(64), env());
-    let a = render(&g, &cam, &e, &opts(Mapping::Direct), &|_| {})
+    let a = mirrorball_cpu::render(&posed(&g, &cam, &e), &opts(Mapping::Direct), &|_| {})
         .unwrap()
         .image;
-    let b = render(&g, &cam, &e, &opts(Mapping::Raytrace), &|_| {})
+    let b = mirrorball_cpu::render(&posed(&g, &cam, &e), &opts(Mapping::Raytrace), &|_| {})
         .unwrap()
         .image;
     let pixels: Vec<_> = (0..a.len()).map(|k| (k, Vec3::ZERO)).collect();
@@ -133,10 +120,10 @@ fn sphere_mapping_is_right_for_its_view_and_wrong_for_another() {
     let cam = camera(Vec3::new(0.0, 0.8, 4.0));
     let (g, e) = (mirror_sphere(256), env());
     let pixels = analytic_pixels(&cam, 0.3);
-    let direct = render(&g, &cam, &e, &opts(Mapping::Direct), &|_| {})
+    let direct = mirrorball_cpu::render(&posed(&g, &cam, &e), &opts(Mapping::Direct), &|_| {})
         .unwrap()
         .image;
-    let sphere = render(&g, &cam, &e, &opts(Mapping::Sphere), &|_| {})
+    let sphere = mirrorball_cpu::render(&posed(&g, &cam, &e), &opts(Mapping::Sphere), &|_| {})
         .unwrap()
         .image;
     let same = mean_abs_between(&direct, &sphere, &pixels);
@@ -147,7 +134,9 @@ fn sphere_mapping_is_right_for_its_view_and_wrong_for_another() {
     );
     let mut stale = opts(Mapping::Sphere);
     stale.sphere_from_view = Some(camera(Vec3::new(4.0, 0.0, 0.5)));
-    let moved = render(&g, &cam, &e, &stale, &|_| {}).unwrap().image;
+    let moved = mirrorball_cpu::render(&posed(&g, &cam, &e), &stale, &|_| {})
+        .unwrap()
+        .image;
     let wrong = mean_abs_between(&direct, &moved, &pixels);
     println!("sphere mapping, map made for another view: {wrong:e}");
     assert!(
@@ -161,17 +150,38 @@ fn cube_mapping_matches_direct_within_bilinear_error() {
     let cam = camera(Vec3::new(0.3, 0.8, 4.0));
     let (g, e) = (mirror_sphere(256), env());
     let pixels = analytic_pixels(&cam, 0.1);
-    let direct = render(&g, &cam, &e, &opts(Mapping::Direct), &|_| {})
+    let direct = mirrorball_cpu::render(&posed(&g, &cam, &e), &opts(Mapping::Direct), &|_| {})
         .unwrap()
         .image;
     let mut o = opts(Mapping::Cube);
     o.cube_size = 256;
-    let cube = render(&g, &cam, &e, &o, &|_| {}).unwrap().image;
+    let cube = mirrorball_cpu::render(&posed(&g, &cam, &e), &o, &|_| {})
+        .unwrap()
+        .image;
     let d = mean_abs_between(&direct, &cube, &pixels);
     println!("cube vs direct: {d:e}");
     assert!(d < 1e-3, "cube mapping differs from direct by {d}");
+    // the reflection computed in eye space and turned back (the lecture's first cube shader)
+    // is the same vector up to rounding, per pixel and per vertex
+    for per_vertex in [false, true] {
+        let world = RenderOptions {
+            per_vertex,
+            ..o.clone()
+        };
+        let eye = RenderOptions {
+            cube_eye_space: true,
+            ..world.clone()
+        };
+        let a = mirrorball_cpu::render(&posed(&g, &cam, &e), &world, &|_| {}).unwrap();
+        let b = mirrorball_cpu::render(&posed(&g, &cam, &e), &eye, &|_| {}).unwrap();
+        let d = mean_abs_between(&a.image, &b.image, &pixels);
+        println!("cube, eye space vs world space, per vertex {per_vertex}: {d:e}");
+        assert!(d < 1e-5, "eye-space cube reflection differs by {d}");
+    }
     o.trilinear = true;
-    let tri = render(&g, &cam, &e, &o, &|_| {}).unwrap().image;
+    let tri = mirrorball_cpu::render(&posed(&g, &cam, &e), &o, &|_| {})
+        .unwrap()
+        .image;
     let d = mean_abs_between(&direct, &tri, &pixels);
     assert!(
         d < 5e-3,
@@ -188,10 +198,14 @@ fn per_vertex_converges_to_per_pixel() {
     for (k, rings) in [8u32, 16, 32, 64].into_iter().enumerate() {
         let g = mirror_sphere(rings);
         for mapping in [Mapping::Sphere, Mapping::Cube] {
-            let pp = render(&g, &cam, &e, &opts(mapping), &|_| {}).unwrap().image;
+            let pp = mirrorball_cpu::render(&posed(&g, &cam, &e), &opts(mapping), &|_| {})
+                .unwrap()
+                .image;
             let mut pv_opts = opts(mapping);
             pv_opts.per_vertex = true;
-            let pv = render(&g, &cam, &e, &pv_opts, &|_| {}).unwrap().image;
+            let pv = mirrorball_cpu::render(&posed(&g, &cam, &e), &pv_opts, &|_| {})
+                .unwrap()
+                .image;
             let d = mean_abs_between(&pp, &pv, &pixels);
             println!("{mapping} {rings} rings: per vertex vs per pixel {d:e}");
             if mapping == Mapping::Cube {
@@ -223,7 +237,11 @@ fn output_does_not_depend_on_thread_count() {
             .num_threads(n)
             .build()
             .unwrap()
-            .install(|| render(&g, &cam, &e, &o, &|_| {}).unwrap().image)
+            .install(|| {
+                mirrorball_cpu::render(&posed(&g, &cam, &e), &o, &|_| {})
+                    .unwrap()
+                    .image
+            })
     };
     let (a, b) = (run(1), run(3));
     let bits = |img: &Image| -> Vec<u32> {

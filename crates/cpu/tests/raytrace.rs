@@ -5,20 +5,9 @@ use mirrorball_core::{
     reflect::reflect, resample, EnvMap, Environment, Image, Orientation, Procedural, Projection,
     ResampleOptions, TexCoord,
 };
-use mirrorball_cpu::{Background, ProbeSpec, RenderError, RenderOptions, Rendered};
+use mirrorball_cpu::{Background, ProbeSpec, RenderOptions};
 use mirrorball_scene::{primitives, Camera, Mapping, Material, RenderScene};
 use mirrorball_testkit::{posed, scene_of};
-
-/// Renders `scene`'s objects seen by `cam` reflecting `env`.
-fn render(
-    scene: &RenderScene,
-    cam: &Camera,
-    env: &Environment,
-    opts: &RenderOptions,
-    progress: &(dyn Fn(u64) + Sync),
-) -> Result<Rendered, RenderError> {
-    mirrorball_cpu::render(&posed(scene, cam, env), opts, progress)
-}
 
 /// The probe of `scene`'s objects in `env`.
 fn probe(
@@ -136,7 +125,9 @@ fn render_with(geo: &RenderScene, e: &Environment, mapping: Mapping, probes: boo
         cube_size: 128,
         ..RenderOptions::default()
     };
-    render(geo, &camera(), e, &opts, &|_| {}).unwrap().image
+    mirrorball_cpu::render(&posed(geo, &camera(), e), &opts, &|_| {})
+        .unwrap()
+        .image
 }
 
 fn err(a: &Image, b: &Image, k: usize) -> f32 {

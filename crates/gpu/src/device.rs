@@ -1,6 +1,6 @@
 //! Opening a headless GPU device, and what stops GPU work ([`GpuError`]).
 
-use mirrorball_core::Projection;
+use mirrorball_core::{NotAMatcap, Projection};
 use mirrorball_scene::Mapping;
 use thiserror::Error;
 
@@ -33,18 +33,9 @@ pub enum GpuError {
         /// The map's projection.
         got: Projection,
     },
-    /// A map that must be a square 2D image (a matcap) and is not.
-    #[error("{what} must be a square image, got a {width}x{height} {projection} map")]
-    NotSquare {
-        /// What the map was given as ("a matcap").
-        what: &'static str,
-        /// Its width in texels (a face's, for a cube map).
-        width: u32,
-        /// Its height in texels (a face's, for a cube map).
-        height: u32,
-        /// Its projection.
-        projection: Projection,
-    },
+    /// A matcap that is not a square 2D image.
+    #[error("{0}")]
+    NotAMatcap(#[from] NotAMatcap),
     /// A draw that reads a map which was never given.
     #[error("{user} needs {map} (none was given)")]
     MissingMap {
@@ -102,7 +93,7 @@ impl GpuError {
         matches!(
             self,
             GpuError::WrongProjection { .. }
-                | GpuError::NotSquare { .. }
+                | GpuError::NotAMatcap(_)
                 | GpuError::MissingMap { .. }
                 | GpuError::TooLarge { .. }
                 | GpuError::BadSamples(_)

@@ -74,12 +74,7 @@ impl SceneRenderer {
                 self.maps.latlong = Some(v);
             }
             Lookup::Matcap if self.maps.matcap.is_none() => {
-                env.check_matcap().map_err(|e| GpuError::NotSquare {
-                    what: "a matcap",
-                    width: e.width,
-                    height: e.height,
-                    projection: e.projection,
-                })?;
+                env.map().check_matcap()?;
                 let v = view(&upload_map(gpu, env.map(), "mirrorball matcap")?, false);
                 self.maps.matcap = Some(v);
             }

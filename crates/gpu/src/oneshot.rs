@@ -38,11 +38,11 @@ pub fn render_each(
     assert_eq!(envs.len(), objects.len(), "one map per object");
     let lookup = Lookup::of(opts.mapping, opts.cube_eye_space)?;
     let want = lookup.projection();
-    let fits = |e: &EnvMap| match lookup {
-        Lookup::Matcap => e.projection() != Projection::Cube,
-        _ => e.projection() == want,
-    };
-    if let Some(env) = envs.iter().find(|e| !fits(e)) {
+    if lookup == Lookup::Matcap {
+        for e in envs {
+            e.check_matcap()?;
+        }
+    } else if let Some(env) = envs.iter().find(|e| e.projection() != want) {
         return Err(GpuError::WrongProjection {
             what: lookup.name(),
             want,

@@ -451,27 +451,9 @@ impl SceneRenderer {
         Ok(())
     }
 
-    /// The lat-long map that direct mapping reads.
-    pub fn set_latlong(&mut self, gpu: &Gpu, latlong: &EnvMap) -> Result<(), GpuError> {
-        expect_projection(latlong, Projection::LatLong, "direct mapping")?;
-        self.maps.latlong = Some(view(
-            &upload_map(gpu, latlong, "mirrorball lat-long map")?,
-            false,
-        ));
-        Ok(())
-    }
-
     /// The image that matcap mapping reads (any square 2D map, top row first).
     pub fn set_matcap(&mut self, gpu: &Gpu, matcap: &EnvMap) -> Result<(), GpuError> {
-        let (w, h) = matcap.face_size(0);
-        if matcap.projection() == Projection::Cube || w != h {
-            return Err(GpuError::NotSquare {
-                what: "a matcap",
-                width: w,
-                height: h,
-                projection: matcap.projection(),
-            });
-        }
+        matcap.check_matcap()?;
         self.maps.matcap = Some(view(&upload_map(gpu, matcap, "mirrorball matcap")?, false));
         Ok(())
     }
@@ -505,11 +487,6 @@ impl SceneRenderer {
             self.objects[k].own = Some(v);
         }
         Ok(())
-    }
-
-    /// Whether sphere mapping has a sphere map (given, or made for a view).
-    pub fn has_sphere_map(&self) -> bool {
-        self.maps.sphere.is_some()
     }
 
     /// Every object back on the shared maps.

@@ -119,7 +119,7 @@ pub(crate) fn pass_texture(
 /// The 8-bit sRGB bytes of `img` when they hold it exactly (a texture read from an 8-bit PNG
 /// or JPEG), else `None`.
 fn srgb8_bytes(img: &Image) -> Option<Vec<u8>> {
-    use mirrorball_core::compare::{linear_to_srgb, srgb_to_linear};
+    use mirrorball_core::srgb::{linear_to_srgb, srgb_to_linear};
     let mut out = Vec::with_capacity(img.texels().len() * 4);
     for t in img.texels() {
         let e = (linear_to_srgb(t.truncate()) * 255.0).round();

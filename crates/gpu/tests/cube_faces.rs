@@ -54,10 +54,7 @@ fn gpu_cube_sampling_follows_the_face_table() {
     }
     let mut rng = Rng(42);
     while dirs.len() < 40_000 {
-        let z = 2.0 * rng.next() - 1.0;
-        let phi = 2.0 * std::f64::consts::PI * rng.next();
-        let r = (1.0 - z * z).sqrt();
-        let d = DVec3::new(r * phi.cos(), r * phi.sin(), z);
+        let d = rng.dir();
         let c = Projection::Cube.dir_to_coord(d).unwrap();
         let (x, y) = (c.u * n as f64, c.v * n as f64);
         let edge = |t: f64| (t - t.round()).abs() < 0.02;

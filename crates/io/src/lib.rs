@@ -14,6 +14,24 @@
 //! Errors ([`IoError`]) start with the file's path and say what is wrong; [`IoError::is_bad_input`]
 //! separates problems with the files or arguments from failures of the system.
 //!
+//! Reading a map, resampling it and writing it as six cube faces (all six or none):
+//!
+//! ```
+//! use mirrorball_core::{resample, Orientation, Procedural, Projection, ResampleOptions};
+//! use mirrorball_io::{read_env, write_env, write_image, Layout, ReadOptions, WriteOptions};
+//! let dir = tempfile::tempdir()?;
+//! let sky = Procedural::Sky.render(Projection::LatLong, 64, 1, &Orientation::default());
+//! let path = dir.path().join("sky.exr");
+//! write_image(sky.base(), &path, &WriteOptions::default())?;
+//! let map = read_env(path.to_str().unwrap(), &ReadOptions::default())?;
+//! assert_eq!(map.projection(), Projection::LatLong); // 2:1 tells the layout
+//! let cube = resample(&map, Projection::Cube, 32, &ResampleOptions::default(), &|_| {});
+//! let faces = dir.path().join("{face}.hdr");
+//! let written = write_env(&cube, faces.to_str().unwrap(), Layout::Faces, &WriteOptions::default())?;
+//! assert_eq!(written.len(), 6);
+//! # Ok::<(), Box<dyn std::error::Error>>(())
+//! ```
+//!
 //! Cube faces follow the OpenGL / Vulkan / D3D / KTX face table (faces +X -X +Y -Y +Z -Z,
 //! file tokens posx negx posy negy posz negz), every face unrotated except -Z in the vertical
 //! cross, which is turned by 180 degrees.

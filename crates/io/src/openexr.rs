@@ -185,42 +185,14 @@ pub fn read_file(path: &Path, max_texels: u64) -> Result<Image, IoError> {
     read_from(open, path, max_texels)
 }
 
-/// Reads an EXR file, opening it twice through `open`: for the header, then for the pixels.
-fn read_from<R: Read + Seek>(
-    open: impl Fn() -> Result<R, IoError>,
+/// Refuses what the reader does not handle in the chosen layer: deep data, sizes over the
+/// limit, compressions it cannot decode, luminance-chroma and subsampled channels.
+fn check_header(
+    header: &exr::meta::header::Header,
+    channels: Channels,
     path: &Path,
     max_texels: u64,
-) -> Result<Image, IoError> {
-    let source = open()?;
-    let meta = guarded(path, || x::MetaData::read_from_buffered(source, false))?;
-    let chosen = meta.headers.iter().find_map(|h| {
-        let list = &h.channels.list[..];
-        if ["R", "G", "B"].iter().all(|n| find(list, n).is_some()) {
-            Some((h, Channels::Rgb))
-        } else if find(list, "Y").is_some() {
-            Some((h, Channels::Grey))
-        } else {
-            None
-        }
-    });
-    let Some((header, channels)) = chosen else {
-        let names: Vec<String> = meta
-            .headers
-            .iter()
-            .flat_map(|h| h.channels.list.iter().map(|c| c.name.to_string()))
-            .collect();
-        return Err(IoError::unsupported(
-            path,
-            format!(
-                "no layer of this EXR file has R, G and B (or Y) channels (it has {})",
-                if names.is_empty() {
-                    "none".to_string()
-                } else {
-                    names.join(", ")
-                }
-            ),
-        ));
-    };
+) -> Result<(), IoError> {
     if header.deep {
         return Err(IoError::unsupported(
             path,
@@ -258,6 +230,46 @@ fn read_from<R: Read + Seek>(
             ));
         }
     }
+    Ok(())
+}
+
+/// Reads an EXR file, opening it twice through `open`: for the header, then for the pixels.
+fn read_from<R: Read + Seek>(
+    open: impl Fn() -> Result<R, IoError>,
+    path: &Path,
+    max_texels: u64,
+) -> Result<Image, IoError> {
+    let source = open()?;
+    let meta = guarded(path, || x::MetaData::read_from_buffered(source, false))?;
+    let chosen = meta.headers.iter().find_map(|h| {
+        let list = &h.channels.list[..];
+        if ["R", "G", "B"].iter().all(|n| find(list, n).is_some()) {
+            Some((h, Channels::Rgb))
+        } else if find(list, "Y").is_some() {
+            Some((h, Channels::Grey))
+        } else {
+            None
+        }
+    });
+    let Some((header, channels)) = chosen else {
+        let names: Vec<String> = meta
+            .headers
+            .iter()
+            .flat_map(|h| h.channels.list.iter().map(|c| c.name.to_string()))
+            .collect();
+        return Err(IoError::unsupported(
+            path,
+            format!(
+                "no layer of this EXR file has R, G and B (or Y) channels (it has {})",
+                if names.is_empty() {
+                    "none".to_string()
+                } else {
+                    names.join(", ")
+                }
+            ),
+        ));
+    };
+    check_header(header, channels, path, max_texels)?;
     // the pixels with the size of the layer actually read: (width, height, texels)
     type Pixels = (usize, usize, Vec<Vec4>);
     let create = |res: x::Vec2<usize>| -> Pixels {

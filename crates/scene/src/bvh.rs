@@ -20,14 +20,8 @@
 //! first hit. Ties between triangles at the same `t` go to the one met first, which depends
 //! only on the tree, so results are deterministic.
 //!
-//! Speed (`examples/bvh_speed.rs` and `benches/bvh.rs`: the 99k-triangle `sphere:158` filling
-//! a 1024 x 1024 view, on a shared 2-core x86-64 machine, default target features): about
-//! 9 million primary rays per second on one core and 18 million on two, twice what the same
-//! tree traversed as a binary BVH gave, and 2 to 3 times the `obvhs` crate (0.4, its CWBVH and
-//! BVH2 built with `medium_build`, measured side by side: 2.8 and 4.4 million on one core);
-//! incoherent rays (random origins and directions through the sphere) about 2.3 million per
-//! second per core (`obvhs`: 1.5). Building takes 60 to 120 ms. Primary rays traced in 8 x 8
-//! pixel tiles rather than rows run about 8% faster.
+//! Its speed, against the `obvhs` crate and a binary BVH, is measured by `examples/bvh_speed.rs`
+//! and `benches/bvh.rs`; the figures are in BENCHMARKS.md.
 
 use crate::bvh_build::{self, WideNode};
 use crate::ray::intersect_triangle;

@@ -23,6 +23,21 @@
 //!   rays ([`Hit`], [`Ray`]); [`SceneGeometry`] holds a scene in world space with its BVH and
 //!   interpolates normals and texture coordinates at a hit ([`Surface`]).
 //!
+//! A built-in mesh resolved into the scene every renderer takes, its camera framing it:
+//!
+//! ```
+//! use mirrorball_scene::{Overrides, Scene};
+//! let scene = Scene::open("teapot")?.resolve(&Overrides {
+//!     size: Some((64, 48)),
+//!     env: Some("builtin:grid".into()),
+//!     ..Overrides::default()
+//! })?;
+//! assert_eq!((scene.len(), scene.camera.width), (1, 64));
+//! let centre = scene.camera.primary_ray(32.0, 24.0);
+//! assert!(scene.intersect(&centre, 0.0).is_some(), "the teapot fills the middle");
+//! # Ok::<(), mirrorball_scene::SceneError>(())
+//! ```
+//!
 //! Conventions: world space is right-handed with +Y up; a camera with no rotation looks down
 //! -Z with +X to its right. Triangles wind counter-clockwise seen from the front. Texture
 //! coordinates have `v = 0` at the top row of the image (as glTF). Colours are linear light.

@@ -47,11 +47,6 @@ impl Mesh {
         self.indices.len()
     }
 
-    /// True when the mesh has texture coordinates.
-    pub fn has_uvs(&self) -> bool {
-        !self.uvs.is_empty()
-    }
-
     /// Checks that the mesh can be rendered: it has faces, every index is in range, every
     /// position, normal and texture coordinate is finite, and there is one normal (and one
     /// uv, when there are any) per position. `name` (a file or built-in name) starts every

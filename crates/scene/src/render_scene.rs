@@ -146,16 +146,6 @@ impl RenderScene {
         &self.objects[k as usize].material
     }
 
-    /// Object `k`'s name.
-    pub fn name(&self, k: u32) -> &str {
-        &self.objects[k as usize].name
-    }
-
-    /// Changes object `k`'s material.
-    pub fn set_material(&mut self, k: u32, material: Material) {
-        self.objects[k as usize].material = material;
-    }
-
     /// The world-space meshes and their BVH.
     pub fn geometry(&self) -> &SceneGeometry {
         &self.geometry

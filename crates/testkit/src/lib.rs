@@ -34,7 +34,7 @@ impl Rng {
     }
 
     /// Uniform in `[0, 1)`, 53 bits.
-    pub fn next(&mut self) -> f64 {
+    pub fn uniform(&mut self) -> f64 {
         (self.next_u64() >> 11) as f64 / (1u64 << 53) as f64
     }
 
@@ -50,8 +50,8 @@ impl Rng {
 
     /// A direction uniform on the unit sphere (`z` uniform in `[-1, 1]`, the azimuth uniform).
     pub fn dir(&mut self) -> DVec3 {
-        let z = 2.0 * self.next() - 1.0;
-        let phi = 2.0 * std::f64::consts::PI * self.next();
+        let z = 2.0 * self.uniform() - 1.0;
+        let phi = 2.0 * std::f64::consts::PI * self.uniform();
         let r = (1.0 - z * z).sqrt();
         DVec3::new(r * phi.cos(), r * phi.sin(), z)
     }
@@ -61,11 +61,7 @@ impl Rng {
 /// outside a disc map's disc).
 pub fn point_map(p: Projection, size: u32, f: impl Fn(DVec3) -> Vec4 + Sync) -> EnvMap {
     EnvMap::from_fn(p, size, &|_| {}, |face, i, j, w, h| {
-        let c = TexCoord {
-            face,
-            u: (i as f64 + 0.5) / w as f64,
-            v: (j as f64 + 0.5) / h as f64,
-        };
+        let c = TexCoord::centre(face, i, j, w, h);
         p.coord_to_dir(c).map(&f).unwrap_or(Vec4::ZERO)
     })
 }
