@@ -111,6 +111,9 @@ impl App {
             Ok(loaded) => {
                 let kind = if is_mesh { "mesh" } else { "environment" };
                 self.say(format!("loaded the {kind} {what}"), false);
+                for w in &loaded.warnings {
+                    self.say(w.clone(), false);
+                }
                 self.content.scene = scene;
                 self.content.loaded = loaded;
                 if is_mesh {
