@@ -72,6 +72,10 @@ fn hint(c: &(dyn std::error::Error + 'static)) -> Option<&'static str> {
             }
             IoError::UnknownLayout { .. } => Some("name it with --from"),
             IoError::NonFinite { .. } => Some("pass --replace-non-finite to set them to 0"),
+            IoError::Unrepresentable { largest, .. } if largest.starts_with("16-bit") => {
+                Some("lower --exposure, or leave out --half")
+            }
+            IoError::Unrepresentable { .. } => Some("lower --exposure"),
             _ => None,
         };
     }

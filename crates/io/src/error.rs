@@ -238,6 +238,20 @@ pub enum IoError {
         /// Infinite texels.
         inf: u64,
     },
+    /// Values that the output format cannot hold as finite numbers (after the exposure).
+    #[error(
+        "{}: {texels} texels would not be finite in the file (over the largest {largest} after \
+         the exposure)",
+        path.display()
+    )]
+    Unrepresentable {
+        /// The output file.
+        path: PathBuf,
+        /// How many texels have such a value.
+        texels: u64,
+        /// The largest value the format holds, in words.
+        largest: &'static str,
+    },
     /// An output would overwrite one of the inputs.
     #[error("{}: is also an input; refusing to overwrite it", path.display())]
     SameAsInput {
@@ -278,6 +292,7 @@ impl IoError {
             | IoError::DecodeLimit { path, .. }
             | IoError::UnknownLayout { path, .. }
             | IoError::NonFinite { path, .. }
+            | IoError::Unrepresentable { path, .. }
             | IoError::SameAsInput { path } => path,
         }
     }

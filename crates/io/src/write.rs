@@ -4,7 +4,10 @@
 //! temporary file in the same directory (`.NAME.PID.N.tmp`), flushed to disk, then renamed
 //! over the target, so a reader never sees a partial file and a failed write leaves nothing
 //! behind: the temporary file is removed on every error. The six faces of a cube map are all
-//! written first and renamed into place only when all six succeeded.
+//! written first and renamed into place only when all six succeeded; if a rename then fails,
+//! the faces already renamed are taken back and the files they replaced restored, so a set
+//! is written all or none. Temporary files of mirrorball's own naming left in the folder by a
+//! run that was killed, older than a day, are removed when the same output is written again.
 //!
 //! [`check_output_not_input`] refuses to overwrite an input, comparing canonical paths (and, on
 //! Unix, device and inode, so hard links count too).
@@ -124,6 +127,7 @@ impl Staged {
             Some(d) if !d.as_os_str().is_empty() => d.to_path_buf(),
             _ => PathBuf::from("."),
         };
+        remove_stale_temporaries(&dir, &name);
         let (temp, file) = loop {
             let n = COUNTER.fetch_add(1, Ordering::Relaxed);
             let temp = dir.join(format!(".{name}.{}.{n}.tmp", std::process::id()));
@@ -155,6 +159,111 @@ impl Staged {
     }
 }
 
+/// How old a temporary file of a killed run must be before it is removed.
+const STALE_AFTER: std::time::Duration = std::time::Duration::from_secs(24 * 3600);
+
+/// Whether `file` is a temporary file of mirrorball's naming for output `name`:
+/// `.NAME.PID.N.tmp` or `.NAME.PID.N.old`, PID and N decimal.
+fn is_temporary_of(file: &str, name: &str) -> bool {
+    let Some(rest) = file
+        .strip_prefix('.')
+        .and_then(|f| f.strip_prefix(name))
+        .and_then(|f| f.strip_prefix('.'))
+    else {
+        return false;
+    };
+    let Some(numbers) = rest
+        .strip_suffix(".tmp")
+        .or_else(|| rest.strip_suffix(".old"))
+    else {
+        return false;
+    };
+    let parts: Vec<&str> = numbers.split('.').collect();
+    parts.len() == 2
+        && parts
+            .iter()
+            .all(|p| !p.is_empty() && p.bytes().all(|b| b.is_ascii_digit()))
+}
+
+/// Removes the temporary files for output `name` in `dir` older than [`STALE_AFTER`] (runs
+/// that were killed before they could clean up). Failures are ignored: this only tidies.
+fn remove_stale_temporaries(dir: &Path, name: &str) {
+    let Ok(entries) = fs::read_dir(dir) else {
+        return;
+    };
+    for e in entries.flatten() {
+        let file = e.file_name();
+        if !is_temporary_of(&file.to_string_lossy(), name) {
+            continue;
+        }
+        let old = e
+            .metadata()
+            .and_then(|m| m.modified())
+            .ok()
+            .and_then(|t| t.elapsed().ok())
+            .is_some_and(|age| age > STALE_AFTER);
+        if old && e.file_type().is_ok_and(|t| t.is_file()) {
+            let _ = fs::remove_file(e.path());
+        }
+    }
+}
+
+/// Renames every staged file over its target, all or none: a target that exists and is not a
+/// regular file fails the set before anything moves; the files the targets hold are set
+/// aside first, and if a rename fails the new files already in place are removed and the old
+/// ones put back.
+fn commit_all(staged: Vec<Staged>) -> Result<(), IoError> {
+    for s in &staged {
+        if let Ok(m) = fs::symlink_metadata(&s.target) {
+            if !m.is_file() {
+                return Err(IoError::write(
+                    &s.target,
+                    io::Error::other("the path exists and is not a regular file"),
+                ));
+            }
+        }
+    }
+    // the old files, set aside beside their targets
+    let mut aside: Vec<Option<PathBuf>> = Vec::with_capacity(staged.len());
+    let restore = |aside: &[Option<PathBuf>], staged: &[Staged]| {
+        for (a, s) in aside.iter().zip(staged) {
+            if let Some(a) = a {
+                let _ = fs::rename(a, &s.target);
+            }
+        }
+    };
+    for s in &staged {
+        if !s.target.exists() {
+            aside.push(None);
+            continue;
+        }
+        let old = s.temp.with_extension("old");
+        if let Err(e) = fs::rename(&s.target, &old) {
+            restore(&aside, &staged);
+            return Err(IoError::write(&s.target, e));
+        }
+        aside.push(Some(old));
+    }
+    for k in 0..staged.len() {
+        if let Err(e) = fs::rename(&staged[k].temp, &staged[k].target) {
+            for s in &staged[..k] {
+                let _ = fs::remove_file(&s.target);
+            }
+            restore(&aside, &staged);
+            return Err(IoError::write(&staged[k].target, e));
+        }
+    }
+    for (a, mut s) in aside.into_iter().zip(staged) {
+        // in place: nothing for the drop to remove
+        s.committed = true;
+        drop(s);
+        if let Some(a) = a {
+            let _ = fs::remove_file(a);
+        }
+    }
+    Ok(())
+}
+
 /// Encodes `img` in `format` into `out`.
 fn encode(
     img: &Image,
@@ -164,6 +273,10 @@ fn encode(
     out: &mut BufWriter<File>,
 ) -> Result<(), IoError> {
     let factor = exposure_factor(opts.exposure);
+    if matches!(format, Format::Hdr | Format::Exr) {
+        let half = format == Format::Exr && opts.exr_half;
+        check_representable(img, factor, half, path)?;
+    }
     match format {
         Format::Hdr => hdr::write(img, factor, out).map_err(|e| IoError::write(path, e)),
         Format::Exr => openexr::write(
@@ -185,6 +298,42 @@ fn encode(
         ),
     }?;
     out.flush().map_err(|e| IoError::write(path, e))
+}
+
+/// The largest finite value of an IEEE half float.
+const HALF_MAX: f32 = 65504.0;
+
+/// Refuses an HDR or EXR output in which some colour or alpha value, times `factor` (the
+/// exposure), would not be finite in the file: over [`HALF_MAX`] for half floats, over
+/// `f32::MAX` (or NaN) otherwise. Such a file would hold infinities that mirrorball itself
+/// refuses to read.
+fn check_representable(img: &Image, factor: f32, half: bool, path: &Path) -> Result<(), IoError> {
+    let limit = if half { HALF_MAX } else { f32::MAX };
+    let over = |v: f32| {
+        let x = v * factor;
+        !x.is_finite() || x.abs() > limit
+    };
+    let count = img
+        .texels()
+        .par_chunks(1 << 16)
+        .map(|c| {
+            c.iter()
+                .filter(|t| t.to_array().into_iter().any(over))
+                .count() as u64
+        })
+        .sum::<u64>();
+    if count > 0 {
+        return Err(IoError::Unrepresentable {
+            path: path.to_path_buf(),
+            texels: count,
+            largest: if half {
+                "16-bit float (65504)"
+            } else {
+                "32-bit float"
+            },
+        });
+    }
+    Ok(())
 }
 
 fn stage_image(img: &Image, path: &Path, opts: &WriteOptions) -> Result<Staged, IoError> {
@@ -235,9 +384,7 @@ pub fn write_env(
             .enumerate()
             .map(|(k, fp)| stage_image(&map.face(0, k as u8), fp, opts))
             .collect::<Result<_, _>>()?;
-        for s in staged {
-            s.commit()?;
-        }
+        commit_all(staged)?;
         return Ok(paths.to_vec());
     }
     if path.contains(FACE_PLACEHOLDER) {

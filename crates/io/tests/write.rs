@@ -180,3 +180,113 @@ fn links_to_an_input_count_as_the_input() {
     std::fs::hard_link(&input, &hard).unwrap();
     assert!(check_output_not_input(s(&hard), &[s(&input)]).is_err());
 }
+
+/// A cube map whose every texel of face `k` is `k + v`.
+fn labelled_cube(v: f32) -> mirrorball_core::EnvMap {
+    mirrorball_core::EnvMap::from_fn(
+        mirrorball_core::Projection::Cube,
+        4,
+        &|_| {},
+        |f, _, _, _, _| Vec4::new(f as f32 + v, 0.0, 0.0, 1.0),
+    )
+}
+
+#[test]
+fn a_cube_set_is_written_all_or_none() {
+    let dir = tempfile::tempdir().unwrap();
+    let pattern = dir.path().join("c_{face}.exr");
+    let pattern = pattern.to_str().unwrap();
+    let opts = WriteOptions::default();
+    let layout = mirrorball_io::Layout::Faces;
+    mirrorball_io::write_env(&labelled_cube(0.0), pattern, layout, &opts).unwrap();
+    // one face's path becomes a folder: the new set fails and the old faces stay, unchanged
+    let posz = dir.path().join("c_posz.exr");
+    std::fs::remove_file(&posz).unwrap();
+    std::fs::create_dir(&posz).unwrap();
+    let e = common::fails(
+        mirrorball_io::write_env(&labelled_cube(10.0), pattern, layout, &opts),
+        "a face is a folder",
+    );
+    assert!(e.to_string().contains("c_posz.exr"), "{e}");
+    for (k, face) in ["posx", "negx", "posy", "negy"].iter().enumerate() {
+        let img = read_image(&dir.path().join(format!("c_{face}.exr")), 1 << 20).unwrap();
+        assert_eq!(img.get(0, 0).x, k as f32, "{face} was replaced");
+    }
+    let names = common::dir_entries(dir.path());
+    assert!(
+        names
+            .iter()
+            .all(|n| !n.ends_with(".tmp") && !n.ends_with(".old")),
+        "{names:?}"
+    );
+    // with the folder gone the set is written whole
+    std::fs::remove_dir(&posz).unwrap();
+    mirrorball_io::write_env(&labelled_cube(10.0), pattern, layout, &opts).unwrap();
+    let img = read_image(&dir.path().join("c_negz.exr"), 1 << 20).unwrap();
+    assert_eq!(img.get(0, 0).x, 15.0);
+}
+
+#[test]
+fn stale_temporaries_of_killed_runs_are_removed() {
+    let dir = tempfile::tempdir().unwrap();
+    let old = dir.path().join(".out.png.4242.7.tmp");
+    let fresh = dir.path().join(".out.png.4243.0.tmp");
+    let other = dir.path().join(".other.png.4242.7.tmp");
+    for p in [&old, &fresh, &other] {
+        std::fs::write(p, b"partial").unwrap();
+    }
+    let two_days = std::time::SystemTime::now() - std::time::Duration::from_secs(2 * 86400);
+    for p in [&old, &other] {
+        let f = std::fs::File::options().write(true).open(p).unwrap();
+        f.set_modified(two_days).unwrap();
+    }
+    write_image(
+        &small(),
+        &dir.path().join("out.png"),
+        &WriteOptions::default(),
+    )
+    .unwrap();
+    assert!(!old.exists(), "a day-old temporary of out.png stays");
+    assert!(
+        fresh.exists(),
+        "a recent temporary (a run still going) was removed"
+    );
+    assert!(other.exists(), "another output's temporary was removed");
+}
+
+#[test]
+fn values_the_format_cannot_hold_are_refused() {
+    let dir = tempfile::tempdir().unwrap();
+    let bright = Image::new(4, 2, Vec4::new(1.0e5, 1.0, 1.0, 1.0));
+    let half = WriteOptions {
+        exr_half: true,
+        ..WriteOptions::default()
+    };
+    let p = dir.path().join("h.exr");
+    let e = common::fails(write_image(&bright, &p, &half), "1e5 as half");
+    assert!(
+        matches!(e, IoError::Unrepresentable { texels: 8, .. }),
+        "{e}"
+    );
+    assert!(!p.exists());
+    // an exposure that overflows 32-bit floats, in EXR and HDR alike
+    let one = Image::new(4, 2, Vec4::ONE);
+    let over = WriteOptions {
+        exposure: 200.0,
+        ..WriteOptions::default()
+    };
+    for name in ["f.exr", "f.hdr"] {
+        let p = dir.path().join(name);
+        let e = common::fails(write_image(&one, &p, &over), name);
+        assert!(matches!(e, IoError::Unrepresentable { .. }), "{e}");
+        assert!(e.to_string().starts_with(s(&p)), "{e}");
+        assert!(!p.exists());
+    }
+    // within range: written
+    write_image(
+        &bright,
+        &dir.path().join("ok.exr"),
+        &WriteOptions::default(),
+    )
+    .unwrap();
+}
