@@ -56,6 +56,7 @@ fn is_bad_input(c: &(dyn std::error::Error + 'static)) -> bool {
     c.downcast_ref::<UsageError>().is_some()
         || c.downcast_ref::<mirrorball_core::ShapeError>().is_some()
         || c.downcast_ref::<mirrorball_core::NotAMatcap>().is_some()
+        || c.downcast_ref::<mirrorball_core::SizeError>().is_some()
         || c.downcast_ref::<IoError>().is_some_and(|io| io.is_bad_input())
         // every scene and render error is about the files and options given
         || c.downcast_ref::<SceneError>().is_some()
@@ -78,6 +79,9 @@ fn hint(c: &(dyn std::error::Error + 'static)) -> Option<&'static str> {
             IoError::Unrepresentable { .. } => Some("lower --exposure"),
             _ => None,
         };
+    }
+    if let Some(mirrorball_core::SizeError::TooLarge { .. }) = c.downcast_ref() {
+        return Some("a smaller size, or raise the limit with --max-texels");
     }
     if c.downcast_ref::<mirrorball_core::NotAMatcap>().is_some() {
         return Some("pass the matcap with --env IMAGE --from sphere");

@@ -100,6 +100,7 @@ pub fn run(a: Args, quiet: bool) -> Result<()> {
     let t1 = std::time::Instant::now();
     let to = a.to.projection();
     let size = a.size.unwrap_or_else(|| common::default_size(&source, to));
+    mirrorball_core::check_map_size("the output", to, size, a.max_texels)?;
     let orientation = common::orientation(a.rotate, a.mirror_x);
     let out = match source {
         EnvSource::Builtin(p) => p.render(to, size, 2, &orientation),

@@ -32,8 +32,8 @@ pub struct Args {
     /// Rays per texel (1: each texel's exact centre; more are stratified).
     #[arg(long, default_value_t = 1)]
     pub spp: u32,
-    /// Reflection bounces of the rays.
-    #[arg(long, default_value_t = 8)]
+    /// Reflection bounces of the rays (at most 256).
+    #[arg(long, default_value_t = 8, value_parser = clap::value_parser!(u32).range(0..=256))]
     pub max_depth: u32,
     /// Output file, or a {face} pattern with --to cube.
     #[arg(short, long)]
@@ -45,9 +45,8 @@ pub struct Args {
 
 /// Runs the probe.
 pub fn run(a: Args, quiet: bool) -> Result<()> {
-    if a.size == 0 || a.size > 16384 {
-        return crate::common::usage("--size must be between 1 and 16384");
-    }
+    let to = a.to.projection();
+    mirrorball_core::check_map_size("the probe", to, a.size, a.scene.max_texels)?;
     let mut inputs: Vec<&str> = Vec::new();
     inputs.extend(a.scene.scene.as_deref());
     inputs.extend(a.scene.env.as_deref());
@@ -64,7 +63,6 @@ pub fn run(a: Args, quiet: bool) -> Result<()> {
     if !at.is_finite() {
         return crate::common::usage("--at must be a finite point");
     }
-    let to = a.to.projection();
     let rows = to.image_size(a.size).1 as u64;
     let bar = Progress::new(rows, "probing", quiet);
     let spec = mirrorball_cpu::ProbeSpec {
@@ -73,8 +71,9 @@ pub fn run(a: Args, quiet: bool) -> Result<()> {
         size: a.size,
         spp: a.spp,
         max_depth: a.max_depth,
+        max_texels: a.scene.max_texels,
     };
-    let map = mirrorball_cpu::probe(&scene, &spec, &|n| bar.inc(n));
+    let map = mirrorball_cpu::probe(&scene, &spec, &|n| bar.inc(n))?;
     bar.finish();
     let wopts = WriteOptions {
         exposure: a.exposure,

@@ -67,8 +67,8 @@ pub struct Args {
     /// stale when the view turns.
     #[arg(long, value_parser = scene_input::parse_vec3, allow_hyphen_values = true)]
     pub sphere_from_view: Option<glam::Vec3>,
-    /// Reflection bounces for --mapping raytrace.
-    #[arg(long, default_value_t = 8)]
+    /// Reflection bounces for --mapping raytrace (at most 256).
+    #[arg(long, default_value_t = 8, value_parser = clap::value_parser!(u32).range(0..=256))]
     pub max_depth: u32,
     /// With --mapping cube and `centre`: give each object its own cube map ray traced from the
     /// centre of its bounds, itself left out (brings back reflections of the other objects).
@@ -235,6 +235,7 @@ pub fn run(a: Args, quiet: bool) -> Result<()> {
         trilinear: a.trilinear,
         sphere_from_view,
         max_depth: a.max_depth,
+        max_texels: a.scene.max_texels,
         probe_at_centre: a.probe_at == Some(ProbeAt::Centre),
     };
     let load_seconds = started.elapsed().as_secs_f64();

@@ -198,6 +198,26 @@ pub fn run(args: Args, quiet: bool) -> Result<()> {
              ray trace with `mirrorball render --mapping raytrace`",
         );
     }
+    let limit = args.scene.max_texels;
+    for (what, projection, size) in [
+        (
+            "the environment's cube map",
+            mirrorball_core::Projection::Cube,
+            args.cube_size,
+        ),
+        (
+            "a dynamic cube map",
+            mirrorball_core::Projection::Cube,
+            args.dynamic_size,
+        ),
+        (
+            "the sphere map",
+            mirrorball_core::Projection::Sphere,
+            args.sphere_size,
+        ),
+    ] {
+        mirrorball_core::check_map_size(what, projection, size, limit)?;
+    }
     if let Some(s) = &args.screenshot {
         mirrorball_io::format_from_path(Path::new(s))?;
     }

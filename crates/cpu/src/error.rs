@@ -22,6 +22,18 @@ pub enum RenderError {
         /// The mapping asked for.
         mapping: Mapping,
     },
+    /// A map the render makes would be empty or over the texel limit.
+    #[error("{0}")]
+    Size(#[from] mirrorball_core::SizeError),
+    /// More reflection bounces than [`crate::MAX_DEPTH`].
+    #[error(
+        "{depth} reflection bounces asked for; at most {} are traced",
+        crate::MAX_DEPTH
+    )]
+    TooDeep {
+        /// The bounces asked for.
+        depth: u32,
+    },
     /// Matcap mapping with an environment that is not a matcap image.
     #[error("{0}")]
     NotAMatcap(#[from] NotAMatcap),

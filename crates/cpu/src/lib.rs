@@ -35,5 +35,5 @@ pub mod sampler;
 mod surface;
 
 pub use error::RenderError;
-pub use options::{Background, RenderOptions};
+pub use options::{Background, RenderOptions, MAX_DEPTH};
 pub use render::{probe, render, ProbeSpec, Rendered};

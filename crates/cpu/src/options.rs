@@ -1,8 +1,13 @@
 //! What a render does: the mapping, sampling and background.
 
 use glam::Vec3;
+use mirrorball_core::DEFAULT_MAX_TEXELS;
 use mirrorball_scene::{Camera, Mapping};
 use std::str::FromStr;
+
+/// The most reflection bounces a ray may take: each bounce is a level of recursion in the
+/// shading, and 256 keeps the deepest chain far inside a thread's stack.
+pub const MAX_DEPTH: u32 = 256;
 
 /// What primary rays that miss every object see.
 #[derive(Clone, Copy, Debug, PartialEq, Default)]
@@ -66,8 +71,12 @@ pub struct RenderOptions {
     /// Make the sphere map for this camera instead of the rendering one: reusing a sphere
     /// map from another view shows the view dependence of sphere mapping.
     pub sphere_from_view: Option<Camera>,
-    /// Reflection bounces of [`Mapping::Raytrace`] and of probes (default 8).
+    /// Reflection bounces of [`Mapping::Raytrace`] and of probes (default 8, at most
+    /// [`MAX_DEPTH`]).
     pub max_depth: u32,
+    /// The most texels a map made for the render (cube map, sphere map, probes) may have
+    /// (default [`DEFAULT_MAX_TEXELS`]).
+    pub max_texels: u64,
     /// With [`Mapping::Cube`], give every object its own cube map ray traced from the centre
     /// of its bounds with the object left out (default off: one cube map of the environment).
     pub probe_at_centre: bool,
@@ -87,6 +96,7 @@ impl Default for RenderOptions {
             trilinear: false,
             sphere_from_view: None,
             max_depth: 8,
+            max_texels: DEFAULT_MAX_TEXELS,
             probe_at_centre: false,
         }
     }

@@ -11,13 +11,13 @@
 //! perspective-correct interpolation of a rasterizer. Sphere mapping interpolates the sphere
 //! map's `(s, t)`; cube and direct mapping interpolate the world-space reflection vector.
 
-use crate::options::{Background, RenderOptions};
+use crate::options::{Background, RenderOptions, MAX_DEPTH};
 use crate::sampler::pixel_offset;
 use crate::surface::{epsilon, plane_weights, surface, SurfacePoint};
 use crate::RenderError;
 use glam::{Mat3, Vec2, Vec3, Vec4};
 use mirrorball_core::reflect::{matcap_uv, reflect, sphere_map_st};
-use mirrorball_core::{EnvMap, Environment, Filter, Image, Projection, TexCoord};
+use mirrorball_core::{check_map_size, EnvMap, Environment, Filter, Image, Projection, TexCoord};
 use mirrorball_scene::{Hit, Mapping, Ray, RenderScene};
 use rayon::prelude::*;
 
@@ -126,24 +126,37 @@ pub struct ProbeSpec {
     pub size: u32,
     /// Stratified rays per texel (1: each texel's exact centre).
     pub spp: u32,
-    /// Reflection bounces of the rays.
+    /// Reflection bounces of the rays (at most [`MAX_DEPTH`]).
     pub max_depth: u32,
+    /// The most texels the probe may have.
+    pub max_texels: u64,
 }
 
 /// An environment map seen from `spec.at` in the scene, each texel ray traced from there: the
 /// lecture's "cube map rendered from the centre of the object", in any projection. Texels
-/// outside a disc map's disc are black with alpha 0.
-pub fn probe(scene: &RenderScene, spec: &ProbeSpec, progress: &(dyn Fn(u64) + Sync)) -> EnvMap {
+/// outside a disc map's disc are black with alpha 0. Fails when the size is zero or over
+/// the limit, or the bounces over [`MAX_DEPTH`].
+pub fn probe(
+    scene: &RenderScene,
+    spec: &ProbeSpec,
+    progress: &(dyn Fn(u64) + Sync),
+) -> Result<EnvMap, RenderError> {
     let ProbeSpec {
         at,
         projection: to,
         size,
         spp,
         max_depth,
+        max_texels,
     } = *spec;
+    if max_depth > MAX_DEPTH {
+        return Err(RenderError::TooDeep { depth: max_depth });
+    }
+    check_map_size("the probe", to, size, max_texels)?;
     let opts = RenderOptions {
         mapping: Mapping::Raytrace,
         max_depth,
+        max_texels,
         ..RenderOptions::default()
     };
     let env = &scene.environment;
@@ -159,7 +172,7 @@ pub fn probe(scene: &RenderScene, spec: &ProbeSpec, progress: &(dyn Fn(u64) + Sy
         eps: epsilon(scene),
     };
     let spp = spp.max(1);
-    EnvMap::from_fn(to, size, progress, |face, i, j, w, h| {
+    Ok(EnvMap::from_fn(to, size, progress, |face, i, j, w, h| {
         let centre = TexCoord::centre(face, i, j, w, h);
         if to.coord_to_dir(centre).is_none() {
             return Vec4::ZERO;
@@ -185,26 +198,26 @@ pub fn probe(scene: &RenderScene, spec: &ProbeSpec, progress: &(dyn Fn(u64) + Sy
             }
         }
         (sum / n.max(1) as f32).extend(1.0)
-    })
+    }))
 }
 
 /// One cube map per object, seen from the centre of its bounds with the object itself left
 /// out: reflections of the other objects at the cost of environment mapping.
-fn object_probes(scene: &RenderScene, opts: &RenderOptions) -> Vec<EnvMap> {
+fn object_probes(scene: &RenderScene, opts: &RenderOptions) -> Result<Vec<EnvMap>, RenderError> {
     (0..scene.len() as u32)
         .map(|k| {
             let sub = scene.without(k);
             let centre = scene.mesh(k).bounds().center();
-            let size = opts.cube_size.max(1);
+            let size = opts.cube_size;
             let spec = ProbeSpec {
                 at: centre,
                 projection: Projection::Cube,
                 size,
                 spp: 1,
                 max_depth: opts.max_depth,
+                max_texels: opts.max_texels,
             };
-            let map = probe(&sub, &spec, &|_| {});
-            map.with_mips()
+            probe(&sub, &spec, &|_| {}).map(EnvMap::with_mips)
         })
         .collect()
 }
@@ -215,7 +228,25 @@ impl<'a> Frame<'a> {
         if opts.per_vertex && opts.mapping == Mapping::Raytrace {
             return Err(RenderError::PerVertexRaytrace);
         }
-        if opts.probe_at_centre && !matches!(opts.mapping, Mapping::Cube | Mapping::DynamicCube) {
+        if opts.max_depth > MAX_DEPTH {
+            return Err(RenderError::TooDeep {
+                depth: opts.max_depth,
+            });
+        }
+        let cube = matches!(opts.mapping, Mapping::Cube | Mapping::DynamicCube);
+        if cube || opts.probe_at_centre {
+            check_map_size(
+                "the cube map",
+                Projection::Cube,
+                opts.cube_size,
+                opts.max_texels,
+            )?;
+        }
+        if opts.mapping == Mapping::Sphere {
+            let (size, limit) = (opts.sphere_size, opts.max_texels);
+            check_map_size("the sphere map", Projection::Sphere, size, limit)?;
+        }
+        if opts.probe_at_centre && !cube {
             return Err(RenderError::ProbesNeedCube {
                 mapping: opts.mapping,
             });
@@ -225,8 +256,7 @@ impl<'a> Frame<'a> {
             Mapping::Direct => Lookup::Direct,
             Mapping::Raytrace => Lookup::Raytrace,
             Mapping::Cube | Mapping::DynamicCube => {
-                let size = opts.cube_size.max(1);
-                let map = env.cube_map(size);
+                let map = env.cube_map(opts.cube_size);
                 let n = map.face_size(0).0;
                 Lookup::Cube {
                     map,
@@ -237,7 +267,7 @@ impl<'a> Frame<'a> {
                 let from = opts.sphere_from_view.as_ref().unwrap_or(camera);
                 let world_from_eye = Mat3::from_mat4(from.world_from_eye());
                 Lookup::Sphere {
-                    map: env.sphere_map(world_from_eye, opts.sphere_size.max(1)),
+                    map: env.sphere_map(world_from_eye, opts.sphere_size),
                 }
             }
             Mapping::Matcap => {
@@ -246,7 +276,7 @@ impl<'a> Frame<'a> {
             }
         };
         let probes = if opts.probe_at_centre || opts.mapping == Mapping::DynamicCube {
-            object_probes(scene, opts)
+            object_probes(scene, opts)?
         } else {
             Vec::new()
         };

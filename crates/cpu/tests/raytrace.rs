@@ -16,7 +16,7 @@ fn probe(
     spec: &ProbeSpec,
     progress: &(dyn Fn(u64) + Sync),
 ) -> EnvMap {
-    mirrorball_cpu::probe(&posed(scene, &scene.camera, env), spec, progress)
+    mirrorball_cpu::probe(&posed(scene, &scene.camera, env), spec, progress).unwrap()
 }
 
 fn spec(at: Vec3, projection: Projection, size: u32, spp: u32) -> ProbeSpec {
@@ -26,6 +26,7 @@ fn spec(at: Vec3, projection: Projection, size: u32, spp: u32) -> ProbeSpec {
         size,
         spp,
         max_depth: 8,
+        max_texels: mirrorball_core::DEFAULT_MAX_TEXELS,
     }
 }
 

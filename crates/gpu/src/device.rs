@@ -60,6 +60,9 @@ pub enum GpuError {
         /// The mapping asked for.
         mapping: Mapping,
     },
+    /// A map the renderer would make on the CPU is empty or over the texel limit.
+    #[error("{0}")]
+    Size(#[from] mirrorball_core::SizeError),
     /// A sample count other than 1 or 4.
     #[error("MSAA takes 1 or 4 samples per pixel, not {0}")]
     BadSamples(u32),
@@ -99,6 +102,7 @@ impl GpuError {
                 | GpuError::BadSamples(_)
                 | GpuError::WrongMapCount { .. }
                 | GpuError::Unsupported { .. }
+                | GpuError::Size(_)
         )
     }
 }

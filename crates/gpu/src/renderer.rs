@@ -433,6 +433,13 @@ impl SceneRenderer {
                 limit: max,
             });
         }
+        let limit = mirrorball_core::DEFAULT_MAX_TEXELS;
+        mirrorball_core::check_map_size(
+            "the environment's cube map",
+            Projection::Cube,
+            cube_size,
+            limit,
+        )?;
         self.set_environment(gpu, &env.cube_map(cube_size))?;
         self.maps.latlong = None;
         self.maps.matcap = None;

@@ -240,8 +240,8 @@ pub enum IoError {
     },
     /// Values that the output format cannot hold as finite numbers (after the exposure).
     #[error(
-        "{}: {texels} texels would not be finite in the file (over the largest {largest} after \
-         the exposure)",
+        "{}: {texels} texels would not be finite in the file: after the exposure they exceed \
+         the largest {largest}",
         path.display()
     )]
     Unrepresentable {

@@ -1,0 +1,109 @@
+//! Upper bounds on the maps mirrorball makes, checked before anything is allocated.
+//!
+//! A map's size is counted in texels (every face, level 0; a mip chain adds a third). The
+//! default limit, [`DEFAULT_MAX_TEXELS`] = 2^28, is a 16384 x 16384 image: 4 GiB of `f32`
+//! RGBA texels, the most one map may take on a machine of a few times that.
+
+use crate::Projection;
+use std::fmt;
+
+/// The default limit on the texels of one map: 2^28, a 16384 x 16384 image.
+pub const DEFAULT_MAX_TEXELS: u64 = 1 << 28;
+
+/// A map size that cannot be made.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub enum SizeError {
+    /// A size of zero.
+    Zero {
+        /// What the size is of ("the cube map", "the sphere map").
+        what: String,
+    },
+    /// More texels than the limit allows.
+    TooLarge {
+        /// What the size is of.
+        what: String,
+        /// The size asked for, as [`Projection::image_size`] takes it.
+        size: u32,
+        /// The texels a map of that size holds.
+        texels: u64,
+        /// The limit.
+        limit: u64,
+    },
+}
+
+impl fmt::Display for SizeError {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            SizeError::Zero { what } => write!(f, "{what} needs a size of at least 1"),
+            SizeError::TooLarge {
+                what,
+                size,
+                texels,
+                limit,
+            } => write!(
+                f,
+                "{what} of size {size} would have {texels} texels, over the limit of {limit}"
+            ),
+        }
+    }
+}
+
+impl std::error::Error for SizeError {}
+
+/// The texels of a `projection` map of `size` (every face), without overflow.
+pub fn map_texels(projection: Projection, size: u32) -> u64 {
+    let s = size as u64;
+    match projection {
+        Projection::LatLong => 2 * s * s,
+        Projection::Cube => 6 * s * s,
+        _ => s * s,
+    }
+}
+
+/// `Ok` when a `projection` map of `size` (what it is of: `what`) is at least 1 and holds at
+/// most `limit` texels.
+pub fn check_map_size(
+    what: &str,
+    projection: Projection,
+    size: u32,
+    limit: u64,
+) -> Result<(), SizeError> {
+    if size == 0 {
+        return Err(SizeError::Zero { what: what.into() });
+    }
+    let texels = map_texels(projection, size);
+    if texels > limit {
+        return Err(SizeError::TooLarge {
+            what: what.into(),
+            size,
+            texels,
+            limit,
+        });
+    }
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn sizes_are_counted_without_overflow_and_checked() {
+        assert_eq!(
+            map_texels(Projection::Cube, u32::MAX),
+            6 * (u32::MAX as u64).pow(2)
+        );
+        assert_eq!(map_texels(Projection::LatLong, 1024), 2 * 1024 * 1024);
+        assert!(check_map_size("c", Projection::Cube, 6688, DEFAULT_MAX_TEXELS).is_ok());
+        let e = check_map_size("the cube map", Projection::Cube, 32768, DEFAULT_MAX_TEXELS);
+        assert_eq!(
+            e.unwrap_err().to_string(),
+            "the cube map of size 32768 would have 6442450944 texels, over the limit of 268435456"
+        );
+        let zero = check_map_size("the sphere map", Projection::Sphere, 0, DEFAULT_MAX_TEXELS);
+        assert_eq!(
+            zero.unwrap_err().to_string(),
+            "the sphere map needs a size of at least 1"
+        );
+    }
+}

@@ -1,0 +1,240 @@
+//! Hostile input through the real binary: absurd sizes, bounce counts and exposures, cube
+//! sets that cannot be written whole. Every case runs under a 4 GiB address-space limit and a
+//! 15 s time limit (an allocation bomb or a runaway recursion fails the test instead of taking
+//! the machine) and must exit 2 with a message naming the problem, no panic, and no output.
+
+mod common;
+
+use common::{files_in, ok};
+use std::path::Path;
+use std::process::{Command, Output};
+
+/// Runs `mirrorball ARGS` in `dir` under `prlimit --as=4GiB` and `timeout 15`.
+fn limited(args: &[&str], dir: &Path) -> Output {
+    let bin = env!("CARGO_BIN_EXE_mirrorball");
+    let mut c = if Path::new("/usr/bin/prlimit").exists() && Path::new("/usr/bin/timeout").exists()
+    {
+        let mut c = Command::new("/usr/bin/timeout");
+        c.args(["15", "/usr/bin/prlimit", "--as=4294967296", "--", bin]);
+        c
+    } else {
+        assert!(
+            std::env::var_os("CI").is_none(),
+            "CI needs prlimit and timeout (util-linux, coreutils)"
+        );
+        Command::new(bin)
+    };
+    c.args(args)
+        .current_dir(dir)
+        .output()
+        .expect("run mirrorball")
+}
+
+/// A case that must fail cleanly: exit 2 (not 124 for the time limit, not 101 for a panic,
+/// not a signal for an abort), a message naming `name` and saying `what`, no file left.
+fn refused(args: &[&str], name: &str, what: &str) {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let before = files_in(d);
+    let out = limited(args, d);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "mirrorball {args:?}: {err}");
+    assert!(
+        err.contains(name),
+        "{args:?}: the message should name {name}: {err}"
+    );
+    assert!(
+        err.contains(what),
+        "{args:?}: the message should say '{what}': {err}"
+    );
+    assert!(!err.contains("panicked"), "{args:?}: {err}");
+    assert_eq!(files_in(d), before, "{args:?} left a file");
+}
+
+#[test]
+fn absurd_map_sizes_are_refused_before_anything_is_allocated() {
+    let small = ["-q", "--size", "16x12", "--spp", "1", "-o", "o.png"];
+    let cube = ["render", "--mapping", "cube", "--cube-size", "4294967295"];
+    refused(
+        &[&cube[..], &small[..]].concat(),
+        "cube map",
+        "over the limit",
+    );
+    let cube = ["render", "--mapping", "cube", "--cube-size", "100000"];
+    refused(
+        &[&cube[..], &small[..]].concat(),
+        "cube map",
+        "over the limit",
+    );
+    let sphere = ["render", "--mapping", "sphere", "--sphere-size", "100000"];
+    refused(
+        &[&sphere[..], &small[..]].concat(),
+        "sphere map",
+        "over the limit",
+    );
+    let zero = ["render", "--mapping", "cube", "--cube-size", "0"];
+    refused(&[&zero[..], &small[..]].concat(), "cube map", "at least 1");
+    let probe = [
+        "probe",
+        "-q",
+        "--to",
+        "cube",
+        "--size",
+        "16384",
+        "-o",
+        "p_{face}.exr",
+    ];
+    refused(&probe, "probe", "over the limit");
+    for to in ["hcross", "cube"] {
+        let out = if to == "cube" {
+            "c_{face}.exr"
+        } else {
+            "c.exr"
+        };
+        let convert = [
+            "convert",
+            "-q",
+            "builtin:sky",
+            out,
+            "--to",
+            to,
+            "--size",
+            "32768",
+        ];
+        refused(&convert, "output", "over the limit");
+    }
+}
+
+#[test]
+fn bounce_counts_are_capped() {
+    let deep = [
+        "render",
+        "--mapping",
+        "raytrace",
+        "--max-depth",
+        "5000",
+        "-o",
+        "o.png",
+    ];
+    refused(&deep, "5000", "0..=256");
+    // inside a closed mirror box every ray bounces the full 256 times: no stack overflow
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    std::fs::write(
+        d.join("box.toml"),
+        "[camera]\neye = [0.2, 0.1, 0.3]\ntarget = [1, 0.3, -1]\nwidth = 8\nheight = 6\n\
+         [[object]]\nmesh = \"cube\"\nscale = 3\n",
+    )
+    .unwrap();
+    let args = [
+        "render",
+        "-q",
+        "--scene",
+        "box.toml",
+        "--mapping",
+        "raytrace",
+        "--max-depth",
+        "256",
+        "--spp",
+        "1",
+        "-o",
+        "box.png",
+    ];
+    let out = limited(&args, d);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        out.status.success(),
+        "256 bounces inside a mirror box: {err}"
+    );
+    assert!(d.join("box.png").is_file());
+}
+
+#[test]
+fn outputs_that_would_hold_infinities_are_refused() {
+    let render = [
+        "render",
+        "-q",
+        "--size",
+        "16x12",
+        "--spp",
+        "1",
+        "--exposure",
+        "130",
+    ];
+    refused(
+        &[&render[..], &["-o", "o.exr"]].concat(),
+        "o.exr",
+        "not be finite",
+    );
+    refused(
+        &[&render[..], &["-o", "o.hdr"]].concat(),
+        "o.hdr",
+        "--exposure",
+    );
+    let half = [
+        "convert",
+        "-q",
+        "builtin:sky",
+        "h.exr",
+        "--to",
+        "latlong",
+        "--size",
+        "32",
+    ];
+    refused(
+        &[&half[..], &["--half", "--exposure", "20"]].concat(),
+        "h.exr",
+        "--half",
+    );
+    // the same picture at a sane exposure is written
+    let dir = tempfile::tempdir().unwrap();
+    ok(&[&half[..], &["--half"]].concat(), dir.path());
+}
+
+#[test]
+fn a_cube_set_that_cannot_be_written_whole_leaves_the_old_set() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let convert = [
+        "convert",
+        "-q",
+        "builtin:sky",
+        "f_{face}.hdr",
+        "--to",
+        "cube",
+    ];
+    ok(&[&convert[..], &["--size", "8"]].concat(), d);
+    let old: Vec<Vec<u8>> = ["posx", "negx", "posy", "negy", "posz"]
+        .iter()
+        .map(|f| std::fs::read(d.join(format!("f_{f}.hdr"))).unwrap())
+        .collect();
+    std::fs::remove_file(d.join("f_negz.hdr")).unwrap();
+    std::fs::create_dir(d.join("f_negz.hdr")).unwrap();
+    let out = limited(&[&convert[..], &["--size", "16"]].concat(), d);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        !out.status.success(),
+        "a folder in the set's place must fail it"
+    );
+    assert!(
+        err.contains("f_negz.hdr") && !err.contains("panicked"),
+        "{err}"
+    );
+    for (f, bytes) in ["posx", "negx", "posy", "negy", "posz"].iter().zip(&old) {
+        let now = std::fs::read(d.join(format!("f_{f}.hdr"))).unwrap();
+        assert_eq!(
+            &now, bytes,
+            "f_{f}.hdr was replaced by a face of the failed set"
+        );
+    }
+    let names: Vec<String> = files_in(d)
+        .iter()
+        .map(|p| p.file_name().unwrap().to_string_lossy().into_owned())
+        .collect();
+    assert!(
+        names
+            .iter()
+            .all(|n| !n.ends_with(".tmp") && !n.ends_with(".old")),
+        "{names:?}"
+    );
+}
