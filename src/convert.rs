@@ -3,7 +3,7 @@
 use crate::common::{self, usage, EnvSource};
 use crate::progress::Progress;
 use anyhow::Result;
-use mirrorball_core::{needs_mips, resample, Filter, ResampleOptions};
+use mirrorball_core::{mip_levels_needed, resample, Filter, ResampleOptions};
 use mirrorball_io::{ExrCompression, Layout, Tonemap, WriteOptions};
 
 /// Arguments of `mirrorball convert`.
@@ -105,9 +105,8 @@ pub fn run(a: Args, quiet: bool) -> Result<()> {
     let out = match source {
         EnvSource::Builtin(p) => p.render(to, size, 2, &orientation),
         EnvSource::Map(mut map) => {
-            if needs_mips(&map, to, size, a.filter) {
-                map.build_mips();
-            }
+            // only the levels the resampling reads
+            map.build_mips_to(mip_levels_needed(&map, to, size, a.filter));
             lap("mips", t1);
             let rows = to.image_size(size).1 as u64;
             let bar = Progress::new(rows, "converting", quiet);

@@ -191,8 +191,14 @@ impl EnvMap {
     /// Replaces the levels above 0 by a full mip chain down to one texel, each level the box
     /// average of the one above (disc maps average colour over the disc only, weighted by alpha).
     pub fn build_mips(&mut self) {
+        self.build_mips_to(usize::MAX);
+    }
+
+    /// Rebuilds the mip chain down to `levels` levels at most (level 0 included), or to 1 x 1
+    /// when that comes first: the first levels of the full chain, no more.
+    pub fn build_mips_to(&mut self, levels: usize) {
         self.levels.truncate(1);
-        loop {
+        while self.levels.len() < levels {
             let (w, h) = self.face_size(self.levels.len() - 1);
             if w == 1 && h == 1 {
                 break;

@@ -57,7 +57,7 @@ pub use image::Image;
 pub use limits::{check_map_size, map_texels, SizeError, DEFAULT_MAX_TEXELS};
 pub use procedural::{sun_direction, Procedural};
 pub use projection::{Projection, TexCoord, UnknownProjection};
-pub use resample::{needs_mips, resample, ResampleOptions};
+pub use resample::{mip_levels_needed, resample, ResampleOptions};
 pub use rotation::Orientation;
 pub use sample::Filter;
 pub use stats::ImageStats;

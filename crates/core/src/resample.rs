@@ -73,12 +73,19 @@ fn max_footprint(src: &EnvMap, to: Projection, w: u32, h: u32) -> f64 {
     (out / min_src).sqrt()
 }
 
-/// True when resampling `src` into `to` at `size` integrates over output texels somewhere,
-/// so that a mip chain of the source ([`EnvMap::build_mips`]) is worth building first; false
-/// when every output texel only interpolates.
-pub fn needs_mips(src: &EnvMap, to: Projection, size: u32, filter: Filter) -> bool {
+/// How many mip levels of `src` (level 0 included) resampling it into `to` at `size` can
+/// read: 1 when every output texel only interpolates, else one more than the level chosen for
+/// the largest footprint (see [`resample`]). A source with at least this many levels
+/// ([`EnvMap::build_mips_to`]) gives the same texels as one with the full chain, and the
+/// levels past it are never built.
+pub fn mip_levels_needed(src: &EnvMap, to: Projection, size: u32, filter: Filter) -> usize {
     let (w, h) = to.face_size(size);
-    filter != Filter::Nearest && max_footprint(src, to, w, h) > std::f64::consts::SQRT_2
+    let l = max_footprint(src, to, w, h);
+    if filter == Filter::Nearest || l <= std::f64::consts::SQRT_2 {
+        return 1;
+    }
+    // the level `resample` picks for a footprint of l source texels
+    (l / 4.0).log2().ceil().max(0.0) as usize + 1
 }
 
 /// The solid-angle-weighted sum of `f` over `k` x `k` cell centres of texel `(i, j)` of

@@ -314,3 +314,35 @@ fn output_does_not_depend_on_thread_count() {
         assert!(same, "output differs between 1 and 4 threads");
     }
 }
+
+#[test]
+fn the_mip_levels_resampling_reads_give_the_full_chains_texels() {
+    // shrinking by factors from under 2 to over 100, into every kind of output: the levels
+    // `mip_levels_needed` names give the same texels, bit for bit, as the whole chain
+    let src = point_map(Projection::LatLong, 512, |d| {
+        let v = (9.0 * d.x).sin() * (7.0 * d.y).cos() + d.z;
+        Vec4::new(v as f32, (0.5 * v) as f32, 1.0, 1.0)
+    });
+    let full = src.clone().with_mips();
+    for (to, size) in [
+        (Projection::Cube, 256),
+        (Projection::Cube, 64),
+        (Projection::Cube, 4),
+        (Projection::LatLong, 128),
+        (Projection::Sphere, 96),
+        (Projection::Octahedral, 48),
+        (Projection::Angular, 32),
+    ] {
+        let needed = mirrorball_core::mip_levels_needed(&src, to, size, Filter::Bilinear);
+        let mut some = src.clone();
+        some.build_mips_to(needed);
+        assert_eq!(some.levels().len(), needed.min(full.levels().len()));
+        let a = resample(&full, to, size, &opts(), &|_| {});
+        let b = resample(&some, to, size, &opts(), &|_| {});
+        println!("{to} {size}: {needed} of {} levels", full.levels().len());
+        assert!(
+            a.base().texels() == b.base().texels(),
+            "{to} {size}: {needed} levels give other texels than the full chain"
+        );
+    }
+}
