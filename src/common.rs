@@ -75,6 +75,9 @@ fn hint(c: &(dyn std::error::Error + 'static)) -> Option<&'static str> {
             _ => None,
         };
     }
+    if let Some(SceneError::OutsideFolder { .. }) = c.downcast_ref::<SceneError>() {
+        return Some("pass --allow-outside-paths to read it");
+    }
     if c.downcast_ref::<mirrorball_core::NotAMatcap>().is_some() {
         return Some("pass the matcap with --env IMAGE --from sphere");
     }

@@ -96,6 +96,10 @@ pub struct SceneArgs {
     /// refusing the file.
     #[arg(long)]
     pub replace_non_finite: bool,
+    /// Let models read the buffers, images, material libraries and textures they name outside
+    /// their own folder (absolute paths, '..', links leading out).
+    #[arg(long)]
+    pub allow_outside_paths: bool,
 }
 
 impl SceneArgs {
@@ -125,6 +129,8 @@ impl SceneArgs {
             mirror_x: self.mirror_x,
             max_texels: self.max_texels,
             replace_non_finite: self.replace_non_finite,
+            allow_outside_paths: self.allow_outside_paths,
+            ..Overrides::default()
         }
     }
 }
@@ -132,7 +138,8 @@ impl SceneArgs {
 /// Reads the scene `args` name and resolves it with their overrides (image size `size`,
 /// default the scene's); prints what was changed on the way.
 pub fn load(args: &SceneArgs, size: Option<(u32, u32)>, quiet: bool) -> Result<RenderScene> {
-    let scene = Scene::open(args.source())?.resolve(&args.overrides(size))?;
+    let overrides = args.overrides(size);
+    let scene = Scene::open_with(args.source(), &overrides.load_options())?.resolve(&overrides)?;
     if !quiet {
         for w in &scene.warnings {
             eprintln!("mirrorball: {w}");

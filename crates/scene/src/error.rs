@@ -123,6 +123,62 @@ pub enum SceneError {
         /// What is wrong, in words.
         message: String,
     },
+
+    /// A vertex position so far out that products of coordinates would overflow.
+    #[error(
+        "{name}: vertex {vertex} has position {value}, beyond the limit of {} in a coordinate",
+        crate::MAX_COORDINATE
+    )]
+    FarPosition {
+        /// The mesh's file or built-in name.
+        name: String,
+        /// The vertex's number, from 0.
+        vertex: usize,
+        /// The position, as text.
+        value: String,
+    },
+
+    /// A model or scene that would make more triangles than the limit allows (counted before
+    /// anything is built, every instance of a shared mesh counted).
+    #[error("{name}: the scene would have {triangles} triangles, more than the limit of {limit}")]
+    TooManyTriangles {
+        /// The scene file, model file or built-in mesh.
+        name: String,
+        /// How many triangles it asks for.
+        triangles: u64,
+        /// The limit.
+        limit: u64,
+    },
+
+    /// A file a model refers to (a glTF buffer or image, an OBJ material library or texture)
+    /// that lies outside the model's folder, which a load does not read unless told to.
+    #[error(
+        "{}: {what} {} is outside the model's folder {}",
+        path.display(),
+        reference.display(),
+        folder.display()
+    )]
+    OutsideFolder {
+        /// The file that holds the reference.
+        path: PathBuf,
+        /// What is referred to: `buffer 0`, `image 2`, `material library`, `texture`.
+        what: String,
+        /// The file referred to, as the model names it (joined to the model's folder).
+        reference: PathBuf,
+        /// The model's folder, with symbolic links resolved.
+        folder: PathBuf,
+    },
+
+    /// An error in something a scene file names (a built-in mesh, a model, a texture, the
+    /// environment), with where the scene file names it.
+    #[error("{context}: {source}")]
+    InScene {
+        /// The scene file, the line and the entry: `scene.toml: line 7: [[object]] 2`.
+        context: String,
+        /// What went wrong.
+        #[source]
+        source: Box<SceneError>,
+    },
 }
 
 impl SceneError {
@@ -131,6 +187,14 @@ impl SceneError {
         SceneError::Format {
             path: path.to_path_buf(),
             message: message.into(),
+        }
+    }
+
+    /// The error wrapped with where a scene file names what failed.
+    pub(crate) fn in_scene(self, context: impl Into<String>) -> Self {
+        SceneError::InScene {
+            context: context.into(),
+            source: Box::new(self),
         }
     }
 

@@ -18,103 +18,197 @@
 //!   (-Z of the node) and up (+Y of the node), `yfov` and aspect ratio.
 //!
 //! Not read: sparse accessors (an error), skins, morph targets, animations, other material
-//! properties and extensions. Accessors are checked against their buffers before reading, so
-//! a broken file gives an error, not a panic.
+//! properties and extensions.
+//!
+//! Hostile files: the document is checked before anything in it is followed (`gltf_check.rs`:
+//! indices in range, views inside buffers and accessors inside views, component types, a
+//! node hierarchy that is a tree: a node reached twice is an error), the triangles it makes
+//! are counted from its accessors before any is read, and the `gltf` crate's calls run under
+//! a guard that turns a panic into an error naming the file (`guard.rs`). Buffers and images in files must be
+//! regular files inside the model's folder (unless the load allows outside paths); a buffer
+//! file must hold at least its `byteLength`, and no more than that is read.
 //!
 //! Errors name the file and the part: a missing buffer or texture file, an accessor outside
-//! its buffer, a triangle index out of range
+//! its buffer view, a triangle index out of range
 //! (`model.gltf: mesh 'Box' primitive 0: triangle 1 refers to vertex 9, but the mesh has 3
 //! vertices`).
 
+use crate::files::{folder_of, read_prefix, read_regular, record, reference, texture_reference};
+use crate::gltf_check::{check_document, is_drawn, primitive_name, primitive_triangles, walk};
+use crate::guard::guarded;
+use crate::load::LoadContext;
 use crate::model::{Model, Part};
-use crate::texture::{decode_texture, load_texture};
-use crate::{Camera, Material, Mesh, SceneError};
+use crate::{Camera, LoadOptions, Material, Mesh, SceneError};
 use glam::{Mat4, Vec2, Vec3, Vec4};
+use gltf::json::validation::Validate;
 use gltf::mesh::Mode;
 use mirrorball_core::Image;
 use std::collections::HashMap;
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
-/// Deepest node hierarchy accepted (a deeper one is almost surely a cycle).
-const MAX_NODE_DEPTH: usize = 256;
-
-/// Reads a `.gltf` or `.glb` file with its buffers and base colour textures.
+/// Reads a `.gltf` or `.glb` file with its buffers and base colour textures, within the
+/// default [`LoadOptions`].
 pub fn load_gltf(path: &Path) -> Result<Model, SceneError> {
-    let bytes = std::fs::read(path).map_err(|e| SceneError::io(path, e))?;
-    let gltf = gltf::Gltf::from_slice(&bytes)
-        .map_err(|e| SceneError::format(path, format!("not a valid glTF file: {e}")))?;
-    let base = path.parent().unwrap_or(Path::new("")).to_path_buf();
-    let buffers = load_buffers(&gltf, path, &base)?;
-    let mut loader = Loader {
-        path,
-        base,
-        buffers,
-        meshes: HashMap::new(),
-        materials: HashMap::new(),
-        images: HashMap::new(),
-        model: Model::default(),
-    };
-    let doc = &gltf.document;
-    let roots: Vec<gltf::Node> = match doc.default_scene().or_else(|| doc.scenes().next()) {
-        Some(scene) => scene.nodes().collect(),
-        None => {
-            let mut is_child = vec![false; doc.nodes().len()];
-            for n in doc.nodes() {
-                for c in n.children() {
-                    is_child[c.index()] = true;
-                }
-            }
-            doc.nodes().filter(|n| !is_child[n.index()]).collect()
-        }
-    };
-    for node in roots {
-        loader.visit(&node, Mat4::IDENTITY, 0)?;
-    }
-    Ok(loader.model)
+    load_gltf_with(path, &LoadOptions::default())
 }
 
-/// The data of every buffer: the GLB binary chunk, a base64 `data:` URI or a file beside the
-/// glTF file.
-fn load_buffers(gltf: &gltf::Gltf, path: &Path, base: &Path) -> Result<Vec<Vec<u8>>, SceneError> {
-    let mut out = Vec::new();
-    for buffer in gltf.document.buffers() {
-        let data = match buffer.source() {
-            gltf::buffer::Source::Bin => gltf.blob.clone().ok_or_else(|| {
-                SceneError::format(
-                    path,
-                    format!(
-                        "buffer {} is the GLB binary chunk, but the file has none",
-                        buffer.index()
-                    ),
-                )
-            })?,
-            gltf::buffer::Source::Uri(uri) if uri.starts_with("data:") => decode_data_uri(uri)
-                .map_err(|m| SceneError::format(path, format!("buffer {}: {m}", buffer.index())))?,
-            gltf::buffer::Source::Uri(uri) => {
-                let file = base.join(percent_decode(uri));
-                std::fs::read(&file).map_err(|e| {
-                    SceneError::format(
-                        path,
-                        format!(
-                            "buffer {}: cannot read {}: {e}",
-                            buffer.index(),
-                            file.display()
-                        ),
-                    )
-                })?
-            }
-        };
-        if data.len() < buffer.length() {
+/// Reads a `.gltf` or `.glb` file within `opts`: more triangles than `opts.max_triangles`
+/// (every node's instance counted) are refused before any buffer is read.
+pub fn load_gltf_with(path: &Path, opts: &LoadOptions) -> Result<Model, SceneError> {
+    let file = GltfFile::open(path, opts)?;
+    crate::model::check_triangles(&path.display().to_string(), file.triangles, opts)?;
+    file.read(&mut LoadContext::new(opts))
+}
+
+/// A glTF file parsed and checked, its node hierarchy walked and its triangles counted;
+/// nothing outside the file itself read yet.
+pub(crate) struct GltfFile {
+    path: PathBuf,
+    gltf: gltf::Gltf,
+    /// The nodes drawn, depth first, with their transforms.
+    nodes: Vec<(usize, Mat4)>,
+    /// The triangles the file makes, every node's instance of a mesh counted.
+    pub triangles: u64,
+}
+
+impl GltfFile {
+    /// Reads and checks the file (see the module docs).
+    pub(crate) fn open(path: &Path, opts: &LoadOptions) -> Result<GltfFile, SceneError> {
+        let limit = opts.max_model_bytes();
+        let bytes = read_regular(path, limit, "a model may hold")?;
+        let invalid = |e: String| SceneError::format(path, format!("not a valid glTF file: {e}"));
+        let gltf = guarded(path, "glTF", || {
+            gltf::Gltf::from_slice_without_validation(&bytes).map_err(|e| invalid(e.to_string()))
+        })?;
+        drop(bytes);
+        let root = gltf.document.as_json();
+        check_document(root).map_err(|m| SceneError::format(path, m))?;
+        guarded(path, "glTF", || {
+            let mut first = None;
+            root.validate(root, gltf::json::Path::new, &mut |at, error| {
+                first.get_or_insert_with(|| format!("{}: {error}", at()));
+            });
+            first.map_or(Ok(()), |e| Err(invalid(e)))
+        })?;
+        let declared = root
+            .buffers
+            .iter()
+            .fold(0u64, |sum, b| sum.saturating_add(b.byte_length.0));
+        if declared > limit {
             return Err(SceneError::format(
                 path,
-                format!(
-                    "buffer {} holds {} bytes, but the file says {}",
-                    buffer.index(),
-                    data.len(),
-                    buffer.length()
-                ),
+                format!("its buffers declare {declared} bytes, more than the {limit} bytes a model may hold"),
             ));
+        }
+        let nodes = guarded(path, "glTF", || {
+            walk(&gltf.document).map_err(|m| SceneError::format(path, m))
+        })?;
+        let triangles = nodes
+            .iter()
+            .filter_map(|&(n, _)| root.nodes[n].mesh)
+            .flat_map(|m| &root.meshes[m.value()].primitives)
+            .fold(0u64, |sum, p| {
+                sum.saturating_add(primitive_triangles(root, p))
+            });
+        Ok(GltfFile {
+            path: path.to_path_buf(),
+            gltf,
+            nodes,
+            triangles,
+        })
+    }
+
+    /// Reads the buffers, meshes, materials and images.
+    pub(crate) fn read(self, ctx: &mut LoadContext) -> Result<Model, SceneError> {
+        let path = self.path.as_path();
+        let folder = folder_of(path);
+        let mut inputs = vec![path.to_path_buf()];
+        let buffers = load_buffers(&self.gltf, path, &folder, ctx, &mut inputs)?;
+        guarded(path, "glTF", || {
+            let mut loader = Loader {
+                path,
+                folder,
+                buffers,
+                doc: &self.gltf.document,
+                nodes: self.gltf.document.nodes().collect(),
+                meshes: HashMap::new(),
+                materials: HashMap::new(),
+                images: HashMap::new(),
+                model: Model::default(),
+                ctx,
+                inputs: &mut inputs,
+            };
+            for &(n, transform) in &self.nodes {
+                loader.visit(n, transform)?;
+            }
+            Ok(loader.model)
+        })
+        .map(|mut model| {
+            model.inputs = inputs;
+            model
+        })
+    }
+}
+
+/// The data of every buffer: the GLB binary chunk, a base64 `data:` URI or a file in the
+/// glTF file's folder (read up to the buffer's length).
+fn load_buffers(
+    gltf: &gltf::Gltf,
+    path: &Path,
+    folder: &Path,
+    ctx: &LoadContext,
+    inputs: &mut Vec<PathBuf>,
+) -> Result<Vec<Vec<u8>>, SceneError> {
+    let mut out = Vec::new();
+    for (i, buffer) in gltf.document.as_json().buffers.iter().enumerate() {
+        let length = buffer.byte_length.0;
+        let short = |holds: u64| {
+            SceneError::format(
+                path,
+                format!("buffer {i} holds {holds} bytes, but the file says {length}"),
+            )
+        };
+        let data = match buffer.uri.as_deref() {
+            None => gltf.blob.clone().ok_or_else(|| {
+                SceneError::format(
+                    path,
+                    format!("buffer {i} is the GLB binary chunk, but the file has none"),
+                )
+            })?,
+            Some(uri) if uri.starts_with("data:") => decode_data_uri(uri)
+                .map_err(|m| SceneError::format(path, format!("buffer {i}: {m}")))?,
+            Some(uri) => {
+                let what = format!("buffer {i}");
+                let r = reference(
+                    path,
+                    folder,
+                    &what,
+                    &percent_decode(uri),
+                    ctx.opts.allow_outside_paths,
+                )?;
+                if r.len < length {
+                    return Err(SceneError::format(
+                        path,
+                        format!(
+                            "buffer {i}: {} holds {} bytes, but the file says {length}",
+                            r.path.display(),
+                            r.len
+                        ),
+                    ));
+                }
+                let data = read_prefix(&r.path, length).map_err(|e| {
+                    SceneError::format(
+                        path,
+                        format!("buffer {i}: cannot read {}: {e}", r.path.display()),
+                    )
+                })?;
+                record(inputs, &r.path);
+                data
+            }
+        };
+        if (data.len() as u64) < length {
+            return Err(short(data.len() as u64));
         }
         out.push(data);
     }
@@ -122,172 +216,84 @@ fn load_buffers(gltf: &gltf::Gltf, path: &Path, base: &Path) -> Result<Vec<Vec<u
 }
 
 /// The state of one load: caches of converted meshes, materials and images.
-struct Loader<'p> {
-    path: &'p Path,
-    base: PathBuf,
+struct Loader<'a> {
+    path: &'a Path,
+    folder: PathBuf,
     buffers: Vec<Vec<u8>>,
+    doc: &'a gltf::Document,
+    nodes: Vec<gltf::Node<'a>>,
     /// (mesh, primitive) to the converted mesh.
     meshes: HashMap<(usize, usize), Arc<Mesh>>,
     materials: HashMap<Option<usize>, Material>,
     images: HashMap<usize, Arc<Image>>,
     model: Model,
+    ctx: &'a mut LoadContext,
+    inputs: &'a mut Vec<PathBuf>,
 }
 
 impl Loader<'_> {
-    fn err(&self, message: String) -> SceneError {
-        SceneError::format(self.path, message)
-    }
-
-    /// Visits `node` and its children, depth first.
-    fn visit(&mut self, node: &gltf::Node, parent: Mat4, depth: usize) -> Result<(), SceneError> {
-        if depth >= MAX_NODE_DEPTH {
-            return Err(self.err(format!(
-                "the node hierarchy is deeper than {MAX_NODE_DEPTH} (a cycle through node {}?)",
-                node.index()
-            )));
-        }
-        let transform = parent * Mat4::from_cols_array_2d(&node.transform().matrix());
+    /// Adds node `n` (placed by `transform`): its camera, when it is the first, and its
+    /// mesh's primitives.
+    fn visit(&mut self, n: usize, transform: Mat4) -> Result<(), SceneError> {
+        let node = self.nodes[n].clone();
         if self.model.camera.is_none() {
             if let Some(cam) = node.camera() {
                 if let gltf::camera::Projection::Perspective(p) = cam.projection() {
-                    self.model.camera = Some(camera_of(&transform, p.yfov(), p.aspect_ratio()));
+                    let camera = camera_of(&transform, p.yfov(), p.aspect_ratio());
+                    camera.validate(&format!("{}: node {n}'s camera", self.path.display()))?;
+                    self.model.camera = Some(camera);
                 }
             }
         }
-        if let Some(mesh) = node.mesh() {
-            for prim in mesh.primitives() {
-                if !matches!(
-                    prim.mode(),
-                    Mode::Triangles | Mode::TriangleStrip | Mode::TriangleFan
-                ) {
-                    continue;
-                }
-                let key = (mesh.index(), prim.index());
-                let name = match mesh.name() {
-                    Some(n) => format!(
-                        "{}: mesh '{n}' primitive {}",
-                        self.path.display(),
-                        prim.index()
-                    ),
-                    None => format!(
-                        "{}: mesh {} primitive {}",
-                        self.path.display(),
-                        mesh.index(),
-                        prim.index()
-                    ),
-                };
-                let converted = match self.meshes.get(&key) {
-                    Some(m) => m.clone(),
-                    None => {
-                        let m = Arc::new(self.primitive(&prim, &name)?);
-                        self.meshes.insert(key, m.clone());
-                        m
-                    }
-                };
-                let material = self.material(&prim.material())?;
-                self.model.parts.push(Part {
-                    name,
-                    mesh: converted,
-                    transform,
-                    material: Some(material),
-                });
-            }
-        }
-        for child in node.children() {
-            self.visit(&child, transform, depth + 1)?;
-        }
-        Ok(())
-    }
-
-    /// Checks that an accessor lies inside its buffer view and the view inside its buffer
-    /// (before the `gltf` reader does arithmetic on them), that it is not sparse and, when
-    /// `float_vec` is given, that it holds `f32` vectors of that many components.
-    fn check_accessor(
-        &self,
-        acc: &gltf::Accessor,
-        float_vec: Option<usize>,
-        name: &str,
-    ) -> Result<(), SceneError> {
-        let fail = |message: String| SceneError::Format {
-            path: name.into(),
-            message: format!("accessor {}: {message}", acc.index()),
+        let Some(mesh) = node.mesh() else {
+            return Ok(());
         };
-        if acc.sparse().is_some() {
-            return Err(fail("sparse accessors are not supported".into()));
-        }
-        if let Some(n) = float_vec {
-            if acc.data_type() != gltf::accessor::DataType::F32
-                || acc.dimensions().multiplicity() != n
-            {
-                return Err(fail(format!("expected {n} floats per vertex")));
+        let root = self.doc.as_json();
+        for prim in mesh.primitives() {
+            if !is_drawn(&root.meshes[mesh.index()].primitives[prim.index()]) {
+                continue;
             }
-        }
-        let view = acc.view().ok_or_else(|| fail("no buffer view".into()))?;
-        let buffer_len = self.buffers.get(view.buffer().index()).map_or(0, Vec::len);
-        if view
-            .offset()
-            .checked_add(view.length())
-            .is_none_or(|end| end > buffer_len)
-        {
-            return Err(fail(format!(
-                "buffer view {} runs past the end of buffer {}",
-                view.index(),
-                view.buffer().index()
-            )));
-        }
-        if acc.count() == 0 {
-            return Err(fail("it is empty".into()));
-        }
-        let size = acc.size();
-        let stride = view.stride().unwrap_or(size);
-        let end = stride
-            .checked_mul(acc.count() - 1)
-            .and_then(|s| s.checked_add(acc.offset()))
-            .and_then(|s| s.checked_add(size));
-        if end.is_none_or(|e| e > view.length()) {
-            return Err(fail(format!(
-                "{} elements run past the end of buffer view {}",
-                acc.count(),
-                view.index()
-            )));
+            let key = (mesh.index(), prim.index());
+            let name = format!(
+                "{}: {}",
+                self.path.display(),
+                primitive_name(root, mesh.index(), prim.index())
+            );
+            let converted = match self.meshes.get(&key) {
+                Some(m) => m.clone(),
+                None => {
+                    let m = Arc::new(self.primitive(&prim, &name)?);
+                    self.meshes.insert(key, m.clone());
+                    m
+                }
+            };
+            let material = self.material(&prim.material())?;
+            self.model.parts.push(Part {
+                name,
+                mesh: converted,
+                transform,
+                material: Some(material),
+            });
         }
         Ok(())
     }
 
-    /// Converts one primitive to a validated mesh.
+    /// Converts one primitive (its accessors checked by [`check_document`]) to a validated
+    /// mesh without unused vertices.
     fn primitive(&self, prim: &gltf::Primitive, name: &str) -> Result<Mesh, SceneError> {
-        use gltf::Semantic;
-        for (semantic, acc) in prim.attributes() {
-            let float_vec = match semantic {
-                Semantic::Positions | Semantic::Normals => Some(3),
-                _ => None,
-            };
-            if matches!(
-                semantic,
-                Semantic::Positions | Semantic::Normals | Semantic::TexCoords(0)
-            ) {
-                self.check_accessor(&acc, float_vec, name)?;
-            }
-        }
-        if let Some(acc) = prim.indices() {
-            self.check_accessor(&acc, None, name)?;
-        }
         let unreadable = |what: &str| SceneError::Format {
             path: name.into(),
             message: format!("the {what} cannot be read (missing, or outside its buffer)"),
         };
-        let count = prim
-            .get(&gltf::Semantic::Positions)
-            .map_or(0, |a| a.count());
-        if count == 0 {
-            return Err(SceneError::NoFaces { name: name.into() });
-        }
         let reader = prim.reader(|b| self.buffers.get(b.index()).map(Vec::as_slice));
         let positions: Vec<Vec3> = reader
             .read_positions()
             .ok_or_else(|| unreadable("positions"))?
             .map(Vec3::from)
             .collect();
+        if positions.is_empty() {
+            return Err(SceneError::NoFaces { name: name.into() });
+        }
         let normals: Vec<Vec3> = match reader.read_normals() {
             Some(it) => it.map(|n| Vec3::from(n).normalize_or_zero()).collect(),
             None if prim.get(&gltf::Semantic::Normals).is_some() => {
@@ -324,6 +330,7 @@ impl Loader<'_> {
             mesh.compute_smooth_normals();
         }
         mesh.validate(name)?;
+        mesh.drop_unused_vertices();
         Ok(mesh)
     }
 
@@ -334,7 +341,7 @@ impl Loader<'_> {
         }
         let pbr = m.pbr_metallic_roughness();
         let base_texture = match pbr.base_color_texture() {
-            Some(info) => Some(self.image(&info.texture().source())?),
+            Some(info) => Some(self.image(info.texture().source().index())?),
             None => None,
         };
         let out = Material {
@@ -346,40 +353,52 @@ impl Loader<'_> {
         Ok(out)
     }
 
-    /// Loads (once) the image behind a texture.
-    fn image(&mut self, img: &gltf::Image) -> Result<Arc<Image>, SceneError> {
-        if let Some(done) = self.images.get(&img.index()) {
+    /// Loads (once) image `index`: from a buffer view, a `data:` URI or a file in the model's
+    /// folder.
+    fn image(&mut self, index: usize) -> Result<Arc<Image>, SceneError> {
+        if let Some(done) = self.images.get(&index) {
             return Ok(done.clone());
         }
-        let embedded = PathBuf::from(format!("{}#image{}", self.path.display(), img.index()));
-        let decoded = match img.source() {
-            gltf::image::Source::View { view, .. } => {
-                let bytes = self
-                    .buffers
-                    .get(view.buffer().index())
-                    .and_then(|b| {
-                        let end = view.offset().checked_add(view.length())?;
-                        b.get(view.offset()..end)
-                    })
+        let json = &self.doc.as_json().images[index];
+        let embedded = PathBuf::from(format!("{}#image{index}", self.path.display()));
+        let decoded = match (json.buffer_view, json.uri.as_deref()) {
+            (Some(v), _) => {
+                let view = &self.doc.as_json().buffer_views[v.value()];
+                let start = view.byte_offset.map_or(0, |o| o.0);
+                let bytes = usize::try_from(start)
+                    .ok()
+                    .zip(usize::try_from(start + view.byte_length.0).ok())
+                    .and_then(|(s, e)| self.buffers.get(view.buffer.value())?.get(s..e))
                     .ok_or_else(|| SceneError::Texture {
                         path: embedded.clone(),
-                        message: format!("buffer view {} runs past its buffer", view.index()),
+                        message: format!("buffer view {} runs past its buffer", v.value()),
                     })?;
-                decode_texture(bytes, &embedded)?
+                self.ctx.decode_texture(bytes, &embedded)?
             }
-            gltf::image::Source::Uri { uri, .. } if uri.starts_with("data:") => {
+            (None, Some(uri)) if uri.starts_with("data:") => {
                 let bytes = decode_data_uri(uri).map_err(|message| SceneError::Texture {
                     path: embedded.clone(),
                     message,
                 })?;
-                decode_texture(&bytes, &embedded)?
+                self.ctx.decode_texture(&bytes, &embedded)?
             }
-            gltf::image::Source::Uri { uri, .. } => {
-                load_texture(&self.base.join(percent_decode(uri)))?
+            (None, Some(uri)) => {
+                let what = format!("image {index}");
+                let allow = self.ctx.opts.allow_outside_paths;
+                let r =
+                    texture_reference(self.path, &self.folder, &what, &percent_decode(uri), allow)?;
+                let t = self.ctx.texture(&r.path)?;
+                record(self.inputs, &r.path);
+                t
+            }
+            (None, None) => {
+                return Err(SceneError::Texture {
+                    path: embedded,
+                    message: "the image has neither a uri nor a buffer view".into(),
+                })
             }
         };
-        let decoded = Arc::new(decoded);
-        self.images.insert(img.index(), decoded.clone());
+        self.images.insert(index, decoded.clone());
         Ok(decoded)
     }
 }

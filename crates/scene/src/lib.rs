@@ -49,8 +49,12 @@ mod bvh;
 mod bvh_build;
 mod camera;
 mod error;
+mod files;
 mod geometry;
+mod gltf_check;
 pub mod gltf_file;
+mod guard;
+mod load;
 mod mapping;
 mod material;
 mod mesh;
@@ -71,11 +75,15 @@ pub use bvh_build::MAX_LEAF;
 pub use camera::{Camera, PrimaryRays};
 pub use error::SceneError;
 pub use geometry::{SceneGeometry, Surface};
+pub use load::{
+    LoadOptions, DEFAULT_MAX_TRIANGLES, MAX_IMAGE_SIDE, MAX_TEXTURE_TEXELS_TOTAL, MAX_TEXT_BYTES,
+    MODEL_BYTES_PER_TRIANGLE,
+};
 pub use mapping::Mapping;
 pub use material::{Blend, Material, ADD_DEFAULT, MIX_DEFAULT};
-pub use mesh::Mesh;
-pub use model::{load_mesh, load_model, Model, Part, MODEL_EXTENSIONS};
-pub use primitives::builtin_mesh;
+pub use mesh::{Mesh, MAX_COORDINATE};
+pub use model::{load_mesh, load_model, load_model_with, Model, Part, MODEL_EXTENSIONS};
+pub use primitives::{builtin_mesh, builtin_triangles};
 pub use ray::{Hit, Ray};
 pub use render_scene::{
     builtin_map, load_environment, Overrides, RenderObject, RenderScene, DEFAULT_ENVIRONMENT,

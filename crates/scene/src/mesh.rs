@@ -10,6 +10,11 @@
 use crate::{Aabb, SceneError};
 use glam::{Mat3, Mat4, Vec2, Vec3};
 
+/// The largest magnitude accepted in a vertex coordinate. Products of two coordinates (and
+/// sums of a few of them, as in cross products, bounds and camera framing) stay finite in
+/// `f32` below it.
+pub const MAX_COORDINATE: f32 = 1e18;
+
 /// An indexed triangle mesh.
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct Mesh {
@@ -48,8 +53,9 @@ impl Mesh {
     }
 
     /// Checks that the mesh can be rendered: it has faces, every index is in range, every
-    /// position, normal and texture coordinate is finite, and there is one normal (and one
-    /// uv, when there are any) per position. `name` (a file or built-in name) starts every
+    /// position, normal and texture coordinate is finite, no coordinate of a position is
+    /// larger than [`MAX_COORDINATE`], and there is one normal (and one uv, when there are
+    /// any) per position. `name` (a file or built-in name) starts every
     /// message: `teapot.obj: the mesh has no faces`.
     pub fn validate(&self, name: &str) -> Result<(), SceneError> {
         let n = self.positions.len();
@@ -91,6 +97,17 @@ impl Mesh {
             };
         if let Some(v) = self.positions.iter().position(|p| !p.is_finite()) {
             return Err(non_finite(v, "position", format!("{}", self.positions[v])));
+        }
+        if let Some(v) = self
+            .positions
+            .iter()
+            .position(|p| p.abs().max_element() > MAX_COORDINATE)
+        {
+            return Err(SceneError::FarPosition {
+                name: name.into(),
+                vertex: v,
+                value: format!("{}", self.positions[v]),
+            });
         }
         if let Some(v) = self.normals.iter().position(|p| !p.is_finite()) {
             return Err(non_finite(v, "normal", format!("{}", self.normals[v])));
@@ -169,6 +186,42 @@ impl Mesh {
             .collect();
     }
 
+    /// Removes the vertices no triangle uses (keeping the order of the others) when there are
+    /// more than three per triangle, so that a mesh never holds more vertices than its
+    /// triangles can reach. Indices out of range are left as they are (and reported by
+    /// [`Mesh::validate`]).
+    pub(crate) fn drop_unused_vertices(&mut self) {
+        let n = self.positions.len();
+        if n <= 3 * self.indices.len() {
+            return;
+        }
+        let mut new_index = vec![u32::MAX; n];
+        for t in &self.indices {
+            for &i in t {
+                if let Some(slot) = new_index.get_mut(i as usize) {
+                    *slot = 0;
+                }
+            }
+        }
+        let mut next = 0u32;
+        for slot in &mut new_index {
+            if *slot == 0 {
+                *slot = next;
+                next += 1;
+            }
+        }
+        retain_used(&mut self.positions, &new_index);
+        retain_used(&mut self.normals, &new_index);
+        retain_used(&mut self.uvs, &new_index);
+        for t in &mut self.indices {
+            for i in t.iter_mut() {
+                if let Some(&k) = new_index.get(*i as usize) {
+                    *i = k;
+                }
+            }
+        }
+    }
+
     /// The unit geometric normal of triangle `t` (counter-clockwise front), or zero for a
     /// degenerate triangle.
     pub fn face_normal(&self, t: usize) -> Vec3 {
@@ -227,6 +280,17 @@ impl Mesh {
         }
         self.indices
             .extend(other.indices.iter().map(|t| t.map(|i| i + base)));
+    }
+}
+
+/// Keeps the values whose vertex has a new index (all of them unless there is one per vertex).
+fn retain_used<T>(values: &mut Vec<T>, new_index: &[u32]) {
+    if values.len() == new_index.len() {
+        let mut v = 0;
+        values.retain(|_| {
+            v += 1;
+            new_index[v - 1] != u32::MAX
+        });
     }
 }
 
@@ -334,6 +398,46 @@ mod tests {
         assert_eq!(
             m.validate("q.obj").unwrap_err().to_string(),
             "q.obj: the mesh has 2 uvs for 4 vertices"
+        );
+    }
+
+    #[test]
+    fn far_positions_are_refused_with_the_vertex() {
+        let mut m = quad();
+        m.positions[1].z = -3e18;
+        assert_eq!(
+            m.validate("big.obj: object 0").unwrap_err().to_string(),
+            "big.obj: object 0: vertex 1 has position [1, 0, -3000000000000000000], beyond the \
+             limit of 1000000000000000000 in a coordinate"
+        );
+        m.positions[1].z = -1e18;
+        m.validate("ok").unwrap();
+    }
+
+    #[test]
+    fn unused_vertices_are_dropped_when_they_outnumber_the_triangles() {
+        let mut m = quad();
+        m.uvs = (0..4).map(|k| Vec2::splat(k as f32)).collect();
+        m.indices = vec![[3, 1, 2], [2, 1, 3]];
+        m.drop_unused_vertices();
+        m.validate("q").unwrap();
+        assert_eq!(
+            m.positions.len(),
+            4,
+            "three vertices per triangle are kept as they are"
+        );
+        for k in 0..20 {
+            m.positions.push(Vec3::splat(k as f32));
+            m.normals.push(Vec3::Y);
+            m.uvs.push(Vec2::ZERO);
+        }
+        m.drop_unused_vertices();
+        m.validate("q").unwrap();
+        assert_eq!(m.indices, vec![[2, 0, 1], [1, 0, 2]]);
+        assert_eq!(m.positions[2], Vec3::new(0.0, 1.0, 0.0));
+        assert_eq!(
+            m.uvs,
+            vec![Vec2::splat(1.0), Vec2::splat(2.0), Vec2::splat(3.0)]
         );
     }
 

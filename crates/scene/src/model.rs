@@ -6,9 +6,14 @@
 //! name or a file and gives one merged mesh. See [`crate::obj`] and [`crate::gltf_file`] for
 //! what each reads.
 
-use crate::{builtin_mesh, gltf_file, obj, Aabb, Camera, Material, Mesh, SceneError};
+use crate::gltf_file::GltfFile;
+use crate::load::LoadContext;
+use crate::obj::ObjFile;
+use crate::{
+    builtin_mesh, builtin_triangles, Aabb, Camera, LoadOptions, Material, Mesh, SceneError,
+};
 use glam::Mat4;
-use std::path::Path;
+use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
 /// One mesh of a model, placed in the model's space.
@@ -33,6 +38,9 @@ pub struct Model {
     /// The file's first perspective camera, if any (glTF only; 1024 pixels wide, the height
     /// from the camera's aspect ratio when it gives one, else square).
     pub camera: Option<Camera>,
+    /// Every file read for it, in the order read: the model file, then its buffers, material
+    /// libraries and textures.
+    pub inputs: Vec<PathBuf>,
 }
 
 impl Model {
@@ -66,38 +74,99 @@ impl Model {
 /// The formats [`load_model`] reads, by extension.
 pub const MODEL_EXTENSIONS: &str = ".obj, .gltf, .glb";
 
-/// Reads a model file, by its extension (`.obj`, `.gltf` or `.glb`, in any case). Every mesh
-/// is validated ([`Mesh::validate`]); meshes without normals get smooth ones.
-pub fn load_model(path: &Path) -> Result<Model, SceneError> {
+/// A model file checked and counted, not yet read (see [`open_model`]).
+pub(crate) enum OpenModel {
+    Gltf(Box<GltfFile>),
+    Obj(ObjFile),
+}
+
+/// Checks the model file `path` (by its extension) and counts its triangles, reading
+/// nothing it refers to.
+pub(crate) fn open_model(path: &Path, opts: &LoadOptions) -> Result<OpenModel, SceneError> {
     let ext = path
         .extension()
         .and_then(|e| e.to_str())
         .map(|e| e.to_ascii_lowercase());
-    let model = match ext.as_deref() {
-        Some("obj") => obj::load_obj(path)?,
-        Some("gltf") | Some("glb") => gltf_file::load_gltf(path)?,
-        _ => {
-            return Err(SceneError::format(
-                path,
-                format!("not a mesh file this reads (expected {MODEL_EXTENSIONS})"),
-            ))
+    match ext.as_deref() {
+        Some("obj") => ObjFile::open(path, opts).map(OpenModel::Obj),
+        Some("gltf") | Some("glb") => {
+            GltfFile::open(path, opts).map(|g| OpenModel::Gltf(Box::new(g)))
         }
-    };
-    if model.parts.is_empty() {
-        return Err(SceneError::NoFaces {
-            name: path.display().to_string(),
+        _ => Err(SceneError::format(
+            path,
+            format!("not a mesh file this reads (expected {MODEL_EXTENSIONS})"),
+        )),
+    }
+}
+
+impl OpenModel {
+    /// The triangles the model makes, every instance counted.
+    pub(crate) fn triangles(&self) -> u64 {
+        match self {
+            OpenModel::Gltf(g) => g.triangles,
+            OpenModel::Obj(o) => o.triangles,
+        }
+    }
+
+    /// Reads the model; a model without a single part is an error.
+    pub(crate) fn read(self, path: &Path, ctx: &mut LoadContext) -> Result<Model, SceneError> {
+        let model = match self {
+            OpenModel::Gltf(g) => g.read(ctx)?,
+            OpenModel::Obj(o) => o.read(ctx)?,
+        };
+        if model.parts.is_empty() {
+            return Err(SceneError::NoFaces {
+                name: path.display().to_string(),
+            });
+        }
+        Ok(model)
+    }
+}
+
+/// Reads a model file, by its extension (`.obj`, `.gltf` or `.glb`, in any case), within the
+/// default [`LoadOptions`]. Every mesh is validated ([`Mesh::validate`]); meshes without
+/// normals get smooth ones.
+pub fn load_model(path: &Path) -> Result<Model, SceneError> {
+    load_model_with(path, &LoadOptions::default())
+}
+
+/// [`load_model`] within `opts`: a model that would make more than `opts.max_triangles`
+/// triangles is refused before its data is read, and the files it refers to must lie in its
+/// folder unless `opts.allow_outside_paths`.
+pub fn load_model_with(path: &Path, opts: &LoadOptions) -> Result<Model, SceneError> {
+    let open = open_model(path, opts)?;
+    check_triangles(&path.display().to_string(), open.triangles(), opts)?;
+    open.read(path, &mut LoadContext::new(opts))
+}
+
+/// Refuses more than `opts.max_triangles` triangles for `name`.
+pub(crate) fn check_triangles(
+    name: &str,
+    triangles: u64,
+    opts: &LoadOptions,
+) -> Result<(), SceneError> {
+    if triangles > opts.max_triangles {
+        return Err(SceneError::TooManyTriangles {
+            name: name.to_string(),
+            triangles,
+            limit: opts.max_triangles,
         });
     }
-    Ok(model)
+    Ok(())
 }
 
 /// A built-in mesh (see [`builtin_mesh`]) or, when `spec` names none, the model file `spec`
-/// (relative to `base`, unless absolute) merged into one mesh.
+/// (relative to `base`, unless absolute) merged into one mesh, within the default
+/// [`LoadOptions`].
 pub fn load_mesh(spec: &str, base: &Path) -> Result<Mesh, SceneError> {
+    let opts = LoadOptions::default();
+    if let Some(n) = builtin_triangles(spec) {
+        check_triangles(spec, n?, &opts)?;
+    }
     if let Some(m) = builtin_mesh(spec) {
         return m;
     }
-    Ok(load_model(&base.join(spec))?.merged())
+    Ok(load_model_with(&base.join(spec), &opts)?.merged())
 }
 
 #[cfg(test)]

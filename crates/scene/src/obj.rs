@@ -12,57 +12,232 @@
 //! base texture; a missing texture file is an error that names it. A missing or broken MTL
 //! library is not an error: the objects then have no material (the scene's or the default
 //! applies).
+//!
+//! Hostile files: before `tobj` parses the file, it is read once in a stream to count its
+//! faces' triangles (each face of `n` corners makes `n - 2`) and its vertex lines, and to
+//! refuse lines longer than [`MAX_LINE`]; too many triangles (or more corners or vertex lines
+//! than three per triangle of the limit) are refused before anything is built. The material library and the textures must be regular
+//! files inside the OBJ file's folder (unless the load allows outside paths), the library at
+//! most [`crate::MAX_TEXT_BYTES`] long. `tobj` runs under a guard that turns a panic into an
+//! error naming the file.
 
+use crate::files::{folder_of, read_prefix, record, reference, regular_len, texture_reference};
+use crate::guard::guarded;
+use crate::load::{LoadContext, MAX_TEXT_BYTES};
 use crate::model::{Model, Part};
-use crate::texture::load_texture;
-use crate::{Material, Mesh, SceneError};
+use crate::{LoadOptions, Material, Mesh, SceneError};
 use glam::{Vec2, Vec3, Vec4};
-use mirrorball_core::Image;
-use std::collections::HashMap;
+use std::cell::RefCell;
+use std::io::{BufRead, BufReader, Read};
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
-/// Reads an OBJ file (and its MTL library, when there is one).
+/// The longest line read, in bytes.
+pub const MAX_LINE: usize = 1 << 20;
+/// The bytes an OBJ file may hold per triangle of the limit (text is larger than glTF's
+/// binary data).
+const BYTES_PER_TRIANGLE: u64 = 128;
+
+/// Reads an OBJ file (and its MTL library, when there is one) within the default
+/// [`LoadOptions`].
 pub fn load_obj(path: &Path) -> Result<Model, SceneError> {
-    std::fs::metadata(path).map_err(|e| SceneError::io(path, e))?;
-    let options = tobj::LoadOptions {
-        triangulate: true,
-        single_index: true,
-        ignore_points: true,
-        ignore_lines: true,
-    };
-    let (models, materials) = tobj::load_obj(path, &options)
-        .map_err(|e| SceneError::format(path, format!("cannot read the OBJ file: {e}")))?;
-    let materials = materials.unwrap_or_default();
-    let base = path.parent().unwrap_or(Path::new(""));
-    let mut textures: HashMap<PathBuf, Arc<Image>> = HashMap::new();
-    let mut parts = Vec::with_capacity(models.len());
-    for (k, model) in models.iter().enumerate() {
-        let m = &model.mesh;
-        if m.indices.is_empty() {
-            continue;
+    load_obj_with(path, &LoadOptions::default())
+}
+
+/// Reads an OBJ file within `opts`: more triangles than `opts.max_triangles` are refused
+/// before the file is parsed.
+pub fn load_obj_with(path: &Path, opts: &LoadOptions) -> Result<Model, SceneError> {
+    let file = ObjFile::open(path, opts)?;
+    crate::model::check_triangles(&path.display().to_string(), file.triangles, opts)?;
+    file.read(&mut LoadContext::new(opts))
+}
+
+/// What [`count_obj`] finds in an OBJ file.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub(crate) struct ObjCounts {
+    /// Triangles its faces make.
+    pub triangles: u64,
+    /// Face corners.
+    pub corners: u64,
+    /// `v`, `vt` and `vn` lines.
+    pub vertices: [u64; 3],
+}
+
+/// Counts the triangles, corners and vertex lines of the OBJ text `reader` gives, reading it
+/// in a stream; a line longer than [`MAX_LINE`] bytes is an error (its number, from 1).
+pub(crate) fn count_obj(reader: impl Read) -> Result<ObjCounts, String> {
+    let mut reader = BufReader::new(reader);
+    let mut counts = ObjCounts::default();
+    let mut line = Vec::new();
+    for number in 1u64.. {
+        line.clear();
+        let n = (&mut reader)
+            .take(MAX_LINE as u64 + 1)
+            .read_until(b'\n', &mut line)
+            .map_err(|e| e.to_string())?;
+        if n == 0 {
+            break;
         }
-        let name = if model.name.is_empty() || model.name == "unnamed_object" {
-            format!("{}: object {k}", path.display())
-        } else {
-            format!("{}: object '{}'", path.display(), model.name)
-        };
-        let mesh = mesh_of(m, &name)?;
-        let material = match m.material_id.and_then(|i| materials.get(i)) {
-            Some(mat) => Some(material_of(mat, base, &mut textures)?),
-            None => None,
-        };
-        parts.push(Part {
-            name,
-            mesh: Arc::new(mesh),
-            transform: glam::Mat4::IDENTITY,
-            material,
-        });
+        if line.len() > MAX_LINE {
+            return Err(format!("line {number} is longer than {MAX_LINE} bytes"));
+        }
+        let mut words = line
+            .split(|c| c.is_ascii_whitespace())
+            .filter(|w| !w.is_empty());
+        match words.next() {
+            Some(b"v") => counts.vertices[0] += 1,
+            Some(b"vt") => counts.vertices[1] += 1,
+            Some(b"vn") => counts.vertices[2] += 1,
+            Some(b"f") => {
+                let corners = words.count() as u64;
+                counts.corners += corners;
+                counts.triangles += corners.saturating_sub(2);
+            }
+            _ => {}
+        }
     }
-    Ok(Model {
-        parts,
-        camera: None,
-    })
+    Ok(counts)
+}
+
+/// An OBJ file counted, not yet parsed.
+pub(crate) struct ObjFile {
+    path: PathBuf,
+    /// The triangles its faces make.
+    pub triangles: u64,
+}
+
+impl ObjFile {
+    /// Checks that `path` is a regular file of a size within `opts` and counts it: more
+    /// corners or vertex lines than three per triangle of the limit are refused here.
+    pub(crate) fn open(path: &Path, opts: &LoadOptions) -> Result<ObjFile, SceneError> {
+        let len = regular_len(path).map_err(|r| r.error(path))?;
+        let limit = opts.max_triangles.saturating_mul(BYTES_PER_TRIANGLE);
+        if len > limit {
+            return Err(SceneError::format(
+                path,
+                format!(
+                    "the file holds {len} bytes, more than the {limit} bytes an OBJ file may hold"
+                ),
+            ));
+        }
+        let file = std::fs::File::open(path).map_err(|e| SceneError::io(path, e))?;
+        let counts = count_obj(file.take(len)).map_err(|m| SceneError::format(path, m))?;
+        let most = opts.max_triangles.saturating_mul(3);
+        let too_many = |n: u64, what: &str| {
+            SceneError::format(
+                path,
+                format!(
+                    "the file has {n} {what}, more than three per triangle of the limit of {}",
+                    opts.max_triangles
+                ),
+            )
+        };
+        if counts.corners > most {
+            return Err(too_many(counts.corners, "face corners"));
+        }
+        for (n, what) in
+            counts
+                .vertices
+                .into_iter()
+                .zip(["vertex positions", "texture coordinates", "normals"])
+        {
+            if n > most {
+                return Err(too_many(n, what));
+            }
+        }
+        Ok(ObjFile {
+            path: path.to_path_buf(),
+            triangles: counts.triangles,
+        })
+    }
+
+    /// Parses the file, its material library and textures.
+    pub(crate) fn read(self, ctx: &mut LoadContext) -> Result<Model, SceneError> {
+        let path = self.path.as_path();
+        let folder = folder_of(path);
+        let mut inputs = vec![path.to_path_buf()];
+        let options = tobj::LoadOptions {
+            triangulate: true,
+            single_index: true,
+            ignore_points: true,
+            ignore_lines: true,
+        };
+        let refused: RefCell<Option<SceneError>> = RefCell::new(None);
+        let libraries: RefCell<Vec<PathBuf>> = RefCell::new(Vec::new());
+        let allow = ctx.opts.allow_outside_paths;
+        let load_library = |name: &Path| -> tobj::MTLLoadResult {
+            let fail = Err(tobj::LoadError::OpenFileFailed);
+            let name = name.to_string_lossy();
+            if let Err(crate::files::Refusal::Io(e)) = regular_len(&folder.join(&*name)) {
+                if e.kind() == std::io::ErrorKind::NotFound {
+                    return fail; // a missing library leaves the objects without materials
+                }
+            }
+            let bytes = reference(path, &folder, "material library", &name, allow).and_then(|r| {
+                if r.len > MAX_TEXT_BYTES {
+                    return Err(SceneError::format(
+                        path,
+                        format!(
+                            "material library {} holds {} bytes, more than the {MAX_TEXT_BYTES} \
+                             bytes a material library may hold",
+                            r.path.display(),
+                            r.len
+                        ),
+                    ));
+                }
+                libraries.borrow_mut().push(r.path.clone());
+                read_prefix(&r.path, r.len).map_err(|e| SceneError::io(&r.path, e))
+            });
+            match bytes {
+                Ok(b) => tobj::load_mtl_buf(&mut b.as_slice()),
+                Err(e) => {
+                    refused.borrow_mut().get_or_insert(e);
+                    fail
+                }
+            }
+        };
+        let len = regular_len(path).map_err(|r| r.error(path))?;
+        let (models, materials) = guarded(path, "OBJ", || {
+            let file = std::fs::File::open(path).map_err(|e| SceneError::io(path, e))?;
+            tobj::load_obj_buf(&mut BufReader::new(file.take(len)), &options, load_library)
+                .map_err(|e| SceneError::format(path, format!("cannot read the OBJ file: {e}")))
+        })?;
+        if let Some(e) = refused.into_inner() {
+            return Err(e);
+        }
+        for l in libraries.into_inner() {
+            record(&mut inputs, &l);
+        }
+        let materials = materials.unwrap_or_default();
+        let mut parts = Vec::with_capacity(models.len());
+        for (k, model) in models.iter().enumerate() {
+            let m = &model.mesh;
+            if m.indices.is_empty() {
+                continue;
+            }
+            let name = if model.name.is_empty() || model.name == "unnamed_object" {
+                format!("{}: object {k}", path.display())
+            } else {
+                format!("{}: object '{}'", path.display(), model.name)
+            };
+            let mesh = mesh_of(m, &name)?;
+            let material = match m.material_id.and_then(|i| materials.get(i)) {
+                Some(mat) => Some(material_of(mat, path, &folder, ctx, &mut inputs)?),
+                None => None,
+            };
+            parts.push(Part {
+                name,
+                mesh: Arc::new(mesh),
+                transform: glam::Mat4::IDENTITY,
+                material,
+            });
+        }
+        Ok(Model {
+            parts,
+            camera: None,
+            inputs,
+        })
+    }
 }
 
 /// Converts one of tobj's single-index meshes, validating it.
@@ -120,22 +295,21 @@ fn mesh_of(m: &tobj::Mesh, name: &str) -> Result<Mesh, SceneError> {
 /// An MTL material: `Kd`, `d` and `map_Kd`.
 fn material_of(
     mat: &tobj::Material,
-    base: &Path,
-    textures: &mut HashMap<PathBuf, Arc<Image>>,
+    path: &Path,
+    folder: &Path,
+    ctx: &mut LoadContext,
+    inputs: &mut Vec<PathBuf>,
 ) -> Result<Material, SceneError> {
     let kd = mat.diffuse.unwrap_or([1.0; 3]);
     let alpha = mat.dissolve.unwrap_or(1.0);
     let base_texture = match mat.diffuse_texture.as_deref().map(str::trim) {
         Some(file) if !file.is_empty() => {
-            let p = base.join(file);
-            match textures.get(&p) {
-                Some(t) => Some(t.clone()),
-                None => {
-                    let t = Arc::new(load_texture(&p)?);
-                    textures.insert(p, t.clone());
-                    Some(t)
-                }
-            }
+            let what = format!("material '{}' texture", mat.name);
+            let allow = ctx.opts.allow_outside_paths;
+            let r = texture_reference(path, folder, &what, file, allow)?;
+            let t = ctx.texture(&r.path)?;
+            record(inputs, &r.path);
+            Some(t)
         }
         _ => None,
     };

@@ -28,8 +28,81 @@ use std::f32::consts::{PI, TAU};
 pub const SPHERE_DEFAULT_RINGS: u32 = 64;
 /// Default tube segments of `torus`.
 pub const TORUS_DEFAULT_SEGMENTS: u32 = 48;
-/// The largest `N` accepted for `sphere:N` and `torus:N` (8 million triangles).
+/// The largest `N` accepted for `sphere:N` and `torus:N` (16.8 million triangles).
 pub const MAX_SEGMENTS: u32 = 2048;
+
+/// A built-in mesh with its parameter, parsed from its name.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum Builtin {
+    Sphere(u32),
+    Torus(u32),
+    Cube,
+    Plane,
+    Teapot(u32),
+}
+
+impl Builtin {
+    /// The built-in `name` names, `None` when it names none, `Some(Err)` when its parameter is
+    /// malformed or out of range.
+    fn parse(name: &str) -> Option<Result<Builtin, SceneError>> {
+        let (base, param) = match name.split_once(':') {
+            Some((b, p)) => (b, Some(p)),
+            None => (name, None),
+        };
+        let bad = |message: String| SceneError::Builtin {
+            name: name.to_string(),
+            message,
+        };
+        let count = |default: u32, min: u32, max: u32| -> Result<u32, SceneError> {
+            match param {
+                None => Ok(default),
+                Some(p) => match p.trim().parse::<u32>() {
+                    Ok(n) if (min..=max).contains(&n) => Ok(n),
+                    _ => Err(bad(format!(
+                        "expected a whole number from {min} to {max} after ':'"
+                    ))),
+                },
+            }
+        };
+        let no_param = |b: Builtin| -> Result<Builtin, SceneError> {
+            match param {
+                None => Ok(b),
+                Some(_) => Err(bad(format!("'{base}' takes no parameter"))),
+            }
+        };
+        Some(match base.to_ascii_lowercase().as_str() {
+            "sphere" => count(SPHERE_DEFAULT_RINGS, 2, MAX_SEGMENTS).map(Builtin::Sphere),
+            "torus" => count(TORUS_DEFAULT_SEGMENTS, 3, MAX_SEGMENTS).map(Builtin::Torus),
+            "cube" => no_param(Builtin::Cube),
+            "plane" => no_param(Builtin::Plane),
+            "teapot" => {
+                count(teapot::DEFAULT_DIVISIONS, 1, teapot::MAX_DIVISIONS).map(Builtin::Teapot)
+            }
+            _ => return None,
+        })
+    }
+
+    /// How many triangles the mesh has (see each mesh's function).
+    fn triangles(self) -> u64 {
+        match self {
+            Builtin::Sphere(n) => 4 * n as u64 * n as u64 - 4 * n as u64,
+            Builtin::Torus(n) => 4 * n as u64 * n as u64,
+            Builtin::Cube => 12,
+            Builtin::Plane => 2,
+            Builtin::Teapot(n) => 2 * teapot::PATCH_COUNT as u64 * n as u64 * n as u64,
+        }
+    }
+
+    fn mesh(self) -> Mesh {
+        match self {
+            Builtin::Sphere(n) => sphere(n),
+            Builtin::Torus(n) => torus(n),
+            Builtin::Cube => cube(),
+            Builtin::Plane => plane(),
+            Builtin::Teapot(n) => teapot::teapot(n),
+        }
+    }
+}
 
 /// The built-in mesh called `name`, or `None` when `name` names no built-in (it may then be a
 /// file). `Some(Err)` for a built-in whose parameter is malformed or out of range.
@@ -40,39 +113,18 @@ pub const MAX_SEGMENTS: u32 = 2048;
 /// assert!(mirrorball_scene::builtin_mesh("teapot.obj").is_none());
 /// ```
 pub fn builtin_mesh(name: &str) -> Option<Result<Mesh, SceneError>> {
-    let (base, param) = match name.split_once(':') {
-        Some((b, p)) => (b, Some(p)),
-        None => (name, None),
-    };
-    let bad = |message: String| SceneError::Builtin {
-        name: name.to_string(),
-        message,
-    };
-    let count = |default: u32, min: u32, max: u32| -> Result<u32, SceneError> {
-        match param {
-            None => Ok(default),
-            Some(p) => match p.trim().parse::<u32>() {
-                Ok(n) if (min..=max).contains(&n) => Ok(n),
-                _ => Err(bad(format!(
-                    "expected a whole number from {min} to {max} after ':'"
-                ))),
-            },
-        }
-    };
-    let no_param = || -> Result<(), SceneError> {
-        match param {
-            None => Ok(()),
-            Some(_) => Err(bad(format!("'{base}' takes no parameter"))),
-        }
-    };
-    Some(match base.to_ascii_lowercase().as_str() {
-        "sphere" => count(SPHERE_DEFAULT_RINGS, 2, MAX_SEGMENTS).map(sphere),
-        "torus" => count(TORUS_DEFAULT_SEGMENTS, 3, MAX_SEGMENTS).map(torus),
-        "cube" => no_param().map(|_| cube()),
-        "plane" => no_param().map(|_| plane()),
-        "teapot" => count(teapot::DEFAULT_DIVISIONS, 1, teapot::MAX_DIVISIONS).map(teapot::teapot),
-        _ => return None,
-    })
+    Builtin::parse(name).map(|b| b.map(Builtin::mesh))
+}
+
+/// The number of triangles of the built-in mesh called `name`, from its parameter alone
+/// (nothing is built): `None` when `name` names no built-in, `Some(Err)` as for
+/// [`builtin_mesh`].
+///
+/// ```
+/// assert_eq!(mirrorball_scene::builtin_triangles("sphere:2048").unwrap().unwrap(), 16_769_024);
+/// ```
+pub fn builtin_triangles(name: &str) -> Option<Result<u64, SceneError>> {
+    Builtin::parse(name).map(|b| b.map(Builtin::triangles))
 }
 
 /// The names of the built-in meshes, for help texts.
@@ -282,6 +334,27 @@ mod tests {
         let m = builtin_mesh("sphere:256").unwrap().unwrap();
         assert_eq!(m.triangle_count(), 2 * 256 * 512 - 2 * 512);
         m.validate("sphere:256").unwrap();
+    }
+
+    #[test]
+    fn triangle_counts_come_from_the_parameters() {
+        for name in [
+            "sphere", "sphere:2", "sphere:7", "torus", "torus:3", "torus:10", "cube", "plane",
+            "teapot", "teapot:1", "teapot:5",
+        ] {
+            let built = builtin_mesh(name).unwrap().unwrap().triangle_count() as u64;
+            assert_eq!(builtin_triangles(name).unwrap().unwrap(), built, "{name}");
+        }
+        assert_eq!(
+            builtin_triangles("torus:2048").unwrap().unwrap(),
+            4 * 2048 * 2048
+        );
+        assert_eq!(
+            builtin_triangles("teapot:256").unwrap().unwrap(),
+            64 * 256 * 256
+        );
+        assert!(builtin_triangles("sphere:99999999").unwrap().is_err());
+        assert!(builtin_triangles("bunny.obj").is_none());
     }
 
     #[test]

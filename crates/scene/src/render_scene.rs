@@ -6,9 +6,11 @@
 //! the environment read and placed in the world ([`Environment`]). The result,
 //! [`RenderScene`], is read by every renderer the same way.
 
+use crate::files::record;
+use crate::scene_file::check_environment_files;
 use crate::{
-    texture::load_texture, Aabb, Blend, Camera, Hit, Material, Mesh, Ray, Scene, SceneError,
-    SceneGeometry,
+    texture::load_texture, Aabb, Blend, Camera, Hit, LoadOptions, Material, Mesh, Ray, Scene,
+    SceneError, SceneGeometry, DEFAULT_MAX_TRIANGLES, MAX_IMAGE_SIDE,
 };
 use glam::{Vec3, Vec4};
 use mirrorball_core::{EnvMap, Environment, Orientation, Procedural, Projection};
@@ -59,6 +61,21 @@ pub struct Overrides {
     /// Set NaN and infinite texels of the environment to 0 (with a warning) instead of
     /// refusing the file.
     pub replace_non_finite: bool,
+    /// The most triangles the scene may make (default [`DEFAULT_MAX_TRIANGLES`]), checked
+    /// while loading ([`Overrides::load_options`]) and again by [`Scene::resolve`].
+    pub max_triangles: u64,
+    /// Let models read files outside their own folder ([`Overrides::load_options`]).
+    pub allow_outside_paths: bool,
+}
+
+impl Overrides {
+    /// The options a scene is loaded with ([`Scene::open_with`]) for these overrides.
+    pub fn load_options(&self) -> LoadOptions {
+        LoadOptions {
+            max_triangles: self.max_triangles,
+            allow_outside_paths: self.allow_outside_paths,
+        }
+    }
 }
 
 impl Default for Overrides {
@@ -79,6 +96,8 @@ impl Default for Overrides {
             mirror_x: false,
             max_texels: ReadOptions::default().max_texels,
             replace_non_finite: false,
+            max_triangles: DEFAULT_MAX_TRIANGLES,
+            allow_outside_paths: false,
         }
     }
 }
@@ -104,6 +123,11 @@ pub struct RenderScene {
     pub environment: Environment,
     /// What was changed on the way that a user should hear of (replaced non-finite texels).
     pub warnings: Vec<String>,
+    /// Every file read to make the scene, in the order read, each once: the scene's
+    /// ([`Scene::inputs`]), then the texture of the overrides and the environment file (or
+    /// its six `{face}` files). Paths are as given, joined to the folder they are relative
+    /// to; a command that writes files compares its outputs with them.
+    pub inputs: Vec<PathBuf>,
 }
 
 impl RenderScene {
@@ -121,6 +145,7 @@ impl RenderScene {
             camera,
             environment,
             warnings: Vec::new(),
+            inputs: Vec::new(),
         })
     }
 
@@ -179,6 +204,7 @@ impl RenderScene {
             camera: self.camera,
             environment: self.environment.clone(),
             warnings: Vec::new(),
+            inputs: self.inputs.clone(),
         }
     }
 }
@@ -199,11 +225,25 @@ fn assemble(
 
 impl Scene {
     /// Resolves the scene for rendering (see the module docs): `overrides` applied, meshes in
-    /// world space and validated, the camera made and checked, the environment read.
+    /// world space and validated, the camera made and checked, the environment read. More
+    /// triangles than `overrides.max_triangles` are refused before any mesh is placed.
     pub fn resolve(&self, overrides: &Overrides) -> Result<RenderScene, SceneError> {
         let o = overrides;
+        let mut inputs = self.inputs.clone();
+        let triangles = self.triangle_count() as u64;
+        if triangles > o.max_triangles {
+            return Err(SceneError::TooManyTriangles {
+                name: self.source.clone(),
+                triangles,
+                limit: o.max_triangles,
+            });
+        }
         let texture = match &o.texture {
-            Some(t) => Some(Arc::new(load_texture(t)?)),
+            Some(t) => {
+                let image = Arc::new(load_texture(t)?);
+                record(&mut inputs, t);
+                Some(image)
+            }
             None => None,
         };
         if self.objects.iter().all(|x| x.mesh.triangle_count() == 0) {
@@ -231,13 +271,14 @@ impl Scene {
         }
         let (geometry, objects) = assemble(objects)?;
         let camera = self.camera_for(&geometry.bounds(), o)?;
-        let (environment, warnings) = self.environment_for(o)?;
+        let (environment, warnings) = self.environment_for(o, &mut inputs)?;
         Ok(RenderScene {
             geometry,
             objects,
             camera,
             environment,
             warnings,
+            inputs,
         })
     }
 
@@ -249,6 +290,14 @@ impl Scene {
             Some(c) => c,
             None => Camera::framing(bounds, o.fov.unwrap_or(FRAMING_FOV), w, h),
         };
+        if w > MAX_IMAGE_SIDE || h > MAX_IMAGE_SIDE {
+            return Err(SceneError::Invalid {
+                context: "camera".into(),
+                message: format!(
+                    "a {w} x {h} image is larger than the limit of {MAX_IMAGE_SIDE} pixels a side"
+                ),
+            });
+        }
         camera.width = w;
         camera.height = h;
         if let Some(e) = o.eye {
@@ -267,8 +316,13 @@ impl Scene {
         Ok(camera)
     }
 
-    /// The environment the overrides or the scene name, read and placed.
-    fn environment_for(&self, o: &Overrides) -> Result<(Environment, Vec<String>), SceneError> {
+    /// The environment the overrides or the scene name, read and placed; its files are added
+    /// to `inputs`.
+    fn environment_for(
+        &self,
+        o: &Overrides,
+        inputs: &mut Vec<PathBuf>,
+    ) -> Result<(Environment, Vec<String>), SceneError> {
         let (spec, from, rotate) = match (&o.env, &self.environment) {
             (Some(e), _) => (e.clone(), o.from, o.rotate),
             (None, Some(se)) => (
@@ -284,8 +338,14 @@ impl Scene {
             layout: from,
             max_texels: o.max_texels,
         };
-        load_environment(&spec, &opts, o.replace_non_finite)
-            .map(|(map, warnings)| (Environment::new(map, orientation), warnings))
+        let (map, warnings) = load_environment(&spec, &opts, o.replace_non_finite)?;
+        if !spec.starts_with("builtin:") {
+            match mirrorball_io::expand_faces(&spec) {
+                Some(faces) => faces.iter().for_each(|f| record(inputs, f)),
+                None => record(inputs, std::path::Path::new(&spec)),
+            }
+        }
+        Ok((Environment::new(map, orientation), warnings))
     }
 }
 
@@ -295,9 +355,9 @@ pub fn builtin_map(p: Procedural) -> EnvMap {
     p.render(Projection::LatLong, 1024, 1, &Orientation::default())
 }
 
-/// Reads the environment `spec` names: `builtin:NAME`, a file or a `{face}` pattern. NaN and
-/// infinite texels are refused unless `replace_non_finite`, which sets them to 0 and says so
-/// in the returned warnings.
+/// Reads the environment `spec` names: `builtin:NAME`, a file or a `{face}` pattern (only
+/// regular files are read). NaN and infinite texels are refused unless `replace_non_finite`,
+/// which sets them to 0 and says so in the returned warnings.
 pub fn load_environment(
     spec: &str,
     opts: &ReadOptions,
@@ -314,6 +374,7 @@ pub fn load_environment(
         })?;
         return Ok((builtin_map(p), Vec::new()));
     }
+    check_environment_files(spec)?;
     let map = mirrorball_io::read_env(spec, opts).map_err(wrap)?;
     let (map, replaced) =
         mirrorball_io::check_finite(map, spec, replace_non_finite).map_err(wrap)?;

@@ -6,10 +6,15 @@
 //! model file, with the model's own materials and camera). [`Scene::resolve`] makes it ready
 //! to render ([`crate::RenderScene`]).
 
-use crate::{builtin_mesh, load_model, Aabb, Camera, Material, Mesh, Model, SceneError};
+use crate::files::read_regular;
+use crate::model::check_triangles;
+use crate::{
+    builtin_mesh, builtin_triangles, load_model_with, Aabb, Camera, LoadOptions, Material, Mesh,
+    Model, SceneError, MAX_TEXT_BYTES,
+};
 use glam::Mat4;
 use mirrorball_io::Layout;
-use std::path::Path;
+use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
 /// One object of a scene.
@@ -52,29 +57,62 @@ pub struct Scene {
     pub image_size: Option<(u32, u32)>,
     /// The environment map, if the scene names one.
     pub environment: Option<SceneEnvironment>,
+    /// Every file read to make the scene, in the order read, each once: the scene file, the
+    /// model files, their buffers, material libraries and images, and the textures the scene
+    /// file names (as given, joined to the folder they are relative to). The environment is
+    /// read by [`Scene::resolve`] and listed in [`crate::RenderScene::inputs`].
+    pub inputs: Vec<PathBuf>,
 }
 
 impl Scene {
-    /// Reads a TOML scene file (see `SCENE_FORMAT.md`).
+    /// Reads a TOML scene file (see `SCENE_FORMAT.md`) within the default [`LoadOptions`].
     pub fn load(path: &Path) -> Result<Scene, SceneError> {
-        let text = std::fs::read_to_string(path).map_err(|e| SceneError::io(path, e))?;
-        crate::scene_file::parse(&text, path)
+        Scene::load_with(path, &LoadOptions::default())
+    }
+
+    /// Reads a TOML scene file within `opts`: at most [`MAX_TEXT_BYTES`] of it, and a scene
+    /// that would make more than `opts.max_triangles` triangles is refused before any object
+    /// is built.
+    pub fn load_with(path: &Path, opts: &LoadOptions) -> Result<Scene, SceneError> {
+        let bytes = read_regular(path, MAX_TEXT_BYTES, "a scene file may hold")?;
+        let text = String::from_utf8(bytes)
+            .map_err(|_| SceneError::format(path, "the scene file is not UTF-8 text"))?;
+        crate::scene_file::parse_with(&text, path, opts)
     }
 
     /// A scene from `spec`: a TOML scene file (`.toml`), a model file or a built-in mesh
-    /// name (see [`Scene::from_mesh`], relative to the working folder).
+    /// name (see [`Scene::from_mesh`], relative to the working folder), within the default
+    /// [`LoadOptions`].
     pub fn open(spec: &str) -> Result<Scene, SceneError> {
+        Scene::open_with(spec, &LoadOptions::default())
+    }
+
+    /// [`Scene::open`] within `opts`.
+    pub fn open_with(spec: &str, opts: &LoadOptions) -> Result<Scene, SceneError> {
         if spec.to_ascii_lowercase().ends_with(".toml") {
-            Scene::load(Path::new(spec))
+            Scene::load_with(Path::new(spec), opts)
         } else {
-            Scene::from_mesh(spec, Path::new("."), &Material::default())
+            Scene::from_mesh_with(spec, Path::new("."), &Material::default(), opts)
         }
     }
 
     /// A scene of one mesh: a built-in name (see [`builtin_mesh`]) or a model file (relative
     /// to `base` unless absolute) with its parts, materials and camera. Objects without a
-    /// material in the file get `material`.
+    /// material in the file get `material`. Within the default [`LoadOptions`].
     pub fn from_mesh(spec: &str, base: &Path, material: &Material) -> Result<Scene, SceneError> {
+        Scene::from_mesh_with(spec, base, material, &LoadOptions::default())
+    }
+
+    /// [`Scene::from_mesh`] within `opts`.
+    pub fn from_mesh_with(
+        spec: &str,
+        base: &Path,
+        material: &Material,
+        opts: &LoadOptions,
+    ) -> Result<Scene, SceneError> {
+        if let Some(triangles) = builtin_triangles(spec) {
+            check_triangles(spec, triangles?, opts)?;
+        }
         let model = match builtin_mesh(spec) {
             Some(mesh) => {
                 let mesh = mesh?;
@@ -87,10 +125,12 @@ impl Scene {
                         material: None,
                     }],
                     camera: None,
+                    inputs: Vec::new(),
                 }
             }
-            None => load_model(&base.join(spec))?,
+            None => load_model_with(&base.join(spec), opts)?,
         };
+        let inputs = model.inputs;
         let objects: Vec<Object> = model
             .parts
             .into_iter()
@@ -107,6 +147,7 @@ impl Scene {
             camera: model.camera,
             image_size: None,
             environment: None,
+            inputs,
         })
     }
 

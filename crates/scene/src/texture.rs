@@ -13,6 +13,7 @@
 //! PNG or JPEG; they are decoded here with the `image` crate, colour channels through the
 //! sRGB curve (glTF's base colour textures are sRGB-encoded), alpha linear.
 
+use crate::files::Refusal;
 use crate::SceneError;
 use glam::{Vec2, Vec4};
 use mirrorball_core::Image;
@@ -21,26 +22,55 @@ use std::path::Path;
 /// The largest texture accepted, in texels (8192 x 8192).
 pub const MAX_TEXTURE_TEXELS: u64 = 1 << 26;
 
-/// Reads the texture file `path` as a linear-light image.
+/// The largest texture file read, in bytes (2 GiB: more than any image format mirrorball
+/// reads needs for [`MAX_TEXTURE_TEXELS`] texels).
+pub const MAX_TEXTURE_BYTES: u64 = 2 << 30;
+
+/// Reads the texture file `path` as a linear-light image. Only a regular file (symbolic
+/// links followed) of at most [`MAX_TEXTURE_BYTES`] is read.
 pub fn load_texture(path: &Path) -> Result<Image, SceneError> {
-    if !path.is_file() {
-        return Err(SceneError::Texture {
-            path: path.to_path_buf(),
-            message: if path.exists() {
-                "not a file".into()
-            } else {
-                "the file does not exist".into()
-            },
-        });
+    load_texture_within(path, MAX_TEXTURE_TEXELS)
+}
+
+/// [`load_texture`] with at most `max_texels` texels.
+pub(crate) fn load_texture_within(path: &Path, max_texels: u64) -> Result<Image, SceneError> {
+    let refuse = |message: String| SceneError::Texture {
+        path: path.to_path_buf(),
+        message,
+    };
+    match crate::files::regular_len(path) {
+        Ok(len) if len > MAX_TEXTURE_BYTES => {
+            return Err(refuse(format!(
+                "the file holds {len} bytes, more than the {MAX_TEXTURE_BYTES} bytes a texture \
+                 may hold"
+            )))
+        }
+        Ok(_) => {}
+        Err(Refusal::Io(e)) if e.kind() == std::io::ErrorKind::NotFound => {
+            return Err(refuse("the file does not exist".into()))
+        }
+        Err(Refusal::Io(e)) => return Err(refuse(e.to_string())),
+        Err(Refusal::NotRegular(kind)) => {
+            return Err(refuse(format!("not a regular file ({kind})")))
+        }
     }
-    mirrorball_io::read_image(path, MAX_TEXTURE_TEXELS).map_err(SceneError::Image)
+    mirrorball_io::read_image(path, max_texels).map_err(SceneError::Image)
 }
 
 /// Decodes a PNG or JPEG held in memory (`name` says where it came from, for errors) to a
 /// linear-light image, as `mirrorball_io` decodes files: 8- and 16-bit colour through the
 /// sRGB curve, alpha linear.
 pub fn decode_texture(bytes: &[u8], name: &Path) -> Result<Image, SceneError> {
-    mirrorball_io::decode_image(bytes, name, MAX_TEXTURE_TEXELS).map_err(SceneError::Image)
+    decode_texture_within(bytes, name, MAX_TEXTURE_TEXELS)
+}
+
+/// [`decode_texture`] with at most `max_texels` texels.
+pub(crate) fn decode_texture_within(
+    bytes: &[u8],
+    name: &Path,
+    max_texels: u64,
+) -> Result<Image, SceneError> {
+    mirrorball_io::decode_image(bytes, name, max_texels).map_err(SceneError::Image)
 }
 
 /// The bilinear, repeating sample of `image` at `uv` (`v = 0` the top row; see the module
@@ -140,6 +170,13 @@ mod tests {
             .unwrap_err()
             .to_string();
         assert_eq!(e, "texture no/such/wood.png: the file does not exist");
+        let e = load_texture(Path::new("/dev/zero"))
+            .unwrap_err()
+            .to_string();
+        assert_eq!(
+            e,
+            "texture /dev/zero: not a regular file (a character device)"
+        );
     }
 
     #[test]

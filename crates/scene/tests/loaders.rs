@@ -356,7 +356,7 @@ fn gltf_errors_name_the_file_and_the_problem() {
     assert_eq!(
         e,
         format!(
-            "{}: mesh 'Quad' primitive 0: accessor 0: 40 elements run past the end of buffer view 0",
+            "{}: accessor 0: 40 elements run past the end of buffer view 0",
             path.display()
         )
     );
