@@ -6,7 +6,8 @@
 //!   its accessors or face lines before it is built or read, each instance of a shared mesh
 //!   counted, against [`LoadOptions::max_triangles`] ([`DEFAULT_MAX_TRIANGLES`] by default);
 //! - the bytes of model files and of their buffers (64 bytes per triangle of the limit, so
-//!   2 GiB by default), and of scene files and material libraries ([`MAX_TEXT_BYTES`]);
+//!   2 GiB by default, and never less than 64 MiB), and of scene files and material
+//!   libraries ([`MAX_TEXT_BYTES`]);
 //! - the texels of base colour textures: at most [`crate::texture::MAX_TEXTURE_TEXELS`]
 //!   each and [`MAX_TEXTURE_TEXELS_TOTAL`] together;
 //! - files a model refers to must lie in the model's folder unless
@@ -27,6 +28,8 @@ use std::sync::Arc;
 pub const DEFAULT_MAX_TRIANGLES: u64 = 1 << 25;
 /// The bytes a model file (or its buffers together) may hold per triangle of the limit.
 pub const MODEL_BYTES_PER_TRIANGLE: u64 = 64;
+/// The bytes a model file may hold however low the triangle limit.
+const MIN_MODEL_BYTES: u64 = 64 << 20;
 /// The largest scene file or OBJ material library read (16 MiB).
 pub const MAX_TEXT_BYTES: u64 = 16 << 20;
 /// The most texels the base colour textures of one load may hold together (2^28, four
@@ -54,9 +57,12 @@ impl Default for LoadOptions {
 }
 
 impl LoadOptions {
-    /// The most bytes a model file, or its buffers together, may hold.
+    /// The most bytes a model file, or its buffers together, may hold: 64 per triangle of
+    /// the limit, and at least 64 MiB.
     pub fn max_model_bytes(&self) -> u64 {
-        self.max_triangles.saturating_mul(MODEL_BYTES_PER_TRIANGLE)
+        self.max_triangles
+            .saturating_mul(MODEL_BYTES_PER_TRIANGLE)
+            .max(MIN_MODEL_BYTES)
     }
 }
 

@@ -34,9 +34,6 @@ use std::sync::Arc;
 
 /// The longest line read, in bytes.
 pub const MAX_LINE: usize = 1 << 20;
-/// The bytes an OBJ file may hold per triangle of the limit (text is larger than glTF's
-/// binary data).
-const BYTES_PER_TRIANGLE: u64 = 128;
 
 /// Reads an OBJ file (and its MTL library, when there is one) within the default
 /// [`LoadOptions`].
@@ -107,11 +104,12 @@ pub(crate) struct ObjFile {
 }
 
 impl ObjFile {
-    /// Checks that `path` is a regular file of a size within `opts` and counts it: more
+    /// Checks that `path` is a regular file of at most twice [`LoadOptions::max_model_bytes`]
+    /// (text is larger than glTF's binary data) and counts it: more
     /// corners or vertex lines than three per triangle of the limit are refused here.
     pub(crate) fn open(path: &Path, opts: &LoadOptions) -> Result<ObjFile, SceneError> {
         let len = regular_len(path).map_err(|r| r.error(path))?;
-        let limit = opts.max_triangles.saturating_mul(BYTES_PER_TRIANGLE);
+        let limit = opts.max_model_bytes().saturating_mul(2);
         if len > limit {
             return Err(SceneError::format(
                 path,
