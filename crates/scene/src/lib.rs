@@ -17,7 +17,10 @@
 //! - [`Scene`]: objects, a camera and an environment, from a TOML scene file
 //!   (`SCENE_FORMAT.md`, [`scene_file`]) or from one mesh; [`Scene::resolve`] applies
 //!   [`Overrides`] and makes the [`RenderScene`] every renderer draws: world-space meshes and
-//!   their BVH, materials, the camera and the placed environment.
+//!   their BVH, materials, the camera and the placed environment. Loading is bounded
+//!   ([`LoadOptions`]: a triangle limit counted before anything is built, regular files only,
+//!   a model's references inside its folder) and lists every file it reads
+//!   ([`Scene::inputs`], [`RenderScene::inputs`]).
 //! - [`Mapping`]: how a renderer looks reflections up (the lecture's mappings and ray tracing).
 //! - [`Bvh`]: a binned-SAH bounding volume hierarchy, 4 wide, for closest-hit and occlusion
 //!   rays ([`Hit`], [`Ray`]); [`SceneGeometry`] holds a scene in world space with its BVH and
