@@ -72,7 +72,9 @@ pub(crate) struct LoadContext {
     pub opts: LoadOptions,
     pub inputs: Vec<PathBuf>,
     textures: HashMap<PathBuf, Arc<Image>>,
+    /// Texels read so far, and the most allowed together.
     texels: u64,
+    texel_total: u64,
 }
 
 impl LoadContext {
@@ -82,6 +84,7 @@ impl LoadContext {
             inputs: Vec::new(),
             textures: HashMap::new(),
             texels: 0,
+            texel_total: MAX_TEXTURE_TEXELS_TOTAL,
         }
     }
 
@@ -112,7 +115,7 @@ impl LoadContext {
     }
 
     fn texel_limit(&self) -> u64 {
-        MAX_TEXTURE_TEXELS.min(MAX_TEXTURE_TEXELS_TOTAL.saturating_sub(self.texels))
+        MAX_TEXTURE_TEXELS.min(self.texel_total.saturating_sub(self.texels))
     }
 
     fn count(&mut self, image: Image) -> Arc<Image> {
@@ -134,11 +137,42 @@ impl LoadContext {
                 path,
                 message: format!(
                     "its {width}x{height} texels would take the textures read with it past \
-                     {MAX_TEXTURE_TEXELS_TOTAL} texels together ({} read before it)",
-                    self.texels
+                     {} texels together ({} read before it)",
+                    self.texel_total, self.texels
                 ),
             },
             other => other,
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn textures_share_a_texel_budget() {
+        let dir = tempfile::tempdir().unwrap();
+        let png = |name: &str| {
+            let p = dir.path().join(name);
+            image::RgbImage::from_pixel(4, 2, image::Rgb([1, 2, 3]))
+                .save(&p)
+                .unwrap();
+            p
+        };
+        let (a, b) = (png("a.png"), png("b.png"));
+        let mut ctx = LoadContext::new(&LoadOptions::default());
+        ctx.texel_total = 12;
+        let first = ctx.texture(&a).unwrap();
+        assert!(Arc::ptr_eq(&first, &ctx.texture(&a).unwrap()), "read once");
+        let e = ctx.texture(&b).unwrap_err().to_string();
+        assert_eq!(
+            e,
+            format!(
+                "texture {}: its 4x2 texels would take the textures read with it past 12 \
+                 texels together (8 read before it)",
+                b.display()
+            )
+        );
     }
 }
