@@ -40,6 +40,7 @@
 #![deny(missing_docs)]
 
 mod error;
+mod exr_bounds;
 mod hdr;
 mod layout;
 mod ldr;

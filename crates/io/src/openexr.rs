@@ -1,7 +1,11 @@
 //! OpenEXR files through the `exr` crate.
 //!
 //! Reading: the header is parsed first, and the texel limit, deep data and the compression are
-//! checked before any pixel is decoded. The first layer that has `R`, `G` and `B` channels (or
+//! checked before any pixel is decoded, and so is whether the file is long enough for what the
+//! header declares (see [`crate::exr_bounds`]): a data window whose minimum lies above its
+//! maximum, more blocks than the file has bytes for, fewer bytes than the most compact coding
+//! of the declared texels needs, or a block that reaches past the end of the file is refused
+//! before anything the size of the image is allocated. The first layer that has `R`, `G` and `B` channels (or
 //! `Y`, read as grey) is read at its largest resolution level, from scanlines or tiles, with
 //! half, float or unsigned-integer samples converted to `f32`; `A` is alpha (1 when missing).
 //! Values are taken as linear, as OpenEXR stores them. Luminance-chroma files (`RY`, `BY`) and
@@ -13,12 +17,14 @@
 //! [`ExrCompression`] (ZIP by default).
 
 use crate::error::{IoError, UnknownName};
+use crate::exr_bounds;
 use exr::meta::attribute::ChannelDescription;
 use exr::prelude::traits::{ReadChannels, ReadLayers, ReadSpecificChannel, WritableImage};
 use exr::prelude::{self as x, f16};
 use glam::Vec4;
 use mirrorball_core::Image;
 use std::fmt;
+use std::fs::File;
 use std::io::{BufReader, Cursor, Read, Seek, Write};
 use std::panic::{catch_unwind, AssertUnwindSafe};
 use std::path::Path;
@@ -110,7 +116,7 @@ impl FromStr for ExrCompression {
 }
 
 /// The name of a compression as OpenEXR spells it, and whether mirrorball reads it.
-fn compression_name(c: x::Compression) -> (&'static str, bool) {
+pub(crate) fn compression_name(c: x::Compression) -> (&'static str, bool) {
     use x::Compression as C;
     match c {
         C::Uncompressed => ("NONE", true),
@@ -170,19 +176,27 @@ fn find<'a>(list: &'a [ChannelDescription], name: &str) -> Option<&'a ChannelDes
 
 /// Reads an EXR file held in `bytes`.
 pub fn read(bytes: &[u8], path: &Path, max_texels: u64) -> Result<Image, IoError> {
-    read_from(|| Ok(Cursor::new(bytes)), path, max_texels)
+    read_from(
+        |_| Ok(Cursor::new(bytes)),
+        bytes.len() as u64,
+        path,
+        max_texels,
+    )
 }
 
-/// Reads an EXR file from disk, streaming it (no copy of the whole file in memory).
-pub fn read_file(path: &Path, max_texels: u64) -> Result<Image, IoError> {
-    let open = || {
-        let f = std::fs::File::open(path).map_err(|source| IoError::Read {
+/// Reads an EXR file from disk, `len` bytes long, streaming it (no copy of the whole file in
+/// memory).
+pub fn read_file(file: &File, len: u64, path: &Path, max_texels: u64) -> Result<Image, IoError> {
+    let open = |buffer: usize| {
+        let read_error = |source| IoError::Read {
             path: path.to_path_buf(),
             source,
-        })?;
-        Ok(BufReader::with_capacity(1 << 20, f))
+        };
+        let mut f = file.try_clone().map_err(read_error)?;
+        f.rewind().map_err(read_error)?;
+        Ok(BufReader::with_capacity(buffer, f))
     };
-    read_from(open, path, max_texels)
+    read_from(open, len, path, max_texels)
 }
 
 /// Refuses what the reader does not handle in the chosen layer: deep data, sizes over the
@@ -233,25 +247,29 @@ fn check_header(
     Ok(())
 }
 
-/// Reads an EXR file, opening it twice through `open`: for the header, then for the pixels.
+/// Reads an EXR file of `len` bytes, opening it through `open` (with a buffer of the size
+/// asked for) for each pass: the header, the checks of its blocks, the pixels.
 fn read_from<R: Read + Seek>(
-    open: impl Fn() -> Result<R, IoError>,
+    open: impl Fn(usize) -> Result<R, IoError>,
+    len: u64,
     path: &Path,
     max_texels: u64,
 ) -> Result<Image, IoError> {
-    let source = open()?;
+    let source = open(1 << 16)?;
     let meta = guarded(path, || x::MetaData::read_from_buffered(source, false))?;
-    let chosen = meta.headers.iter().find_map(|h| {
+    let stored = exr_bounds::stored_headers(open(1 << 16)?, &meta, len, path)?;
+    exr_bounds::check_windows(&stored, &meta, path)?;
+    let chosen = meta.headers.iter().enumerate().find_map(|(k, h)| {
         let list = &h.channels.list[..];
         if ["R", "G", "B"].iter().all(|n| find(list, n).is_some()) {
-            Some((h, Channels::Rgb))
+            Some((k, h, Channels::Rgb))
         } else if find(list, "Y").is_some() {
-            Some((h, Channels::Grey))
+            Some((k, h, Channels::Grey))
         } else {
             None
         }
     });
-    let Some((header, channels)) = chosen else {
+    let Some((index, header, channels)) = chosen else {
         let names: Vec<String> = meta
             .headers
             .iter()
@@ -270,6 +288,8 @@ fn read_from<R: Read + Seek>(
         ));
     };
     check_header(header, channels, path, max_texels)?;
+    exr_bounds::check_length(&meta, index, &stored, len, path)?;
+    exr_bounds::check_blocks(open(4096)?, &meta, index, &stored, len, path)?;
     // the pixels with the size of the layer actually read: (width, height, texels)
     type Pixels = (usize, usize, Vec<Vec4>);
     let create = |res: x::Vec2<usize>| -> Pixels {
@@ -277,7 +297,7 @@ fn read_from<R: Read + Seek>(
     };
     let (w, h, texels) = match channels {
         Channels::Rgb => {
-            let source = open()?;
+            let source = open(1 << 20)?;
             guarded(path, || {
                 x::read()
                     .no_deep_data()
@@ -300,7 +320,7 @@ fn read_from<R: Read + Seek>(
             })?
         }
         Channels::Grey => {
-            let source = open()?;
+            let source = open(1 << 20)?;
             guarded(path, || {
                 x::read()
                     .no_deep_data()

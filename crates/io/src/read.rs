@@ -100,7 +100,10 @@ pub fn read_image(path: &Path, max_texels: u64) -> Result<Image, IoError> {
     }
     let kind = match kind_of(&head, path) {
         // EXR files are large and read in blocks: stream them
-        Some(Kind::Exr) => return openexr::read_file(path, max_texels),
+        Some(Kind::Exr) => {
+            let len = file.metadata().map_err(read_error)?.len();
+            return openexr::read_file(&file, len, path, max_texels);
+        }
         Some(kind) => kind,
         None => {
             return Err(IoError::UnknownFormat {
