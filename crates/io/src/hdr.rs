@@ -17,9 +17,14 @@
 //! flipped into place; orientations with X first (transposed images) are refused.
 //!
 //! Scanlines are run-length coded (new style) or flat, with Radiance's old-style repeat texels
-//! `(1, 1, 1, n)` accepted in flat scanlines. The declared size is checked against the texel
-//! limit before anything is allocated. Reading decodes every scanline into one byte buffer,
-//! then converts to floats in parallel.
+//! `(1, 1, 1, n)` accepted in flat scanlines: the previous texel again `n << shift` times,
+//! where `shift` grows by 8 with every repeat in a row (at most four in a row). The header is
+//! read first (at most 1 MiB) and the declared size checked against the texel limit and
+//! against the file's length before anything is allocated: the shortest scanline of `W`
+//! texels is one texel and a repeat for every base-256 digit of `W - 1` (12 bytes for 16384
+//! wide), and a file shorter than that for every line is truncated. Reading then takes no
+//! more bytes than a valid image of the declared size can (20 a texel), decodes every scanline
+//! into one byte buffer, and converts to floats in parallel.
 //!
 //! Writing uses run-length coded scanlines for widths `8..=32767` and flat scanlines
 //! otherwise, and stores negative values and NaN as 0 (RGBE has no sign).
@@ -29,11 +34,15 @@ use crate::rgbe::{self, RunError};
 use glam::Vec4;
 use mirrorball_core::Image;
 use rayon::prelude::*;
-use std::io::{self, Write};
+use std::io::{self, BufRead, Cursor, Read, Write};
 use std::path::Path;
 
 /// Widths that can be run-length coded (the count is 15 bits; Radiance codes 8 and up).
 const RLE_WIDTHS: std::ops::RangeInclusive<usize> = 8..=32767;
+
+/// The shift of the fourth old-style repeat in a row (counts in bytes 0, 8, 16, 24 reach any
+/// 32-bit width); a fifth is refused.
+const MAX_REPEAT_SHIFT: u32 = 24;
 
 /// Longest header accepted before the resolution line.
 const MAX_HEADER: usize = 1 << 20;
@@ -55,32 +64,71 @@ struct Header {
     data: usize,
 }
 
-/// Splits off the line starting at `*pos` (without its `\n` and a trailing `\r`).
-fn next_line<'a>(bytes: &'a [u8], pos: &mut usize) -> Option<&'a [u8]> {
-    let rest = &bytes[*pos..];
-    let end = rest.iter().position(|&b| b == b'\n')?;
-    *pos += end + 1;
-    let line = &rest[..end];
-    Some(line.strip_suffix(b"\r").unwrap_or(line))
+/// Longest resolution line accepted.
+const MAX_RESOLUTION_LINE: u64 = 4096;
+
+/// How reading a header line ended.
+enum LineEnd {
+    /// At its `\n`.
+    Newline,
+    /// At the end of the file, without a `\n`.
+    Eof,
+    /// After the most bytes allowed, without a `\n`.
+    TooLong,
 }
 
-fn parse_header(bytes: &[u8], path: &Path) -> Result<Header, IoError> {
-    if !sniff(bytes) {
-        return Err(IoError::corrupt(
-            path,
-            "not a Radiance HDR file (it does not start with #?RADIANCE)",
-        ));
-    }
-    let mut pos = 0;
+/// Reads the next line into `line` (without its `\n` and a trailing `\r`), at most `budget`
+/// bytes of it; returns how it ended and how many bytes it took from `r`.
+fn next_line(
+    r: &mut impl BufRead,
+    line: &mut Vec<u8>,
+    budget: u64,
+) -> io::Result<(LineEnd, usize)> {
+    line.clear();
+    let n = r.by_ref().take(budget).read_until(b'\n', line)?;
+    let end = if line.last() == Some(&b'\n') {
+        line.pop();
+        if line.last() == Some(&b'\r') {
+            line.pop();
+        }
+        LineEnd::Newline
+    } else if (n as u64) < budget {
+        LineEnd::Eof
+    } else {
+        LineEnd::TooLong
+    };
+    Ok((end, n))
+}
+
+/// Reads the header and the resolution line from `r`, no further.
+fn parse_header(r: &mut impl BufRead, path: &Path) -> Result<Header, IoError> {
+    let read_error = |source| IoError::Read {
+        path: path.to_path_buf(),
+        source,
+    };
     let early = || IoError::truncated(path, "the header ends before the resolution line");
+    let mut pos = 0;
+    let mut line = Vec::new();
     loop {
-        if pos > MAX_HEADER {
+        let budget = (MAX_HEADER + 1 - pos) as u64;
+        let (end, n) = next_line(r, &mut line, budget).map_err(read_error)?;
+        if pos == 0 && !sniff(&line) {
             return Err(IoError::corrupt(
                 path,
-                "the HDR header is longer than 1 MiB (no empty line ends it)",
+                "not a Radiance HDR file (it does not start with #?RADIANCE)",
             ));
         }
-        let line = next_line(bytes, &mut pos).ok_or_else(early)?;
+        pos += n;
+        match end {
+            LineEnd::Newline => {}
+            LineEnd::Eof => return Err(early()),
+            LineEnd::TooLong => {
+                return Err(IoError::corrupt(
+                    path,
+                    "the HDR header is longer than 1 MiB (no empty line ends it)",
+                ))
+            }
+        }
         if line.is_empty() {
             break;
         }
@@ -97,14 +145,21 @@ fn parse_header(bytes: &[u8], path: &Path) -> Result<Header, IoError> {
             }
         }
     }
-    let line = next_line(bytes, &mut pos).ok_or_else(early)?;
-    let text = String::from_utf8_lossy(line);
+    let (end, n) = next_line(r, &mut line, MAX_RESOLUTION_LINE).map_err(read_error)?;
+    if matches!(end, LineEnd::Eof) {
+        return Err(early());
+    }
+    pos += n;
+    let text = String::from_utf8_lossy(&line);
     let bad = || {
         IoError::corrupt(
             path,
             format!("bad HDR resolution line \"{text}\" (expected \"-Y height +X width\")"),
         )
     };
+    if matches!(end, LineEnd::TooLong) {
+        return Err(bad());
+    }
     let tokens: Vec<&str> = text.split_ascii_whitespace().collect();
     if tokens.len() != 4 {
         return Err(bad());
@@ -199,8 +254,11 @@ fn decode_scanline(
             if x == 0 {
                 return Err(LineError::Corrupt("starts with a repeat"));
             }
+            if shift > MAX_REPEAT_SHIFT {
+                return Err(LineError::Corrupt("holds more than four repeats in a row"));
+            }
             let n = (t[3] as usize) << shift;
-            if x + n > width {
+            if x.checked_add(n).is_none_or(|end| end > width) {
                 return Err(LineError::Corrupt("a run overruns the scanline"));
             }
             for c in 0..4 {
@@ -221,25 +279,97 @@ fn decode_scanline(
     Ok(())
 }
 
+/// The fewest bytes `height` scanlines of `width` texels can take: one texel and the old-style
+/// repeats that copy it over the rest of the line, one per base-256 digit of `width - 1` (a
+/// run-length coded line is never shorter: 4 bytes and at least 2 per channel).
+fn min_data_bytes(width: u64, height: u64) -> u64 {
+    let mut digits = 0;
+    let mut rest = width.saturating_sub(1);
+    while rest > 0 {
+        digits += 1;
+        rest >>= 8;
+    }
+    height.saturating_mul(4 + 4 * digits)
+}
+
+/// The most bytes `height` scanlines of `width` texels can take: 20 a texel when every flat
+/// texel is followed by four repeats (the most in a row), more than a run-length coded line
+/// takes (4 bytes and at most 2 a byte of each channel).
+fn max_data_bytes(width: u64, height: u64) -> u64 {
+    height.saturating_mul(width.saturating_mul(20))
+}
+
+/// Checks the declared size against the texel limit, the memory the decoder needs and the
+/// length of the file (`len` bytes).
+fn check_header(h: &Header, len: u64, path: &Path, max_texels: u64) -> Result<(), IoError> {
+    let (w, ht) = (h.width as u64, h.height as u64);
+    IoError::check_size(path, w, ht, max_texels)?;
+    let addressable = h
+        .width
+        .checked_mul(h.height)
+        .and_then(|n| n.checked_mul(std::mem::size_of::<Vec4>()));
+    if addressable.is_none() {
+        return Err(IoError::TooLarge {
+            path: path.to_path_buf(),
+            width: w,
+            height: ht,
+            limit: max_texels,
+        });
+    }
+    let need = (h.data as u64).saturating_add(min_data_bytes(w, ht));
+    if len < need {
+        return Err(IoError::truncated(
+            path,
+            format!("the file has {len} bytes, a {w}x{ht} image needs at least {need}"),
+        ));
+    }
+    Ok(())
+}
+
 /// Reads a Radiance HDR file held in `bytes`. Alpha is 1.
 pub fn read(bytes: &[u8], path: &Path, max_texels: u64) -> Result<Image, IoError> {
-    let h = parse_header(bytes, path)?;
-    IoError::check_size(path, h.width as u64, h.height as u64, max_texels)?;
+    let h = parse_header(&mut Cursor::new(bytes), path)?;
+    check_header(&h, bytes.len() as u64, path, max_texels)?;
+    let most = max_data_bytes(h.width as u64, h.height as u64);
+    let end = (h.data as u64).saturating_add(most).min(bytes.len() as u64) as usize;
+    decode(&h, &bytes[h.data..end], path)
+}
+
+/// Reads a Radiance HDR file of `len` bytes from `r`: the header, then (once its size is
+/// checked) no more of the scanlines than a valid image of that size can take.
+pub fn read_stream(
+    mut r: impl BufRead,
+    len: u64,
+    path: &Path,
+    max_texels: u64,
+) -> Result<Image, IoError> {
+    let h = parse_header(&mut r, path)?;
+    check_header(&h, len, path, max_texels)?;
+    let most = max_data_bytes(h.width as u64, h.height as u64);
+    let n = (len - h.data as u64).min(most);
+    let mut data = Vec::new();
+    data.try_reserve_exact(n as usize)
+        .map_err(|e| IoError::Read {
+            path: path.to_path_buf(),
+            source: io::Error::new(io::ErrorKind::OutOfMemory, e.to_string()),
+        })?;
+    r.take(n)
+        .read_to_end(&mut data)
+        .map_err(|source| IoError::Read {
+            path: path.to_path_buf(),
+            source,
+        })?;
+    decode(&h, &data, path)
+}
+
+/// Decodes the scanlines in `data` (the bytes after the header).
+fn decode(h: &Header, data: &[u8], path: &Path) -> Result<Image, IoError> {
     let (w, ht) = (h.width, h.height);
-    let too_large = || IoError::TooLarge {
-        path: path.to_path_buf(),
-        width: w as u64,
-        height: ht as u64,
-        limit: max_texels,
-    };
-    let bytes_needed = w
-        .checked_mul(ht)
-        .and_then(|n| n.checked_mul(4))
-        .ok_or_else(too_large)?;
+    let bytes_needed = w * ht * 4;
     let mut planes = vec![0u8; bytes_needed];
-    let mut pos = h.data;
+    let mut pos = 0;
     for (j, line) in planes.chunks_exact_mut(4 * w).enumerate() {
-        decode_scanline(bytes, &mut pos, line, w).map_err(|e| {
+        decode_scanline(data, &mut pos, line, w).map_err(|e| {
             let at = format!("scanline {} of {ht}", j + 1);
             match e {
                 LineError::EndsEarly => IoError::truncated(path, format!("{at} ends early")),
@@ -379,8 +509,9 @@ mod tests {
 
     #[test]
     fn corrupt_runs_are_reported() {
-        // an RLE scanline of width 8 whose red run is 9 long
-        let data = [2, 2, 0, 8, 137, 1];
+        // an RLE scanline of width 8 whose red run is 9 long (padded to the shortest length
+        // a line of 8 texels can have)
+        let data = [2, 2, 0, 8, 137, 1, 0, 0];
         let bytes = file("#?RADIANCE\n\n-Y 1 +X 8\n", &data);
         let e = read(&bytes, Path::new("c.hdr"), 100)
             .unwrap_err()
@@ -389,7 +520,7 @@ mod tests {
             e,
             "c.hdr: corrupt HDR data: scanline 1 of 1 a run overruns the scanline"
         );
-        let data = [2, 2, 0, 9, 136, 1];
+        let data = [2, 2, 0, 9, 136, 1, 0, 0];
         let bytes = file("#?RADIANCE\n\n-Y 1 +X 8\n", &data);
         let e = read(&bytes, Path::new("c.hdr"), 100)
             .unwrap_err()

@@ -2,8 +2,13 @@
 //! memory.
 //!
 //! Reading: the size the file declares is checked against the texel limit before any pixel is
-//! decoded (from the PNG `IHDR` chunk, or the JPEG frame header), and the decoder runs with
-//! `image::Limits` whose allocation cap follows the same limit. Grey, grey-alpha, RGB and RGBA
+//! decoded (from the PNG `IHDR` chunk, or the JPEG frame header), and against the file's
+//! length: a PNG holds its filtered scanlines deflated (at most 1032 bytes to a byte), a
+//! Huffman-coded JPEG scan at least a bit for every 8 x 8 block, so a shorter file is
+//! truncated, and a JPEG file far longer than its samples can take is refused before it is
+//! read into memory (PNG files are streamed). The decoder runs with `image::Limits`: for PNG
+//! its allocation cap covers a few scanlines and the ancillary chunks (a compressed ICC
+//! profile is inflated under it), for JPEG it follows the texel limit. Grey, grey-alpha, RGB and RGBA
 //! at 8 or 16 bits (palette PNGs expand to RGB or RGBA) become linear light through the exact
 //! sRGB curve (tables of every code, see `mirrorball_core::srgb`); alpha is linear. Gamma and ICC
 //! chunks are ignored: every file is taken as sRGB.
@@ -21,7 +26,7 @@ use image::{ColorType, ExtendedColorType, ImageDecoder, ImageEncoder, ImageError
 use mirrorball_core::srgb;
 use mirrorball_core::Image;
 use rayon::prelude::*;
-use std::io::{Cursor, Write};
+use std::io::{self, BufRead, Cursor, Read, Seek, Write};
 use std::path::Path;
 
 /// The PNG signature.
@@ -41,6 +46,15 @@ pub fn sniff_jpeg(bytes: &[u8]) -> bool {
 fn limits(max_texels: u64) -> Limits {
     let mut limits = Limits::default();
     limits.max_alloc = Some(max_texels.saturating_mul(8).saturating_add(64 << 20));
+    limits
+}
+
+/// Decoder limits for a PNG `width` texels wide: the PNG decoder allocates a few scanlines
+/// (at most 8 bytes a texel) and the ancillary chunks it keeps; the image is allocated by
+/// the caller.
+fn png_limits(width: u32) -> Limits {
+    let mut limits = Limits::default();
+    limits.max_alloc = Some((width as u64).saturating_mul(32).saturating_add(64 << 20));
     limits
 }
 
@@ -80,16 +94,55 @@ fn encode_error(path: &Path, kind: &str, e: ImageError) -> IoError {
     }
 }
 
-/// Reads a PNG file held in `bytes`.
-pub fn read_png(bytes: &[u8], path: &Path, max_texels: u64) -> Result<Image, IoError> {
-    // IHDR is the first chunk: length, "IHDR", width, height (big-endian)
-    if bytes.len() >= 24 && &bytes[12..16] == b"IHDR" {
-        let w = u32::from_be_bytes([bytes[16], bytes[17], bytes[18], bytes[19]]);
-        let h = u32::from_be_bytes([bytes[20], bytes[21], bytes[22], bytes[23]]);
+/// The smallest zlib stream holding `raw` bytes: deflate codes at most 258 bytes in 2 bits.
+fn min_deflated(raw: u128) -> u128 {
+    raw / 1032
+}
+
+/// The fewest bytes a PNG of the size and format its `IHDR` declares can take: the signature,
+/// `IHDR`, one `IDAT` chunk and the smallest zlib stream of its filtered scanlines (one
+/// filter byte a row, interlacing only adds to them). `None` for a format PNG does not have.
+fn png_min_bytes(width: u32, height: u32, depth: u8, colour: u8) -> Option<u64> {
+    let channels: u128 = match (colour, depth) {
+        (0, 1 | 2 | 4 | 8 | 16) => 1,
+        (3, 1 | 2 | 4 | 8) => 1,
+        (2, 8 | 16) => 3,
+        (4, 8 | 16) => 2,
+        (6, 8 | 16) => 4,
+        _ => return None,
+    };
+    let row = 1 + (width as u128 * channels * depth as u128).div_ceil(8);
+    let need = 8 + 25 + 12 + min_deflated(row * height as u128);
+    Some(u64::try_from(need).unwrap_or(u64::MAX))
+}
+
+/// Reads a PNG file of `len` bytes from `r`, positioned at its start; `head` is its first
+/// bytes (the signature and the `IHDR` chunk).
+pub fn read_png(
+    r: impl BufRead + Seek,
+    head: &[u8],
+    len: u64,
+    path: &Path,
+    max_texels: u64,
+) -> Result<Image, IoError> {
+    // IHDR is the first chunk: length, "IHDR", width, height (big-endian), depth, colour type
+    let mut decoder_limits = limits(max_texels);
+    if head.len() >= 26 && &head[12..16] == b"IHDR" {
+        let w = u32::from_be_bytes([head[16], head[17], head[18], head[19]]);
+        let h = u32::from_be_bytes([head[20], head[21], head[22], head[23]]);
         IoError::check_size(path, w as u64, h as u64, max_texels)?;
+        if let Some(need) = png_min_bytes(w, h, head[24], head[25]) {
+            if len < need {
+                return Err(IoError::truncated(
+                    path,
+                    format!("the file has {len} bytes, a {w}x{h} PNG image needs at least {need}"),
+                ));
+            }
+        }
+        decoder_limits = png_limits(w);
     }
-    let decoder = PngDecoder::with_limits(Cursor::new(bytes), limits(max_texels))
-        .map_err(|e| decode_error(path, "PNG", e))?;
+    let decoder =
+        PngDecoder::with_limits(r, decoder_limits).map_err(|e| decode_error(path, "PNG", e))?;
     decode(decoder, path, "PNG", max_texels)
 }
 
@@ -104,9 +157,178 @@ fn jpeg_is_complete(bytes: &[u8]) -> bool {
     }
 }
 
+/// What a JPEG's frame header (start of frame) declares.
+struct Frame {
+    /// The coding process: the `n` of marker `SOFn`.
+    process: u8,
+    width: u32,
+    height: u32,
+    /// Blocks of 8 x 8 samples of the component with the fewest.
+    min_blocks: u64,
+}
+
+/// Longest JPEG file kept for a frame's texel: more than any coding of its samples takes.
+const JPEG_MAX_BYTES_PER_TEXEL: u64 = 64;
+
+/// Room for the segments of a JPEG file that hold no samples (profiles, metadata, thumbnails).
+const JPEG_METADATA_SLACK: u64 = 64 << 20;
+
+/// Reads the markers of a JPEG file from its start up to its frame header and parses it,
+/// skipping the segments before it without keeping them. `None` when the file ends its image
+/// or starts a scan before any frame header.
+fn jpeg_frame(r: &mut impl Read) -> io::Result<Option<Frame>> {
+    let mut b2 = [0u8; 2];
+    r.read_exact(&mut b2)?;
+    if b2 != [0xff, 0xd8] {
+        return Ok(None);
+    }
+    loop {
+        let mut m = [0u8];
+        r.read_exact(&mut m)?;
+        if m[0] != 0xff {
+            continue; // bytes between segments are skipped, as decoders do
+        }
+        while m[0] == 0xff {
+            r.read_exact(&mut m)?;
+        }
+        match m[0] {
+            // no segment: stuffed zero, TEM, restart markers, another start of image
+            0x00 | 0x01 | 0xd0..=0xd8 => continue,
+            // end of image, start of scan
+            0xd9 | 0xda => return Ok(None),
+            _ => {}
+        }
+        r.read_exact(&mut b2)?;
+        let length = u16::from_be_bytes(b2).saturating_sub(2) as u64;
+        let is_frame = matches!(m[0], 0xc0..=0xcf) && !matches!(m[0], 0xc4 | 0xc8 | 0xcc);
+        if !is_frame {
+            if io::copy(&mut r.by_ref().take(length), &mut io::sink())? < length {
+                return Err(io::ErrorKind::UnexpectedEof.into());
+            }
+            continue;
+        }
+        let mut seg = vec![0u8; length as usize];
+        r.read_exact(&mut seg)?;
+        if seg.len() < 6 {
+            return Ok(None);
+        }
+        let height = u16::from_be_bytes([seg[1], seg[2]]) as u32;
+        let width = u16::from_be_bytes([seg[3], seg[4]]) as u32;
+        let sampling: Vec<(u64, u64)> = seg[6..]
+            .chunks_exact(3)
+            .take(seg[5] as usize)
+            .map(|c| (((c[1] >> 4).max(1)) as u64, ((c[1] & 15).max(1)) as u64))
+            .collect();
+        let hmax = sampling.iter().map(|s| s.0).max().unwrap_or(1);
+        let vmax = sampling.iter().map(|s| s.1).max().unwrap_or(1);
+        let min_blocks = sampling
+            .iter()
+            .map(|&(h, v)| {
+                let cw = (width as u64 * h).div_ceil(hmax);
+                let ch = (height as u64 * v).div_ceil(vmax);
+                cw.div_ceil(8) * ch.div_ceil(8)
+            })
+            .min()
+            .unwrap_or(0);
+        return Ok(Some(Frame {
+            process: m[0] - 0xc0,
+            width,
+            height,
+            min_blocks,
+        }));
+    }
+}
+
+/// Checks a JPEG's frame header, read from the start of a file of `len` bytes, against the
+/// texel limit and the file's length: a Huffman-coded scan spends at least a bit on every
+/// block of the component it codes, and no coding of the samples takes more than
+/// [`JPEG_MAX_BYTES_PER_TEXEL`] beside [`JPEG_METADATA_SLACK`] of other segments.
+fn check_jpeg_frame(
+    frame: io::Result<Option<Frame>>,
+    len: u64,
+    path: &Path,
+    max_texels: u64,
+) -> Result<(), IoError> {
+    let f = match frame {
+        Ok(Some(f)) => f,
+        Ok(None) => {
+            return Err(IoError::corrupt(
+                path,
+                "not a valid JPEG file (no frame header before its image data)",
+            ))
+        }
+        Err(e) if e.kind() == io::ErrorKind::UnexpectedEof => {
+            return Err(IoError::truncated(
+                path,
+                "the JPEG data ends before its frame header",
+            ))
+        }
+        Err(source) => {
+            return Err(IoError::Read {
+                path: path.to_path_buf(),
+                source,
+            })
+        }
+    };
+    let (w, h) = (f.width as u64, f.height as u64);
+    IoError::check_size(path, w, h, max_texels)?;
+    // baseline, extended and progressive Huffman coding, the processes the decoder reads
+    if f.process <= 2 {
+        let need = f.min_blocks.div_ceil(8);
+        if len < need {
+            return Err(IoError::truncated(
+                path,
+                format!("the file has {len} bytes, a {w}x{h} JPEG image needs at least {need}"),
+            ));
+        }
+    }
+    let most = (w * h)
+        .saturating_mul(JPEG_MAX_BYTES_PER_TEXEL)
+        .saturating_add(JPEG_METADATA_SLACK);
+    if len > most {
+        return Err(IoError::corrupt(
+            path,
+            format!(
+                "the file has {len} bytes, more than a {w}x{h} JPEG image takes (at most {most})"
+            ),
+        ));
+    }
+    Ok(())
+}
+
 /// Reads a JPEG file held in `bytes`. A file without an end-of-image marker after its last
 /// scan counts as truncated.
 pub fn read_jpeg(bytes: &[u8], path: &Path, max_texels: u64) -> Result<Image, IoError> {
+    let frame = jpeg_frame(&mut Cursor::new(bytes));
+    check_jpeg_frame(frame, bytes.len() as u64, path, max_texels)?;
+    decode_jpeg(bytes, path, max_texels)
+}
+
+/// Reads a JPEG file of `len` bytes from `r`, positioned at its start: the markers up to the
+/// frame header, then (once the declared size is checked) the whole file.
+pub fn read_jpeg_stream(
+    mut r: impl BufRead + Seek,
+    len: u64,
+    path: &Path,
+    max_texels: u64,
+) -> Result<Image, IoError> {
+    let read_error = |source| IoError::Read {
+        path: path.to_path_buf(),
+        source,
+    };
+    let frame = jpeg_frame(&mut r);
+    check_jpeg_frame(frame, len, path, max_texels)?;
+    r.rewind().map_err(read_error)?;
+    let mut bytes = Vec::new();
+    bytes
+        .try_reserve_exact(len as usize)
+        .map_err(|e| read_error(io::Error::new(io::ErrorKind::OutOfMemory, e.to_string())))?;
+    r.take(len).read_to_end(&mut bytes).map_err(read_error)?;
+    decode_jpeg(&bytes, path, max_texels)
+}
+
+/// Decodes a JPEG file whose frame header was checked.
+fn decode_jpeg(bytes: &[u8], path: &Path, max_texels: u64) -> Result<Image, IoError> {
     let mut decoder =
         JpegDecoder::new(Cursor::new(bytes)).map_err(|e| decode_error(path, "JPEG", e))?;
     let (w, h) = decoder.dimensions();
@@ -293,7 +515,15 @@ mod tests {
         bytes.extend_from_slice(&100_000u32.to_be_bytes());
         bytes.extend_from_slice(&100_000u32.to_be_bytes());
         bytes.extend_from_slice(&[8, 6, 0, 0, 0, 0, 0, 0, 0]);
-        let e = read_png(&bytes, Path::new("big.png"), 1 << 28).unwrap_err();
+        let len = bytes.len() as u64;
+        let e = read_png(
+            Cursor::new(&bytes),
+            &bytes,
+            len,
+            Path::new("big.png"),
+            1 << 28,
+        )
+        .unwrap_err();
         assert!(matches!(e, IoError::TooLarge { .. }), "{e}");
     }
 

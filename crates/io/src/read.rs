@@ -3,8 +3,10 @@
 //! [`read_image`] tells the format by the file's first bytes (the EXR magic number, the PNG
 //! signature, a JPEG start-of-image marker, Radiance's `#?`), and only when they say nothing by
 //! the extension (`.hdr`/`.pic`, `.exr`, `.png`, `.jpg`/`.jpeg`), so a misnamed file still
-//! reads. Every decoder checks the size the file declares against the texel limit before it
-//! allocates texels.
+//! reads. Only regular files are read (a named pipe or a device is refused before it is
+//! opened). Every decoder reads the header first and checks the size the file declares against
+//! the texel limit and against the file's length (a header that declares more than the file
+//! can hold is truncated or corrupt) before it reads the pixel data or allocates texels.
 //!
 //! [`read_env`] adds the layout: a path with `{face}` reads six square cube faces
 //! (posx negx posy negy posz negz); any other path is one image whose layout is the one asked
@@ -16,7 +18,7 @@ use crate::{hdr, ldr, openexr};
 use mirrorball_core::cube::FACE_TOKENS;
 use mirrorball_core::{EnvMap, Image};
 use std::fs::File;
-use std::io::Read;
+use std::io::{self, BufReader, Cursor, Read, Seek};
 use std::path::{Path, PathBuf};
 
 /// The placeholder a path pattern names cube faces with.
@@ -81,50 +83,102 @@ fn kind_of(bytes: &[u8], path: &Path) -> Option<Kind> {
     }
 }
 
+/// Bytes read from the start of a file to tell its format by (and to find a PNG's size).
+const HEAD: usize = 32;
+
+/// What a file that is not a regular file is, for messages.
+fn file_kind(t: std::fs::FileType) -> &'static str {
+    if t.is_dir() {
+        return "a directory";
+    }
+    #[cfg(unix)]
+    {
+        use std::os::unix::fs::FileTypeExt;
+        if t.is_fifo() {
+            return "a named pipe";
+        }
+        if t.is_char_device() || t.is_block_device() {
+            return "a device";
+        }
+        if t.is_socket() {
+            return "a socket";
+        }
+    }
+    "a special file"
+}
+
+/// Opens `path` after checking that it is a regular file (a named pipe would block and a
+/// device may never end) and returns it with its length.
+fn open_regular(path: &Path) -> Result<(File, u64), IoError> {
+    let read_error = |source| IoError::Read {
+        path: path.to_path_buf(),
+        source,
+    };
+    let check = |meta: &std::fs::Metadata| {
+        if meta.is_file() {
+            return Ok(());
+        }
+        Err(read_error(io::Error::new(
+            io::ErrorKind::InvalidInput,
+            format!("not a regular file ({})", file_kind(meta.file_type())),
+        )))
+    };
+    // before opening: opening a named pipe waits for a writer
+    check(&std::fs::metadata(path).map_err(read_error)?)?;
+    let file = File::open(path).map_err(read_error)?;
+    let meta = file.metadata().map_err(read_error)?;
+    check(&meta)?;
+    Ok((file, meta.len()))
+}
+
+/// Reads up to `buf.len()` bytes from the start of `file`; returns how many it read.
+fn read_head(file: &mut File, buf: &mut [u8]) -> io::Result<usize> {
+    let mut n = 0;
+    while n < buf.len() {
+        match file.read(&mut buf[n..]) {
+            Ok(0) => break,
+            Ok(k) => n += k,
+            Err(e) if e.kind() == io::ErrorKind::Interrupted => {}
+            Err(e) => return Err(e),
+        }
+    }
+    Ok(n)
+}
+
 /// Reads an image file (Radiance HDR, OpenEXR, PNG or JPEG) as linear light, refusing files
 /// that declare more than `max_texels` texels.
+///
+/// Only regular files are read. The first bytes tell the format; each decoder then reads the
+/// header, checks the declared size against the limit and against the file's length, and only
+/// then reads the pixel data, so neither a file that is not an image nor one whose header
+/// declares more than its length can hold is read whole.
 pub fn read_image(path: &Path, max_texels: u64) -> Result<Image, IoError> {
     let read_error = |source| IoError::Read {
         path: path.to_path_buf(),
         source,
     };
-    let mut file = File::open(path).map_err(read_error)?;
-    // enough of the start to tell the format by
-    let mut head = Vec::with_capacity(16);
-    (&mut file)
-        .take(16)
-        .read_to_end(&mut head)
-        .map_err(read_error)?;
+    let (mut file, len) = open_regular(path)?;
+    let mut head = [0u8; HEAD];
+    let n = read_head(&mut file, &mut head).map_err(read_error)?;
+    let head = &head[..n];
     if head.is_empty() {
         return Err(IoError::corrupt(path, "the file is empty"));
     }
-    let kind = match kind_of(&head, path) {
-        // EXR files are large and read in blocks: stream them
-        Some(Kind::Exr) => {
-            let len = file.metadata().map_err(read_error)?.len();
-            return openexr::read_file(&file, len, path, max_texels);
-        }
-        Some(kind) => kind,
-        None => {
-            return Err(IoError::UnknownFormat {
-                path: path.to_path_buf(),
-                message: "not an HDR, EXR, PNG or JPEG file (neither its content nor its \
-                          extension says which)"
-                    .to_string(),
-            })
-        }
+    let Some(kind) = kind_of(head, path) else {
+        return Err(IoError::UnknownFormat {
+            path: path.to_path_buf(),
+            message: "not an HDR, EXR, PNG or JPEG file (neither its content nor its \
+                      extension says which)"
+                .to_string(),
+        });
     };
-    let mut bytes = head;
-    file.read_to_end(&mut bytes).map_err(read_error)?;
-    decode_kind(kind, &bytes, path, max_texels)
-}
-
-fn decode_kind(kind: Kind, bytes: &[u8], path: &Path, max_texels: u64) -> Result<Image, IoError> {
+    file.rewind().map_err(read_error)?;
+    let buffered = |file| BufReader::with_capacity(1 << 16, file);
     match kind {
-        Kind::Hdr => hdr::read(bytes, path, max_texels),
-        Kind::Png => ldr::read_png(bytes, path, max_texels),
-        Kind::Jpeg => ldr::read_jpeg(bytes, path, max_texels),
-        Kind::Exr => openexr::read(bytes, path, max_texels),
+        Kind::Exr => openexr::read_file(&file, len, path, max_texels),
+        Kind::Hdr => hdr::read_stream(buffered(file), len, path, max_texels),
+        Kind::Png => ldr::read_png(buffered(file), head, len, path, max_texels),
+        Kind::Jpeg => ldr::read_jpeg_stream(buffered(file), len, path, max_texels),
     }
 }
 
@@ -139,7 +193,13 @@ pub fn decode_image(bytes: &[u8], name: &Path, max_texels: u64) -> Result<Image,
         path: name.to_path_buf(),
         message: "not an HDR, EXR, PNG or JPEG image".to_string(),
     })?;
-    decode_kind(kind, bytes, name, max_texels)
+    let len = bytes.len() as u64;
+    match kind {
+        Kind::Hdr => hdr::read(bytes, name, max_texels),
+        Kind::Png => ldr::read_png(Cursor::new(bytes), bytes, len, name, max_texels),
+        Kind::Jpeg => ldr::read_jpeg(bytes, name, max_texels),
+        Kind::Exr => openexr::read(bytes, name, max_texels),
+    }
 }
 
 /// Reads an environment map: six cube faces through a `{face}` pattern, or one image in
