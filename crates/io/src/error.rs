@@ -121,7 +121,8 @@ impl std::error::Error for UnknownName {}
 /// An error reading or writing a file. Every message starts with the file's path.
 #[derive(Debug, thiserror::Error)]
 pub enum IoError {
-    /// The file could not be opened or read (missing, a directory, no permission).
+    /// The file could not be opened or read (missing, no permission, not a regular file: a
+    /// directory, a named pipe, a device).
     #[error("{}: cannot read: {source}", path.display())]
     Read {
         /// The file.

@@ -7,9 +7,11 @@
 //! - Layouts ([`Layout`]): lat-long, cube faces (six files through a `{face}` pattern, or the
 //!   `N` x `6N` stack), horizontal and vertical crosses and strips, sphere, angular and
 //!   octahedral maps; [`detect_layout`] tells the unambiguous ones from the image's shape.
-//! - Safety: sizes declared by a file are checked against a texel limit before anything is
-//!   allocated, malformed files give errors (never panics), writes are atomic (temporary file
-//!   and rename) and [`check_output_not_input`] refuses to overwrite an input.
+//! - Safety: only regular files are read, header first; the sizes a file declares are checked
+//!   against a texel limit and against the file's length (a header that declares more than
+//!   the file can hold is truncated or corrupt) before anything is allocated for them,
+//!   malformed files give errors (never panics), writes are atomic (temporary file and
+//!   rename) and [`check_output_not_input`] refuses to overwrite an input.
 //!
 //! Errors ([`IoError`]) start with the file's path and say what is wrong; [`IoError::is_bad_input`]
 //! separates problems with the files or arguments from failures of the system.
