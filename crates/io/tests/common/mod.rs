@@ -51,3 +51,5 @@ pub fn fails<T>(r: Result<T, mirrorball_io::IoError>, what: &str) -> mirrorball_
         Err(e) => e,
     }
 }
+
+pub mod hostile;
