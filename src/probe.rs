@@ -47,10 +47,7 @@ pub struct Args {
 pub fn run(a: Args, quiet: bool) -> Result<()> {
     let to = a.to.projection();
     mirrorball_core::check_map_size("the probe", to, a.size, a.scene.max_texels)?;
-    let mut inputs: Vec<&str> = Vec::new();
-    inputs.extend(a.scene.scene.as_deref());
-    inputs.extend(a.scene.env.as_deref());
-    mirrorball_io::check_output_not_input(&a.output, &inputs)?;
+    mirrorball_io::check_output_not_input(&a.output, &a.scene.named_inputs())?;
     if a.to == Layout::Faces && !a.output.contains("{face}") {
         return crate::common::usage(format!(
             "{}: --to cube writes six files; the output must contain {{face}}",
@@ -59,6 +56,7 @@ pub fn run(a: Args, quiet: bool) -> Result<()> {
     }
     mirrorball_io::format_from_path(Path::new(&a.output.replace("{face}", "posx")))?;
     let scene = scene_input::load(&a.scene, Some((16, 16)), quiet)?;
+    scene_input::check_output(&a.output, &scene)?;
     let at = a.at.unwrap_or_else(|| scene.bounds().center());
     if !at.is_finite() {
         return crate::common::usage("--at must be a finite point");

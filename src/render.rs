@@ -203,17 +203,12 @@ pub fn run(a: Args, quiet: bool) -> Result<()> {
     if !a.exposure.is_finite() {
         return usage("--exposure must be a finite number of stops");
     }
-    let mut inputs: Vec<&str> = Vec::new();
-    if let Some(s) = &a.scene.scene {
-        inputs.push(s);
-    }
-    if let Some(e) = &a.scene.env {
-        inputs.push(e);
-    }
-    mirrorball_io::check_output_not_input(&a.output, &inputs)?;
+    mirrorball_io::check_output_not_input(&a.output, &a.scene.named_inputs())?;
     mirrorball_io::format_from_path(Path::new(&a.output))?;
     let started = std::time::Instant::now();
     let scene = scene_input::load(&a.scene, a.size, quiet)?;
+    // every file the scene read, its models' materials and textures included
+    scene_input::check_output(&a.output, &scene)?;
     let camera = scene.camera;
     let sphere_from_view = a.sphere_from_view.map(|eye| {
         let mut c = camera;

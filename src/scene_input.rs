@@ -147,3 +147,30 @@ pub fn load(args: &SceneArgs, size: Option<(u32, u32)>, quiet: bool) -> Result<R
     }
     Ok(scene)
 }
+
+impl SceneArgs {
+    /// The files named on the command line that a scene will read (the scene or mesh file,
+    /// the environment, the texture), for checking outputs before any work.
+    pub fn named_inputs(&self) -> Vec<&str> {
+        let mut v: Vec<&str> = Vec::new();
+        v.extend(self.scene.as_deref());
+        v.extend(self.mesh.as_deref());
+        v.extend(self.env.as_deref().filter(|e| !e.starts_with("builtin:")));
+        v.extend(self.texture.as_deref());
+        v
+    }
+}
+
+/// Refuses `output` (a file or a `{face}` pattern) when it is one of the files `scene` was
+/// read from: its scene and model files, their buffers, materials and textures, the
+/// environment.
+pub fn check_output(output: &str, scene: &RenderScene) -> Result<()> {
+    let inputs: Vec<String> = scene
+        .inputs
+        .iter()
+        .map(|p| p.to_string_lossy().into_owned())
+        .collect();
+    let inputs: Vec<&str> = inputs.iter().map(String::as_str).collect();
+    mirrorball_io::check_output_not_input(output, &inputs)?;
+    Ok(())
+}

@@ -258,12 +258,11 @@ fn non_finite_texels_are_reported_not_spread() {
     let mut img = mirrorball_core::Image::new(16, 8, glam::Vec4::ONE);
     img.set(3, 2, glam::Vec4::new(f32::NAN, 0.0, 0.0, 1.0));
     img.set(4, 2, glam::Vec4::new(f32::INFINITY, 0.0, 0.0, 1.0));
-    mirrorball_io::write_image(
-        &img,
-        &d.join("nan.exr"),
-        &mirrorball_io::WriteOptions::default(),
-    )
-    .unwrap();
+    let raw = mirrorball_io::WriteOptions {
+        allow_non_finite: true,
+        ..mirrorball_io::WriteOptions::default()
+    };
+    mirrorball_io::write_image(&img, &d.join("nan.exr"), &raw).unwrap();
     let out = ok(&["info", "nan.exr", "--json"], d);
     let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
     assert_eq!(

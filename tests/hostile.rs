@@ -238,3 +238,98 @@ fn a_cube_set_that_cannot_be_written_whole_leaves_the_old_set() {
         "{names:?}"
     );
 }
+
+#[test]
+fn no_file_a_scene_reads_is_overwritten() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    ok(
+        &[
+            "convert",
+            "-q",
+            "builtin:sky",
+            "env.hdr",
+            "--to",
+            "latlong",
+            "--size",
+            "16",
+        ],
+        d,
+    );
+    ok(
+        &[
+            "convert",
+            "-q",
+            "builtin:grid",
+            "tex.png",
+            "--to",
+            "latlong",
+            "--size",
+            "8",
+        ],
+        d,
+    );
+    ok(
+        &[
+            "convert",
+            "-q",
+            "builtin:smooth",
+            "kd.png",
+            "--to",
+            "latlong",
+            "--size",
+            "8",
+        ],
+        d,
+    );
+    std::fs::write(
+        d.join("s.toml"),
+        "[environment]\nfile = \"env.hdr\"\n[[object]]\nmesh = \"sphere:8\"\n\
+         [object.material]\ntexture = \"tex.png\"\n",
+    )
+    .unwrap();
+    std::fs::write(d.join("m.mtl"), "newmtl red\nKd 1 0 0\nmap_Kd kd.png\n").unwrap();
+    std::fs::write(
+        d.join("m.obj"),
+        "mtllib m.mtl\nv 0 0 0\nv 1 0 0\nv 0 1 0\nvt 0 0\nvt 1 0\nvt 0 1\nusemtl red\n\
+         f 1/1 2/2 3/3\n",
+    )
+    .unwrap();
+    let snapshot = |d: &Path| {
+        ["env.hdr", "tex.png", "kd.png", "s.toml", "m.mtl", "m.obj"]
+            .map(|f| std::fs::read(d.join(f)).unwrap())
+    };
+    let before = snapshot(d);
+    let small = ["-q", "--spp", "1"];
+    for (args, victim) in [
+        (
+            vec!["render", "--texture", "tex.png", "-o", "tex.png"],
+            "tex.png",
+        ),
+        (
+            vec!["render", "--scene", "s.toml", "-o", "env.hdr"],
+            "env.hdr",
+        ),
+        (
+            vec!["render", "--scene", "s.toml", "-o", "./tex.png"],
+            "tex.png",
+        ),
+        (
+            vec![
+                "probe", "--scene", "s.toml", "--to", "latlong", "-o", "env.hdr",
+            ],
+            "env.hdr",
+        ),
+        (vec!["render", "--mesh", "m.obj", "-o", "kd.png"], "kd.png"),
+    ] {
+        let args: Vec<&str> = args.into_iter().chain(small).collect();
+        let out = limited(&args, d);
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(2), "{args:?}: {err}");
+        assert!(
+            err.contains(victim) && err.contains("input"),
+            "{args:?}: {err}"
+        );
+    }
+    assert!(snapshot(d) == before, "an input was changed");
+}

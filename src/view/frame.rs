@@ -250,6 +250,7 @@ impl App {
         let (w, h) = self.win.as_ref().expect("acquired").surface.size();
         self.grabs += 1;
         let written = image.and_then(|img| {
+            crate::scene_input::check_output(path, &self.content.loaded)?;
             mirrorball_io::write_image(&img, Path::new(path), &WriteOptions::default())?;
             Ok(())
         });
@@ -299,6 +300,7 @@ impl App {
                 tonemap: self.settings.tonemap,
                 ..WriteOptions::default()
             };
+            crate::scene_input::check_output(&path, &self.content.loaded)?;
             mirrorball_io::write_image(&image, Path::new(&path), &wopts)?;
             let c = self.camera();
             Ok(format!(

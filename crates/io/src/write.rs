@@ -42,6 +42,10 @@ pub struct WriteOptions {
     pub png_16bit: bool,
     /// JPEG quality, 1 to 100. Default 95.
     pub jpeg_quality: u8,
+    /// Write values an HDR or EXR file cannot hold as finite numbers as they come (NaN,
+    /// infinities, overflows) instead of refusing the output: for making test data. Default
+    /// `false`.
+    pub allow_non_finite: bool,
 }
 
 impl Default for WriteOptions {
@@ -53,6 +57,7 @@ impl Default for WriteOptions {
             exr_compression: ExrCompression::Zip,
             png_16bit: false,
             jpeg_quality: 95,
+            allow_non_finite: false,
         }
     }
 }
@@ -273,7 +278,7 @@ fn encode(
     out: &mut BufWriter<File>,
 ) -> Result<(), IoError> {
     let factor = exposure_factor(opts.exposure);
-    if matches!(format, Format::Hdr | Format::Exr) {
+    if matches!(format, Format::Hdr | Format::Exr) && !opts.allow_non_finite {
         let half = format == Format::Exr && opts.exr_half;
         check_representable(img, factor, half, path)?;
     }
