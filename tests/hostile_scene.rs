@@ -6,7 +6,7 @@
 //! pipes).
 #![cfg(unix)]
 
-use std::path::Path;
+use std::path::{Path, PathBuf};
 use std::process::Command;
 
 /// The address space each run may take.
@@ -117,16 +117,8 @@ fn gltf(nodes: &str, meshes: &str, accessors: &str, buffer_uri: &str, extra: &st
 const TRI_OBJ: &str =
     "v 0 0 0\nv 1 0 0\nv 0 1 0\nvt 0 0\nvt 1 0\nvt 0 1\nusemtl m\nf 1/1 2/2 3/3\n";
 
-#[test]
-fn hostile_scene_files_are_refused_cleanly() {
-    let limited = limits_available();
-    let dir = tempfile::tempdir().unwrap();
-    let root = dir.path();
-    let d = root.join("scene");
-    std::fs::create_dir(&d).unwrap();
-    let d = d.as_path();
-    write(d, "tri.bin", triangle_bytes());
-    write(root, "outside.bin", triangle_bytes());
+/// The glTF files of the hostile cases: (file name, text, what its message says).
+fn gltf_cases() -> Vec<(&'static str, String, &'static str)> {
     let image = r#", "materials": [{"pbrMetallicRoughness": {"baseColorTexture": {"index": 0}}}],
                    "textures": [{"source": 0}], "images": [IMAGE]"#;
     let textured =
@@ -142,7 +134,7 @@ fn hostile_scene_files_are_refused_cleanly() {
         format!("[{}]", nodes.join(", "))
     };
     // the files, each with the scene argument, the name its message gives and what it says
-    let gltf_cases: Vec<(&str, String, &str)> = vec![
+    vec![
         // panics inside the gltf crate
         (
             "position.gltf",
@@ -214,50 +206,23 @@ fn hostile_scene_files_are_refused_cleanly() {
             gltf("", "", "", "../outside.bin", ""),
             "is outside the model's folder",
         ),
-    ];
-    for (name, text, _) in &gltf_cases {
-        write(d, name, text);
+    ]
+}
+
+/// Writes every hostile file into `root/scene` (and one beside it, outside the folder) and
+/// returns the folder and, per scene file, what its message must say.
+fn hostile_files(root: &Path) -> (PathBuf, Vec<(String, String)>) {
+    let d = root.join("scene");
+    std::fs::create_dir(&d).unwrap();
+    write(&d, "tri.bin", triangle_bytes());
+    write(root, "outside.bin", triangle_bytes());
+    let gltf = gltf_cases();
+    for (name, text, _) in &gltf {
+        write(&d, name, text);
     }
-    write(d, "zero.mtl", "newmtl m\nmap_Kd /dev/zero\n");
-    write(d, "mtl_zero.obj", format!("mtllib /dev/zero\n{TRI_OBJ}"));
-    write(d, "kd_zero.obj", format!("mtllib zero.mtl\n{TRI_OBJ}"));
-    write(d, "far.obj", "v 0 0 0\nv 1e30 0 0\nv 0 1 0\nf 1 2 3\n");
-    let spheres: String = (0..50)
-        .map(|_| "[[object]]\nmesh = \"sphere:2048\"\n")
-        .collect();
-    write(d, "spheres.toml", spheres);
-    write(
-        d,
-        "env_zero.toml",
-        "[environment]\nfile = \"/dev/zero\"\n[[object]]\nmesh = \"cube\"\n",
-    );
-    write(
-        d,
-        "texture_zero.toml",
-        "[[object]]\nmesh = \"cube\"\n[object.material]\ntexture = \"/dev/zero\"\n",
-    );
-    write(
-        d,
-        "builtin.toml",
-        "[[object]]\nmesh = \"cube\"\n[[object]]\nmesh = \"sphere:99999999\"\n",
-    );
-    write(
-        d,
-        "wide.toml",
-        "[camera]\neye = [0, 0, 4]\nwidth = 40000\n[[object]]\nmesh = \"cube\"\n",
-    );
-    write(d, "far.toml", "[[object]]\nmesh = \"far.obj\"\n");
-    std::fs::File::create(d.join("sparse.glb"))
-        .unwrap()
-        .set_len(100 << 30)
-        .unwrap();
-    assert!(Command::new("mkfifo")
-        .arg(d.join("pipe.obj"))
-        .status()
-        .unwrap()
-        .success());
-    write(d, "pipe.toml", "[[object]]\nmesh = \"pipe.obj\"\n");
-    let mut cases: Vec<(String, String)> = gltf_cases
+    let d_ref = d.as_path();
+    other_files(d_ref);
+    let mut cases: Vec<(String, String)> = gltf
         .iter()
         .map(|(name, _, what)| (name.to_string(), what.to_string()))
         .collect();
@@ -303,9 +268,68 @@ fn hostile_scene_files_are_refused_cleanly() {
     ] {
         cases.push((name.into(), what.into()));
     }
+    (d, cases)
+}
+
+/// The OBJ, TOML, sparse and pipe files of the hostile cases, in `d`.
+fn other_files(d: &Path) {
+    write(d, "zero.mtl", "newmtl m\nmap_Kd /dev/zero\n");
+    write(d, "mtl_zero.obj", format!("mtllib /dev/zero\n{TRI_OBJ}"));
+    write(d, "kd_zero.obj", format!("mtllib zero.mtl\n{TRI_OBJ}"));
+    write(d, "far.obj", "v 0 0 0\nv 1e30 0 0\nv 0 1 0\nf 1 2 3\n");
+    let spheres: String = (0..50)
+        .map(|_| "[[object]]\nmesh = \"sphere:2048\"\n")
+        .collect();
+    write(d, "spheres.toml", spheres);
+    write(
+        d,
+        "env_zero.toml",
+        "[environment]\nfile = \"/dev/zero\"\n[[object]]\nmesh = \"cube\"\n",
+    );
+    write(
+        d,
+        "texture_zero.toml",
+        "[[object]]\nmesh = \"cube\"\n[object.material]\ntexture = \"/dev/zero\"\n",
+    );
+    write(
+        d,
+        "builtin.toml",
+        "[[object]]\nmesh = \"cube\"\n[[object]]\nmesh = \"sphere:99999999\"\n",
+    );
+    write(
+        d,
+        "wide.toml",
+        "[camera]\neye = [0, 0, 4]\nwidth = 40000\n[[object]]\nmesh = \"cube\"\n",
+    );
+    write(d, "far.toml", "[[object]]\nmesh = \"far.obj\"\n");
+    std::fs::File::create(d.join("sparse.glb"))
+        .unwrap()
+        .set_len(100 << 30)
+        .unwrap();
+    assert!(Command::new("mkfifo")
+        .arg(d.join("pipe.obj"))
+        .status()
+        .unwrap()
+        .success());
+    write(d, "pipe.toml", "[[object]]\nmesh = \"pipe.obj\"\n");
+}
+
+#[test]
+fn hostile_scene_files_are_refused_cleanly() {
+    let limited = limits_available();
+    let dir = tempfile::tempdir().unwrap();
+    let (d, cases) = hostile_files(dir.path());
     for (name, what) in &cases {
-        refused(d, &["--scene", name], limited, name, what);
+        refused(&d, &["--scene", name], limited, name, what);
     }
+}
+
+#[test]
+fn outside_paths_name_the_option_that_allows_them() {
+    let limited = limits_available();
+    let dir = tempfile::tempdir().unwrap();
+    let (d, _) = hostile_files(dir.path());
+    let d = d.as_path();
     // The outside-folder error says which option reads it; with the option the model renders.
     let (_, err) = render(d, &["--scene", "buffer_up.gltf"], limited);
     assert!(

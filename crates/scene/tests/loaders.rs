@@ -1,14 +1,10 @@
 //! OBJ and glTF loading from small files written to a temporary folder.
 
+mod common;
+
+use common::{base64, write};
 use glam::{Mat4, Vec2, Vec3, Vec4};
 use mirrorball_scene::{load_mesh, load_model, SceneError};
-use std::path::Path;
-
-fn write(dir: &Path, name: &str, data: impl AsRef<[u8]>) -> std::path::PathBuf {
-    let p = dir.join(name);
-    std::fs::write(&p, data).unwrap();
-    p
-}
 
 /// A 2 x 1 PNG: red and blue (sRGB 255 -> linear 1).
 fn png() -> Vec<u8> {
@@ -18,24 +14,6 @@ fn png() -> Vec<u8> {
         .write_to(&mut std::io::Cursor::new(&mut out), image::ImageFormat::Png)
         .unwrap();
     out
-}
-
-fn base64(bytes: &[u8]) -> String {
-    const A: &[u8; 64] = b"ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
-    let mut s = String::new();
-    for c in bytes.chunks(3) {
-        let n = (c[0] as u32) << 16
-            | (*c.get(1).unwrap_or(&0) as u32) << 8
-            | *c.get(2).unwrap_or(&0) as u32;
-        for k in 0..4 {
-            if k <= c.len() {
-                s.push(A[(n >> (18 - 6 * k) & 63) as usize] as char);
-            } else {
-                s.push('=');
-            }
-        }
-    }
-    s
 }
 
 const CUBE_OBJ: &str = "\
