@@ -192,7 +192,7 @@ pub fn probe(
                 let ray = Ray::new(at, d.as_vec3());
                 sum += match scene.intersect(&ray, 0.0) {
                     None => env.lookup(ray.dir).truncate(),
-                    Some(hit) => frame.shade(&ray, &hit, 0, None),
+                    Some(hit) => frame.shade(&ray, &hit, None),
                 };
                 n += 1;
             }
@@ -344,7 +344,7 @@ impl<'a> Frame<'a> {
     fn primary(&self, ray: &Ray, diff: Option<&[Ray; 2]>) -> Vec3 {
         match self.scene.intersect(ray, 0.0) {
             None => self.background(ray.dir),
-            Some(hit) => self.shade(ray, &hit, 0, diff),
+            Some(hit) => self.shade(ray, &hit, diff),
         }
     }
 
@@ -382,14 +382,7 @@ impl<'a> Frame<'a> {
     }
 
     /// The environment's colour for one surface point.
-    fn env_colour(
-        &self,
-        ray: &Ray,
-        hit: &Hit,
-        sp: &SurfacePoint,
-        diff: Option<&[Ray; 2]>,
-        depth: u32,
-    ) -> Vec3 {
+    fn env_colour(&self, ray: &Ray, hit: &Hit, sp: &SurfacePoint, diff: Option<&[Ray; 2]>) -> Vec3 {
         let q = self.reflection_at(ray, hit, sp, sp.weights);
         match &self.lookup {
             Lookup::Direct => self.env.lookup(q).truncate(),
@@ -423,19 +416,46 @@ impl<'a> Frame<'a> {
                     .sample_coord(c, 0, Filter::Bilinear)
                     .truncate()
             }
-            Lookup::Raytrace => {
-                if depth >= self.opts.max_depth {
-                    return self.env.lookup(q).truncate();
-                }
-                let origin = sp.position + sp.geometric * self.eps;
-                let next = Ray::new(origin, q.normalize_or_zero());
-                REFLECTION_RAYS.with(|c| c.set(c.get() + 1));
-                match self.scene.intersect(&next, 0.0) {
-                    None => self.env.lookup(next.dir).truncate(),
-                    Some(h2) => self.shade(&next, &h2, depth + 1, None),
-                }
-            }
+            Lookup::Raytrace => unreachable!("ray-traced hits are shaded by Frame::trace"),
         }
+    }
+
+    /// Ray-traced shading of `hit`, without recursion: the path is followed bounce by
+    /// bounce to what ends it (a matte surface, a miss, or the last bounce allowed), then
+    /// each surface's shading is applied from the last back to the first, exactly as a
+    /// recursive tracer unwinds, with no stack frame per bounce.
+    fn trace(&self, ray: &Ray, hit: &Hit) -> Vec3 {
+        // (object, texture coordinates, cos of the incidence) of every surface on the path
+        let mut path = [(0u32, Vec2::ZERO, 0.0f32); MAX_DEPTH as usize + 1];
+        let mut len = 0;
+        let (mut ray, mut hit, mut depth) = (*ray, *hit, 0);
+        let end = loop {
+            let sp = surface(self.scene, &ray, &hit);
+            let material = self.scene.material(hit.object);
+            path[len] = (hit.object, sp.uv, sp.normal.dot(-ray.dir));
+            len += 1;
+            if !material.mirror {
+                break Vec3::ZERO;
+            }
+            let q = self.reflection_at(&ray, &hit, &sp, sp.weights);
+            if depth >= self.opts.max_depth {
+                break self.env.lookup(q).truncate();
+            }
+            let origin = sp.position + sp.geometric * self.eps;
+            let next = Ray::new(origin, q.normalize_or_zero());
+            REFLECTION_RAYS.with(|c| c.set(c.get() + 1));
+            match self.scene.intersect(&next, 0.0) {
+                None => break self.env.lookup(next.dir).truncate(),
+                Some(h2) => (ray, hit, depth) = (next, h2, depth + 1),
+            }
+        };
+        path[..len]
+            .iter()
+            .rev()
+            .fold(end, |env, &(object, uv, cos)| {
+                let material = self.scene.material(object);
+                material.shade(uv, env.extend(1.0), cos).truncate()
+            })
     }
 
     /// The mip level of a cube lookup from the spread of the reflected rays of the
@@ -476,11 +496,14 @@ impl<'a> Frame<'a> {
         }
     }
 
-    fn shade(&self, ray: &Ray, hit: &Hit, depth: u32, diff: Option<&[Ray; 2]>) -> Vec3 {
+    fn shade(&self, ray: &Ray, hit: &Hit, diff: Option<&[Ray; 2]>) -> Vec3 {
+        if matches!(self.lookup, Lookup::Raytrace) {
+            return self.trace(ray, hit);
+        }
         let sp = surface(self.scene, ray, hit);
         let material = self.scene.material(hit.object);
         let env = if material.mirror {
-            self.env_colour(ray, hit, &sp, diff, depth)
+            self.env_colour(ray, hit, &sp, diff)
         } else {
             Vec3::ZERO
         };
