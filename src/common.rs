@@ -83,8 +83,14 @@ fn hint(c: &(dyn std::error::Error + 'static)) -> Option<&'static str> {
     if let Some(mirrorball_core::SizeError::TooLarge { .. }) = c.downcast_ref() {
         return Some("a smaller size, or raise the limit with --max-texels");
     }
-    if let Some(SceneError::OutsideFolder { .. }) = c.downcast_ref::<SceneError>() {
-        return Some("pass --allow-outside-paths to read it");
+    match c.downcast_ref::<SceneError>() {
+        Some(SceneError::OutsideFolder { .. }) => {
+            return Some("pass --allow-outside-paths to read it")
+        }
+        Some(SceneError::TooManyTriangles { .. }) => {
+            return Some("fewer or coarser meshes, or raise the limit with --max-triangles")
+        }
+        _ => {}
     }
     if c.downcast_ref::<mirrorball_core::NotAMatcap>().is_some() {
         return Some("pass the matcap with --env IMAGE --from sphere");

@@ -100,6 +100,9 @@ pub struct SceneArgs {
     /// their own folder (absolute paths, '..', links leading out).
     #[arg(long)]
     pub allow_outside_paths: bool,
+    /// Refuse scenes with more triangles than this (counted before anything is built).
+    #[arg(long, default_value_t = mirrorball_scene::DEFAULT_MAX_TRIANGLES)]
+    pub max_triangles: u64,
 }
 
 impl SceneArgs {
@@ -130,7 +133,7 @@ impl SceneArgs {
             max_texels: self.max_texels,
             replace_non_finite: self.replace_non_finite,
             allow_outside_paths: self.allow_outside_paths,
-            ..Overrides::default()
+            max_triangles: self.max_triangles,
         }
     }
 }

@@ -333,3 +333,34 @@ fn no_file_a_scene_reads_is_overwritten() {
     }
     assert!(snapshot(d) == before, "an input was changed");
 }
+
+#[test]
+fn meshes_over_the_triangle_limit_are_refused_before_they_are_built() {
+    // sphere:2048 (16.8 million triangles, about 4.4 GB to render) under the default limit
+    let big = [
+        "render",
+        "--mesh",
+        "sphere:2048",
+        "--size",
+        "8x6",
+        "--spp",
+        "1",
+        "-o",
+        "o.png",
+    ];
+    refused(&big, "sphere:2048", "--max-triangles");
+    let small = [
+        "render",
+        "--mesh",
+        "sphere:8",
+        "--max-triangles",
+        "100",
+        "-o",
+        "o.png",
+    ];
+    refused(
+        &small,
+        "224 triangles, more than the limit of 100",
+        "--max-triangles",
+    );
+}

@@ -242,7 +242,7 @@ fn hostile_files(root: &Path) -> (PathBuf, Vec<(String, String)>) {
         ("far.toml", "far.obj: object 0: vertex 1 has position"),
         (
             "spheres.toml",
-            "the scene would have 838451200 triangles, more than the limit of 33554432",
+            "the scene would have 838451200 triangles, more than the limit of 8388608",
         ),
         (
             "env_zero.toml",
@@ -262,7 +262,7 @@ fn hostile_files(root: &Path) -> (PathBuf, Vec<(String, String)>) {
         ),
         (
             "sparse.glb",
-            "the file holds 107374182400 bytes, more than the 2147483648 bytes a model may hold",
+            "the file holds 107374182400 bytes, more than the 536870912 bytes a model may hold",
         ),
         ("pipe.toml", "pipe.obj: not a regular file (a named pipe)"),
     ] {

@@ -24,8 +24,9 @@ use std::collections::HashMap;
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
-/// The default limit on the triangles a scene may make (2^25, 33.5 million).
-pub const DEFAULT_MAX_TRIANGLES: u64 = 1 << 25;
+/// The default limit on the triangles a scene may make: 2^23, 8.4 million (a render of that
+/// many takes about 2.2 GB, most of it the BVH and the world-space meshes).
+pub const DEFAULT_MAX_TRIANGLES: u64 = 1 << 23;
 /// The bytes a model file (or its buffers together) may hold per triangle of the limit.
 pub const MODEL_BYTES_PER_TRIANGLE: u64 = 64;
 /// The bytes a model file may hold however low the triangle limit.

@@ -297,7 +297,14 @@ fn triangles_are_counted_before_anything_is_built() {
         ..Doc::default()
     }
     .with_buffer_file("missing.bin", 1_200_000_036);
-    let (e, m) = gltf_error(d, "huge.gltf", &doc);
+    // counted before its buffer is looked for (with a byte limit that lets the declared
+    // buffer through, so the count is what refuses it)
+    let path = write(d, "huge.gltf", doc.json());
+    let roomy = LoadOptions {
+        max_triangles: 50_000_000,
+        ..LoadOptions::default()
+    };
+    let e = load_model_with(&path, &roomy).unwrap_err();
     assert!(
         matches!(
             e,
@@ -306,8 +313,11 @@ fn triangles_are_counted_before_anything_is_built() {
                 ..
             }
         ),
-        "{m}"
+        "{e}"
     );
+    // with the default limit its declared bytes alone are too many for a model
+    let (_, m) = gltf_error(d, "huge.gltf", &doc);
+    assert!(m.contains("its buffers declare 1200000036 bytes"), "{m}");
     // An OBJ file is counted from its face lines (a quad makes two triangles).
     let obj = write(
         d,
