@@ -83,7 +83,11 @@ fn hint(c: &(dyn std::error::Error + 'static)) -> Option<&'static str> {
     if let Some(mirrorball_core::SizeError::TooLarge { .. }) = c.downcast_ref() {
         return Some("a smaller size, or raise the limit with --max-texels");
     }
-    match c.downcast_ref::<SceneError>() {
+    let mut scene = c.downcast_ref::<SceneError>();
+    while let Some(SceneError::InScene { source, .. }) = scene {
+        scene = Some(source.as_ref());
+    }
+    match scene {
         Some(SceneError::OutsideFolder { .. }) => {
             return Some("pass --allow-outside-paths to read it")
         }
@@ -175,9 +179,10 @@ pub fn load_env(
 }
 
 /// The default output size: the power of two whose centre texels are closest in angle to the
-/// source's, or a fixed size for built-in sources.
-pub fn default_size(source: &EnvSource, to: Projection) -> u32 {
-    match source {
+/// source's, or a fixed size for built-in sources; halved until the map is within
+/// `max_texels`.
+pub fn default_size(source: &EnvSource, to: Projection, max_texels: u64) -> u32 {
+    let mut size = match source {
         EnvSource::Builtin(_) => match to {
             Projection::Cube => 512,
             _ => 1024,
@@ -188,7 +193,12 @@ pub fn default_size(source: &EnvSource, to: Projection) -> u32 {
             let p = want.max(1.0).log2().round() as u32;
             1u32 << p.min(15)
         }
+    };
+    // the largest power of two within the texel limit, when the matching one is over it
+    while size > 1 && mirrorball_core::map_texels(to, size) > max_texels {
+        size /= 2;
     }
+    size
 }
 
 /// Parses `1` or `4` samples per pixel (`--msaa`).

@@ -38,7 +38,7 @@ pub struct Args {
     #[arg(long)]
     pub json: bool,
     /// Refuse images with more texels than this.
-    #[arg(long, default_value_t = 1 << 28)]
+    #[arg(long, default_value_t = mirrorball_core::DEFAULT_MAX_TEXELS)]
     pub max_texels: u64,
 }
 

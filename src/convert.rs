@@ -61,8 +61,9 @@ pub struct Args {
     /// EXR compression: none, rle, zips, zip, piz or pxr24.
     #[arg(long, default_value = "zip")]
     pub compression: ExrCompression,
-    /// Refuse inputs with more texels than this (a guard against absurd declared sizes).
-    #[arg(long, default_value_t = 1 << 28)]
+    /// The most texels an image may have: the input (refused before anything is allocated)
+    /// and the output.
+    #[arg(long, default_value_t = mirrorball_core::DEFAULT_MAX_TEXELS)]
     pub max_texels: u64,
     /// Replace NaN and infinite input texels with 0 instead of refusing the input.
     #[arg(long)]
@@ -99,7 +100,9 @@ pub fn run(a: Args, quiet: bool) -> Result<()> {
     lap("read", t0);
     let t1 = std::time::Instant::now();
     let to = a.to.projection();
-    let size = a.size.unwrap_or_else(|| common::default_size(&source, to));
+    let size = a
+        .size
+        .unwrap_or_else(|| common::default_size(&source, to, a.max_texels));
     mirrorball_core::check_map_size("the output", to, size, a.max_texels)?;
     let orientation = common::orientation(a.rotate, a.mirror_x);
     let out = match source {

@@ -108,6 +108,22 @@ pub fn run(a: Args, quiet: bool) -> Result<()> {
     std::fs::create_dir_all(&dir)
         .with_context(|| format!("{}: cannot create the folder", dir.display()))?;
     let wopts = WriteOptions::default();
+    // nothing the demo writes may be the environment it is given
+    let env: Vec<&str> = a.env.iter().map(String::as_str).collect();
+    let files = ["checker.png", "scene.toml", "results.json", "index.html"];
+    let pictures = [
+        "raytraced.png",
+        "cube.png",
+        "sphere.png",
+        "probe.png",
+        "sphere_stale.png",
+    ];
+    for f in files.iter().chain(&pictures) {
+        for name in [f.to_string(), format!("diff_{f}")] {
+            let out = dir.join(name).display().to_string();
+            mirrorball_io::check_output_not_input(&out, &env)?;
+        }
+    }
     mirrorball_io::write_image(&checker(), &dir.join("checker.png"), &wopts)?;
     let scene_path = dir.join("scene.toml");
     write_text(&scene_path, SCENE)?;

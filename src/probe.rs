@@ -26,7 +26,8 @@ pub struct Args {
     /// Projection or layout of the probe.
     #[arg(long, value_parser = crate::common::parse_layout, default_value = "cube")]
     pub to: Layout,
-    /// Size: face edge for cube layouts, height for lat-long, edge for square maps.
+    /// Size: face edge for cube layouts, height for lat-long, edge for square maps (its texels
+    /// within --max-texels).
     #[arg(long, default_value_t = 256)]
     pub size: u32,
     /// Rays per texel (1: each texel's exact centre; more are stratified).
@@ -48,6 +49,16 @@ pub fn run(a: Args, quiet: bool) -> Result<()> {
     let to = a.to.projection();
     mirrorball_core::check_map_size("the probe", to, a.size, a.scene.max_texels)?;
     mirrorball_io::check_output_not_input(&a.output, &a.scene.named_inputs())?;
+    if !a.exposure.is_finite() {
+        return crate::common::usage("--exposure must be a finite number of stops");
+    }
+    if a.to != Layout::Faces && a.output.contains("{face}") {
+        return crate::common::usage(format!(
+            "{}: a {{face}} pattern names six cube faces; --to {} writes one file",
+            a.output,
+            a.to.name()
+        ));
+    }
     if a.to == Layout::Faces && !a.output.contains("{face}") {
         return crate::common::usage(format!(
             "{}: --to cube writes six files; the output must contain {{face}}",

@@ -53,10 +53,11 @@ pub struct Args {
     /// What misses see: env (the environment, a skybox) or a linear colour r,g,b.
     #[arg(long, default_value = "env")]
     pub background: Background,
-    /// Edge of the sphere map made for the camera.
+    /// Edge of the sphere map made for the camera (its texels within --max-texels).
     #[arg(long, default_value_t = 512)]
     pub sphere_size: u32,
-    /// Face edge of the cube map made from the environment.
+    /// Face edge of the cube map made from the environment (its texels within --max-texels;
+    /// with probes or dynamic-cube, one cube map per object, all within it together).
     #[arg(long, default_value_t = 512)]
     pub cube_size: u32,
     /// Cube lookups trilinear, the mip level chosen from each reflected ray's footprint.
@@ -139,7 +140,7 @@ fn render_gpu(a: &Args, scene: &RenderScene, opts: &RenderOptions, quiet: bool) 
     let camera = scene.camera;
     let setup = std::time::Instant::now();
     let target = RenderTarget::new(&gpu, camera.width, camera.height, a.msaa)?;
-    let mut renderer = SceneRenderer::for_scene(&gpu, scene, opts.cube_size)?;
+    let mut renderer = SceneRenderer::for_scene(&gpu, scene, opts.cube_size, opts.max_texels)?;
     let draw = |r: &mut SceneRenderer| -> Result<()> {
         let mut encoder =
             gpu.device

@@ -89,8 +89,9 @@ pub struct SceneArgs {
     /// Weigh reflections by Schlick's Fresnel term.
     #[arg(long)]
     pub fresnel: bool,
-    /// Refuse input images with more texels than this.
-    #[arg(long, default_value_t = 1 << 28)]
+    /// The most texels an image may have: files read (refused before anything is allocated)
+    /// and maps made (cube, sphere and probe maps).
+    #[arg(long, default_value_t = mirrorball_core::DEFAULT_MAX_TEXELS)]
     pub max_texels: u64,
     /// Set NaN and infinite texels of the environment to 0 (and say how many) instead of
     /// refusing the file.
@@ -101,7 +102,8 @@ pub struct SceneArgs {
     #[arg(long)]
     pub allow_outside_paths: bool,
     /// Refuse scenes with more triangles than this (counted before anything is built).
-    #[arg(long, default_value_t = mirrorball_scene::DEFAULT_MAX_TRIANGLES)]
+    #[arg(long, default_value_t = mirrorball_scene::DEFAULT_MAX_TRIANGLES,
+          value_parser = clap::value_parser!(u64).range(1..=mirrorball_scene::MAX_TRIANGLES as u64))]
     pub max_triangles: u64,
 }
 

@@ -23,11 +23,11 @@ pub(super) struct Content {
 /// the other maps when a mapping needs them.
 pub(super) fn make_renderer(
     content: &mut Content,
-    cube_size: u32,
+    (cube_size, max_texels): (u32, u64),
     gpu: &Gpu,
 ) -> Result<SceneRenderer> {
     let mut r = SceneRenderer::new(gpu, &content.loaded)?;
-    r.place_environment(gpu, &content.environment, cube_size)?;
+    r.place_environment(gpu, &content.environment, cube_size, max_texels)?;
     content.matcap_ready = false;
     Ok(r)
 }
@@ -145,7 +145,11 @@ impl App {
         }
         if self.dirty_scene || self.dirty_env {
             if let Some(win) = self.win.as_mut() {
-                win.renderer = make_renderer(&mut self.content, self.args.cube_size, &win.gpu)?;
+                win.renderer = make_renderer(
+                    &mut self.content,
+                    (self.args.cube_size, self.args.scene.max_texels),
+                    &win.gpu,
+                )?;
                 self.dirty_materials = true;
             }
             self.dirty_scene = false;

@@ -343,7 +343,11 @@ impl App {
         let surface = WindowSurface::new(instance, window.clone(), surface, &gpu)?;
         let format = surface.format();
         let present = Present::new(&gpu, format);
-        let renderer = make_renderer(&mut self.content, self.args.cube_size, &gpu)?;
+        let renderer = make_renderer(
+            &mut self.content,
+            (self.args.cube_size, self.args.scene.max_texels),
+            &gpu,
+        )?;
         self.dirty_materials = true;
         let egui = egui::Context::default();
         let egui_state = egui_winit::State::new(

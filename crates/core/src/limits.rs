@@ -50,14 +50,26 @@ impl fmt::Display for SizeError {
 
 impl std::error::Error for SizeError {}
 
-/// The texels of a `projection` map of `size` (every face), without overflow.
+/// The texels of a `projection` map of `size` (every face), saturating at `u64::MAX`.
 pub fn map_texels(projection: Projection, size: u32) -> u64 {
-    let s = size as u64;
-    match projection {
+    let s = size as u128;
+    let n = match projection {
         Projection::LatLong => 2 * s * s,
         Projection::Cube => 6 * s * s,
         _ => s * s,
-    }
+    };
+    n.min(u64::MAX as u128) as u64
+}
+
+/// Whether the image of a `projection` map of `size` has sides that fit in `u32` (a cube map
+/// is `size` x `6 size`, a lat-long map `2 size` x `size`).
+fn sides_fit(projection: Projection, size: u32) -> bool {
+    let k = match projection {
+        Projection::Cube => 6,
+        Projection::LatLong => 2,
+        _ => 1,
+    };
+    size as u64 * k <= u32::MAX as u64
 }
 
 /// `Ok` when a `projection` map of `size` (what it is of: `what`) is at least 1 and holds at
@@ -72,7 +84,7 @@ pub fn check_map_size(
         return Err(SizeError::Zero { what: what.into() });
     }
     let texels = map_texels(projection, size);
-    if texels > limit {
+    if texels > limit || !sides_fit(projection, size) {
         return Err(SizeError::TooLarge {
             what: what.into(),
             size,
@@ -90,9 +102,14 @@ mod tests {
     #[test]
     fn sizes_are_counted_without_overflow_and_checked() {
         assert_eq!(
-            map_texels(Projection::Cube, u32::MAX),
-            6 * (u32::MAX as u64).pow(2)
+            map_texels(Projection::Sphere, u32::MAX),
+            (u32::MAX as u64).pow(2)
         );
+        assert_eq!(map_texels(Projection::LatLong, 3_037_000_500), u64::MAX);
+        // a lat-long of 3037000500 rows: 2 N^2 wraps in u64 arithmetic, its 2N wide rows do
+        // not fit in 32 bits
+        let huge = check_map_size("l", Projection::LatLong, 3_037_000_500, u64::MAX);
+        assert!(huge.is_err());
         assert_eq!(map_texels(Projection::LatLong, 1024), 2 * 1024 * 1024);
         assert!(check_map_size("c", Projection::Cube, 6688, DEFAULT_MAX_TEXELS).is_ok());
         let e = check_map_size("the cube map", Projection::Cube, 32768, DEFAULT_MAX_TEXELS);

@@ -5,8 +5,8 @@ use mirrorball_core::DEFAULT_MAX_TEXELS;
 use mirrorball_scene::{Camera, Mapping};
 use std::str::FromStr;
 
-/// The most reflection bounces a ray may take: each bounce is a level of recursion in the
-/// shading, and 256 keeps the deepest chain far inside a thread's stack.
+/// The most reflection bounces a ray may take (the tracer follows a path iteratively; each
+/// bounce keeps 16 bytes of the path, on the stack, to shade on the way back).
 pub const MAX_DEPTH: u32 = 256;
 
 /// What primary rays that miss every object see.

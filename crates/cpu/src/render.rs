@@ -17,7 +17,9 @@ use crate::surface::{epsilon, plane_weights, surface, SurfacePoint};
 use crate::RenderError;
 use glam::{Mat3, Vec2, Vec3, Vec4};
 use mirrorball_core::reflect::{matcap_uv, reflect, sphere_map_st};
-use mirrorball_core::{check_map_size, EnvMap, Environment, Filter, Image, Projection, TexCoord};
+use mirrorball_core::{
+    check_map_size, map_texels, EnvMap, Environment, Filter, Image, Projection, SizeError, TexCoord,
+};
 use mirrorball_scene::{Hit, Mapping, Ray, RenderScene};
 use rayon::prelude::*;
 
@@ -241,6 +243,19 @@ impl<'a> Frame<'a> {
                 opts.cube_size,
                 opts.max_texels,
             )?;
+        }
+        if opts.probe_at_centre || opts.mapping == Mapping::DynamicCube {
+            // one cube map with its mip chain (a third more) per object, all held at once
+            let one = map_texels(Projection::Cube, opts.cube_size);
+            let texels = (one + one / 3).saturating_mul(scene.len() as u64);
+            if texels > opts.max_texels {
+                return Err(RenderError::Size(SizeError::TooLarge {
+                    what: format!("the cube maps of {} objects", scene.len()),
+                    size: opts.cube_size,
+                    texels,
+                    limit: opts.max_texels,
+                }));
+            }
         }
         if opts.mapping == Mapping::Sphere {
             let (size, limit) = (opts.sphere_size, opts.max_texels);

@@ -16,7 +16,7 @@
 //! let scene = Scene::open("teapot")?.resolve(&Overrides::default())?;
 //! let Ok(gpu) = Gpu::new() else { return Ok(()) }; // no GPU adapter here: nothing to show
 //! let target = RenderTarget::new(&gpu, scene.camera.width, scene.camera.height, 4)?;
-//! let mut renderer = SceneRenderer::for_scene(&gpu, &scene, 512)?;
+//! let mut renderer = SceneRenderer::for_scene(&gpu, &scene, 512, 1 << 28)?;
 //! let opts = FrameOptions {
 //!     mapping: Mapping::Sphere,
 //!     cube_eye_space: false,

@@ -332,9 +332,10 @@ impl SceneRenderer {
         gpu: &Gpu,
         scene: &RenderScene,
         cube_size: u32,
+        max_texels: u64,
     ) -> Result<SceneRenderer, GpuError> {
         let mut r = Self::new(gpu, scene)?;
-        r.place_environment(gpu, &scene.environment, cube_size)?;
+        r.place_environment(gpu, &scene.environment, cube_size, max_texels)?;
         Ok(r)
     }
 
@@ -417,13 +418,15 @@ impl SceneRenderer {
     }
 
     /// Places `env` in the scene: its world-space cube map of `cube_size` texels a face
-    /// becomes the environment ([`Self::set_environment`]); the lat-long map of direct mapping
-    /// and the matcap are made from it when a frame first needs them.
+    /// (within the device's limit and `max_texels` texels) becomes the environment
+    /// ([`Self::set_environment`]); the lat-long map of direct mapping and the matcap are made
+    /// from it when a frame first needs them.
     pub fn place_environment(
         &mut self,
         gpu: &Gpu,
         env: &Environment,
         cube_size: u32,
+        max_texels: u64,
     ) -> Result<(), GpuError> {
         let max = gpu.device.limits().max_texture_dimension_2d;
         if cube_size == 0 || cube_size > max {
@@ -433,13 +436,8 @@ impl SceneRenderer {
                 limit: max,
             });
         }
-        let limit = mirrorball_core::DEFAULT_MAX_TEXELS;
-        mirrorball_core::check_map_size(
-            "the environment's cube map",
-            Projection::Cube,
-            cube_size,
-            limit,
-        )?;
+        let what = "the environment's cube map";
+        mirrorball_core::check_map_size(what, Projection::Cube, cube_size, max_texels)?;
         self.set_environment(gpu, &env.cube_map(cube_size))?;
         self.maps.latlong = None;
         self.maps.matcap = None;

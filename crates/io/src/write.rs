@@ -168,7 +168,8 @@ impl Staged {
 const STALE_AFTER: std::time::Duration = std::time::Duration::from_secs(24 * 3600);
 
 /// Whether `file` is a temporary file of mirrorball's naming for output `name`:
-/// `.NAME.PID.N.tmp` or `.NAME.PID.N.old`, PID and N decimal.
+/// `.NAME.PID.N.tmp`, PID and N decimal. (`.NAME.PID.N.old`, an old face set aside while a
+/// cube set is committed, is never removed: after a crash it may be the only copy.)
 fn is_temporary_of(file: &str, name: &str) -> bool {
     let Some(rest) = file
         .strip_prefix('.')
@@ -177,10 +178,7 @@ fn is_temporary_of(file: &str, name: &str) -> bool {
     else {
         return false;
     };
-    let Some(numbers) = rest
-        .strip_suffix(".tmp")
-        .or_else(|| rest.strip_suffix(".old"))
-    else {
+    let Some(numbers) = rest.strip_suffix(".tmp") else {
         return false;
     };
     let parts: Vec<&str> = numbers.split('.').collect();
@@ -280,7 +278,7 @@ fn encode(
     let factor = exposure_factor(opts.exposure);
     if matches!(format, Format::Hdr | Format::Exr) && !opts.allow_non_finite {
         let half = format == Format::Exr && opts.exr_half;
-        check_representable(img, factor, half, path)?;
+        check_representable(img, factor, half, format == Format::Exr, path)?;
     }
     match format {
         Format::Hdr => hdr::write(img, factor, out).map_err(|e| IoError::write(path, e)),
@@ -308,24 +306,28 @@ fn encode(
 /// The largest finite value of an IEEE half float.
 const HALF_MAX: f32 = 65504.0;
 
-/// Refuses an HDR or EXR output in which some colour or alpha value, times `factor` (the
-/// exposure), would not be finite in the file: over [`HALF_MAX`] for half floats, over
+/// Refuses an HDR or EXR output in which some colour value times `factor` (the exposure), or
+/// an alpha value (EXR: `alpha`), would not be finite in the file: over [`HALF_MAX`] for half floats, over
 /// `f32::MAX` (or NaN) otherwise. Such a file would hold infinities that mirrorball itself
 /// refuses to read.
-fn check_representable(img: &Image, factor: f32, half: bool, path: &Path) -> Result<(), IoError> {
+fn check_representable(
+    img: &Image,
+    factor: f32,
+    half: bool,
+    alpha: bool,
+    path: &Path,
+) -> Result<(), IoError> {
     let limit = if half { HALF_MAX } else { f32::MAX };
-    let over = |v: f32| {
-        let x = v * factor;
-        !x.is_finite() || x.abs() > limit
+    let over = |x: f32| !x.is_finite() || x.abs() > limit;
+    // colour is scaled by the exposure; alpha is written as it is (and only to EXR)
+    let bad = |t: &glam::Vec4| {
+        let c = t.truncate() * factor;
+        over(c.x) || over(c.y) || over(c.z) || (alpha && over(t.w))
     };
     let count = img
         .texels()
         .par_chunks(1 << 16)
-        .map(|c| {
-            c.iter()
-                .filter(|t| t.to_array().into_iter().any(over))
-                .count() as u64
-        })
+        .map(|c| c.iter().filter(|t| bad(t)).count() as u64)
         .sum::<u64>();
     if count > 0 {
         return Err(IoError::Unrepresentable {
@@ -397,7 +399,7 @@ pub fn write_env(
             p,
             format!(
                 "a {FACE_PLACEHOLDER} pattern names six cube face files; the {} layout writes \
-                 one file (use --to cube for six)",
+                 one file",
                 layout.name()
             ),
         ));

@@ -232,11 +232,13 @@ fn stale_temporaries_of_killed_runs_are_removed() {
     let old = dir.path().join(".out.png.4242.7.tmp");
     let fresh = dir.path().join(".out.png.4243.0.tmp");
     let other = dir.path().join(".other.png.4242.7.tmp");
-    for p in [&old, &fresh, &other] {
+    // an old face set aside by a cube commit that was killed: it may be the only copy
+    let aside = dir.path().join(".out.png.4242.8.old");
+    for p in [&old, &fresh, &other, &aside] {
         std::fs::write(p, b"partial").unwrap();
     }
     let two_days = std::time::SystemTime::now() - std::time::Duration::from_secs(2 * 86400);
-    for p in [&old, &other] {
+    for p in [&old, &other, &aside] {
         let f = std::fs::File::options().write(true).open(p).unwrap();
         f.set_modified(two_days).unwrap();
     }
@@ -252,6 +254,7 @@ fn stale_temporaries_of_killed_runs_are_removed() {
         "a recent temporary (a run still going) was removed"
     );
     assert!(other.exists(), "another output's temporary was removed");
+    assert!(aside.exists(), "an old file set aside was removed");
 }
 
 #[test]

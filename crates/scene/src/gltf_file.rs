@@ -170,6 +170,13 @@ fn load_buffers(
             )
         };
         let data = match buffer.uri.as_deref() {
+            // only the first buffer may be the binary chunk (glTF 2.0, 5.10): one copy of it
+            None if i > 0 => {
+                return Err(SceneError::format(
+                    path,
+                    format!("buffer {i} has no uri; only buffer 0 may be the GLB binary chunk"),
+                ))
+            }
             None => gltf.blob.clone().ok_or_else(|| {
                 SceneError::format(
                     path,

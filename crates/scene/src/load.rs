@@ -6,7 +6,7 @@
 //!   its accessors or face lines before it is built or read, each instance of a shared mesh
 //!   counted, against [`LoadOptions::max_triangles`] ([`DEFAULT_MAX_TRIANGLES`] by default);
 //! - the bytes of model files and of their buffers (64 bytes per triangle of the limit, so
-//!   2 GiB by default, and never less than 64 MiB), and of scene files and material
+//!   512 MiB by default, and never less than 64 MiB), and of scene files and material
 //!   libraries ([`MAX_TEXT_BYTES`]);
 //! - the texels of base colour textures: at most [`crate::texture::MAX_TEXTURE_TEXELS`]
 //!   each and [`MAX_TEXTURE_TEXELS_TOTAL`] together;
