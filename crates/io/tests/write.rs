@@ -285,11 +285,13 @@ fn values_the_format_cannot_hold_are_refused() {
         assert!(e.to_string().starts_with(s(&p)), "{e}");
         assert!(!p.exists());
     }
-    // within range: written
-    write_image(
-        &bright,
-        &dir.path().join("ok.exr"),
-        &WriteOptions::default(),
-    )
-    .unwrap();
+    // within range: written (alpha is not scaled by the exposure, so it cannot overflow)
+    let opts = WriteOptions::default();
+    write_image(&bright, &dir.path().join("ok.exr"), &opts).unwrap();
+    let dim = Image::new(4, 2, Vec4::new(0.5, 0.5, 0.5, 1.0));
+    let exposed = WriteOptions {
+        exposure: 16.0,
+        ..half
+    };
+    write_image(&dim, &dir.path().join("exposed.exr"), &exposed).unwrap();
 }
