@@ -12,7 +12,7 @@ use std::process::Command;
 /// The address space each run may take.
 const ADDRESS_SPACE: &str = "--as=4294967296";
 /// A run that takes longer than this has hung (the cases end at once when they are refused).
-const HANG_SECONDS: &str = "300";
+const HANG_SECONDS: &str = "15";
 
 /// Whether `prlimit` and `timeout` run here.
 fn limits_available() -> bool {
