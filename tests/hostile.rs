@@ -5,29 +5,12 @@
 
 mod common;
 
-use common::{files_in, ok};
+use common::{files_in, ok, run_limited, ADDRESS_SPACE};
 use std::path::Path;
-use std::process::{Command, Output};
 
-/// Runs `mirrorball ARGS` in `dir` under `prlimit --as=4GiB` and `timeout 15`.
-fn limited(args: &[&str], dir: &Path) -> Output {
-    let bin = env!("CARGO_BIN_EXE_mirrorball");
-    let mut c = if Path::new("/usr/bin/prlimit").exists() && Path::new("/usr/bin/timeout").exists()
-    {
-        let mut c = Command::new("/usr/bin/timeout");
-        c.args(["15", "/usr/bin/prlimit", "--as=4294967296", "--", bin]);
-        c
-    } else {
-        assert!(
-            std::env::var_os("CI").is_none(),
-            "CI needs prlimit and timeout (util-linux, coreutils)"
-        );
-        Command::new(bin)
-    };
-    c.args(args)
-        .current_dir(dir)
-        .output()
-        .expect("run mirrorball")
+/// Runs `mirrorball ARGS` in `dir` under the 4 GiB address-space limit and the time limit.
+fn limited(args: &[&str], dir: &Path) -> (Option<i32>, String) {
+    run_limited(args, dir, ADDRESS_SPACE)
 }
 
 /// A case that must fail cleanly: exit 2 (not 124 for the time limit, not 101 for a panic,
@@ -36,9 +19,8 @@ fn refused(args: &[&str], name: &str, what: &str) {
     let dir = tempfile::tempdir().unwrap();
     let d = dir.path();
     let before = files_in(d);
-    let out = limited(args, d);
-    let err = String::from_utf8_lossy(&out.stderr);
-    assert_eq!(out.status.code(), Some(2), "mirrorball {args:?}: {err}");
+    let (code, err) = limited(args, d);
+    assert_eq!(code, Some(2), "mirrorball {args:?}: {err}");
     assert!(
         err.contains(name),
         "{args:?}: the message should name {name}: {err}"
@@ -140,12 +122,8 @@ fn bounce_counts_are_capped() {
         "-o",
         "box.png",
     ];
-    let out = limited(&args, d);
-    let err = String::from_utf8_lossy(&out.stderr);
-    assert!(
-        out.status.success(),
-        "256 bounces inside a mirror box: {err}"
-    );
+    let (code, err) = limited(&args, d);
+    assert!(code == Some(0), "256 bounces inside a mirror box: {err}");
     assert!(d.join("box.png").is_file());
 }
 
@@ -210,12 +188,8 @@ fn a_cube_set_that_cannot_be_written_whole_leaves_the_old_set() {
         .collect();
     std::fs::remove_file(d.join("f_negz.hdr")).unwrap();
     std::fs::create_dir(d.join("f_negz.hdr")).unwrap();
-    let out = limited(&[&convert[..], &["--size", "16"]].concat(), d);
-    let err = String::from_utf8_lossy(&out.stderr);
-    assert!(
-        !out.status.success(),
-        "a folder in the set's place must fail it"
-    );
+    let (code, err) = limited(&[&convert[..], &["--size", "16"]].concat(), d);
+    assert!(code != Some(0), "a folder in the set's place must fail it");
     assert!(
         err.contains("f_negz.hdr") && !err.contains("panicked"),
         "{err}"
@@ -323,9 +297,8 @@ fn no_file_a_scene_reads_is_overwritten() {
         (vec!["render", "--mesh", "m.obj", "-o", "kd.png"], "kd.png"),
     ] {
         let args: Vec<&str> = args.into_iter().chain(small).collect();
-        let out = limited(&args, d);
-        let err = String::from_utf8_lossy(&out.stderr);
-        assert_eq!(out.status.code(), Some(2), "{args:?}: {err}");
+        let (code, err) = limited(&args, d);
+        assert_eq!(code, Some(2), "{args:?}: {err}");
         assert!(
             err.contains(victim) && err.contains("input"),
             "{args:?}: {err}"

@@ -6,17 +6,10 @@ mod common;
 #[path = "../crates/io/tests/common/hostile.rs"]
 mod hostile;
 
+use common::{run_limited, ADDRESS_SPACE};
 use hostile::{exr_compression, Exr};
-use std::fs::File;
 use std::path::Path;
 use std::process::{Command, Stdio};
-use std::time::{Duration, Instant};
-
-/// The address space every run gets: 4 GiB, less than any of the images declared here takes.
-const ADDRESS_SPACE: u64 = 1 << 32;
-
-/// How long a run may take before it counts as hanging.
-const TIMEOUT: Duration = Duration::from_secs(15);
 
 /// A tool from outside, when installed; under CI a missing one fails the test.
 fn have(tool: &str) -> bool {
@@ -34,38 +27,6 @@ fn have(tool: &str) -> bool {
         eprintln!("{tool} not found: skipping");
     }
     found
-}
-
-/// Runs `mirrorball ARGS` in `dir` under an address-space limit of `address_space` bytes,
-/// killing it after [`TIMEOUT`]; returns its exit code and what it wrote to stderr.
-fn run_limited(args: &[&str], dir: &Path, address_space: u64) -> (Option<i32>, String) {
-    let logs = tempfile::tempdir().unwrap();
-    let log = logs.path().join("stderr");
-    let mut child = Command::new("prlimit")
-        .arg(format!("--as={address_space}"))
-        .arg("--")
-        .arg(env!("CARGO_BIN_EXE_mirrorball"))
-        .args(args)
-        .current_dir(dir)
-        .env("RAYON_NUM_THREADS", "2")
-        .stdin(Stdio::null())
-        .stdout(Stdio::null())
-        .stderr(File::create(&log).unwrap())
-        .spawn()
-        .expect("run prlimit");
-    let start = Instant::now();
-    let status = loop {
-        if let Some(status) = child.try_wait().unwrap() {
-            break status;
-        }
-        if start.elapsed() > TIMEOUT {
-            child.kill().ok();
-            child.wait().ok();
-            panic!("mirrorball {args:?} ran for more than {TIMEOUT:?}");
-        }
-        std::thread::sleep(Duration::from_millis(20));
-    };
-    (status.code(), std::fs::read_to_string(&log).unwrap())
 }
 
 /// `info NAME` and `convert NAME ...` (to one file and to six cube faces) fail with exit code

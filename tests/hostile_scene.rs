@@ -1,66 +1,31 @@
 //! Hostile scene files through the real binary: each broken or malicious glTF, OBJ, MTL or
 //! TOML file (written by the test) makes `render` exit with code 2 and a message naming the
-//! file, with no panic, no output file, no endless run (`timeout`) and no more than 4 GiB of
-//! address space (`prlimit --as`). Needs util-linux `prlimit` and coreutils `timeout`: without
-//! them the cases run unbounded, except under CI, where that fails. Unix only (devices, named
+//! file, with no panic, no output file, no run longer than 15 s and no more than 4 GiB of
+//! address space (`prlimit --as`, see `common::run_limited`). Unix only (devices, named
 //! pipes).
 #![cfg(unix)]
 
+mod common;
+
+use common::{run_limited, ADDRESS_SPACE};
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
-/// The address space each run may take.
-const ADDRESS_SPACE: &str = "--as=4294967296";
-/// A run that takes longer than this has hung (the cases end at once when they are refused).
-const HANG_SECONDS: &str = "15";
-
-/// Whether `prlimit` and `timeout` run here.
-fn limits_available() -> bool {
-    let works = |cmd: &str, arg: &str| {
-        Command::new(cmd)
-            .arg(arg)
-            .output()
-            .is_ok_and(|o| o.status.success())
-    };
-    let ok = works("prlimit", "--version") && works("timeout", "--version");
-    if !ok {
-        assert!(
-            std::env::var_os("CI").is_none(),
-            "prlimit (util-linux) and timeout (coreutils) are needed under CI"
-        );
-        eprintln!("prlimit or timeout missing: running the hostile cases without limits");
-    }
-    ok
-}
-
-/// Runs `mirrorball render -q ARGS --size 16x16 --spp 1 -o o.png` in `dir` under the limits;
-/// returns the exit code and stderr.
-fn render(dir: &Path, args: &[&str], limited: bool) -> (Option<i32>, String) {
-    let bin = env!("CARGO_BIN_EXE_mirrorball");
-    let mut cmd = if limited {
-        let mut c = Command::new("timeout");
-        c.args([HANG_SECONDS, "prlimit", ADDRESS_SPACE, "--", bin]);
-        c
-    } else {
-        Command::new(bin)
-    };
-    cmd.args(["render", "-q"])
-        .args(args)
-        .args(["--size", "16x16", "--spp", "1", "-o", "o.png"])
-        .env("RUST_BACKTRACE", "0")
-        .current_dir(dir);
-    let out = cmd.output().expect("run mirrorball");
-    (
-        out.status.code(),
-        String::from_utf8_lossy(&out.stderr).into_owned(),
+/// Runs `mirrorball render -q ARGS --size 16x16 --spp 1 -o o.png` in `dir` under the
+/// address-space and time limits; returns the exit code and stderr.
+fn render(dir: &Path, args: &[&str]) -> (Option<i32>, String) {
+    let small = ["--size", "16x16", "--spp", "1", "-o", "o.png"];
+    run_limited(
+        &[&["render", "-q"], args, &small[..]].concat(),
+        dir,
+        ADDRESS_SPACE,
     )
 }
 
 /// `args` must be refused: exit code 2, a message naming `name` and saying `what`, no panic,
 /// no allocation failure, no output file.
-fn refused(dir: &Path, args: &[&str], limited: bool, name: &str, what: &str) {
-    let (code, err) = render(dir, args, limited);
-    assert_ne!(code, Some(124), "{args:?} ran past {HANG_SECONDS} s");
+fn refused(dir: &Path, args: &[&str], name: &str, what: &str) {
+    let (code, err) = render(dir, args);
     assert_eq!(code, Some(2), "{args:?}: {err}");
     assert!(err.contains(name), "{args:?} should name {name}: {err}");
     assert!(err.contains(what), "{args:?} should say '{what}': {err}");
@@ -316,28 +281,26 @@ fn other_files(d: &Path) {
 
 #[test]
 fn hostile_scene_files_are_refused_cleanly() {
-    let limited = limits_available();
     let dir = tempfile::tempdir().unwrap();
     let (d, cases) = hostile_files(dir.path());
     for (name, what) in &cases {
-        refused(&d, &["--scene", name], limited, name, what);
+        refused(&d, &["--scene", name], name, what);
     }
 }
 
 #[test]
 fn outside_paths_name_the_option_that_allows_them() {
-    let limited = limits_available();
     let dir = tempfile::tempdir().unwrap();
     let (d, _) = hostile_files(dir.path());
     let d = d.as_path();
     // The outside-folder error says which option reads it; with the option the model renders.
-    let (_, err) = render(d, &["--scene", "buffer_up.gltf"], limited);
+    let (_, err) = render(d, &["--scene", "buffer_up.gltf"]);
     assert!(
         err.contains("(pass --allow-outside-paths to read it)"),
         "{err}"
     );
     let args = ["--scene", "buffer_up.gltf", "--allow-outside-paths"];
-    let (code, err) = render(d, &args, limited);
+    let (code, err) = render(d, &args);
     assert_eq!(code, Some(0), "{err}");
     assert!(d.join("o.png").exists());
 }

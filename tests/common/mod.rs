@@ -2,8 +2,10 @@
 
 #![allow(dead_code)]
 
+use std::fs::File;
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+use std::process::{Command, Output, Stdio};
+use std::time::{Duration, Instant};
 
 /// The binary under test.
 pub fn bin() -> Command {
@@ -53,4 +55,60 @@ pub fn files_in(dir: &Path) -> Vec<PathBuf> {
         .collect();
     v.sort();
     v
+}
+
+/// The address space a hostile-input run gets: 4 GiB, less than the allocations the hostile
+/// cases would make if they were followed.
+pub const ADDRESS_SPACE: u64 = 1 << 32;
+
+/// How long a hostile-input run may take before it counts as hanging.
+pub const HANG: Duration = Duration::from_secs(15);
+
+/// Runs `mirrorball ARGS` in `dir` under `prlimit --as=ADDRESS_SPACE_BYTES` (unlimited, with
+/// a note, where prlimit is missing outside CI), killing it and failing the test after
+/// [`HANG`]; returns its exit code and what it wrote to stderr.
+pub fn run_limited(args: &[&str], dir: &Path, address_space: u64) -> (Option<i32>, String) {
+    let bin = env!("CARGO_BIN_EXE_mirrorball");
+    let prlimit = Command::new("prlimit")
+        .arg("--version")
+        .stdout(Stdio::null())
+        .status()
+        .is_ok_and(|s| s.success());
+    let mut cmd = if prlimit {
+        let mut c = Command::new("prlimit");
+        c.arg(format!("--as={address_space}")).arg("--").arg(bin);
+        c
+    } else {
+        assert!(
+            std::env::var_os("CI").is_none(),
+            "CI needs prlimit (util-linux)"
+        );
+        eprintln!("prlimit not found: running without an address-space limit");
+        Command::new(bin)
+    };
+    let logs = tempfile::tempdir().unwrap();
+    let log = logs.path().join("stderr");
+    let mut child = cmd
+        .args(args)
+        .current_dir(dir)
+        .env("RAYON_NUM_THREADS", "2")
+        .env("RUST_BACKTRACE", "0")
+        .stdin(Stdio::null())
+        .stdout(Stdio::null())
+        .stderr(File::create(&log).unwrap())
+        .spawn()
+        .expect("run mirrorball");
+    let start = Instant::now();
+    let status = loop {
+        if let Some(status) = child.try_wait().unwrap() {
+            break status;
+        }
+        if start.elapsed() > HANG {
+            child.kill().ok();
+            child.wait().ok();
+            panic!("mirrorball {args:?} ran for more than {HANG:?}");
+        }
+        std::thread::sleep(Duration::from_millis(20));
+    };
+    (status.code(), std::fs::read_to_string(&log).unwrap())
 }
