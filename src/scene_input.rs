@@ -170,12 +170,6 @@ impl SceneArgs {
 /// read from: its scene and model files, their buffers, materials and textures, the
 /// environment.
 pub fn check_output(output: &str, scene: &RenderScene) -> Result<()> {
-    let inputs: Vec<String> = scene
-        .inputs
-        .iter()
-        .map(|p| p.to_string_lossy().into_owned())
-        .collect();
-    let inputs: Vec<&str> = inputs.iter().map(String::as_str).collect();
-    mirrorball_io::check_output_not_input(output, &inputs)?;
+    mirrorball_io::check_output_not_files(output, &scene.inputs)?;
     Ok(())
 }

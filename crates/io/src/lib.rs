@@ -58,5 +58,6 @@ pub use openexr::ExrCompression;
 pub use read::{check_finite, decode_image, expand_faces, read_env, read_image, ReadOptions};
 pub use tonemap::Tonemap;
 pub use write::{
-    check_output_not_input, format_from_path, write_env, write_image, Format, WriteOptions,
+    check_output_not_files, check_output_not_input, format_from_path, write_env, write_image,
+    Format, WriteOptions,
 };

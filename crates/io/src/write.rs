@@ -465,11 +465,14 @@ fn expand(pattern: &str) -> Vec<PathBuf> {
 /// Refuses when `output` (every face of a `{face}` pattern) is the same file as one of
 /// `inputs` (patterns expanded too), so a conversion never overwrites what it reads.
 pub fn check_output_not_input(output: &str, inputs: &[&str]) -> Result<(), IoError> {
-    let ins: Vec<(PathBuf, PathBuf)> = inputs
-        .iter()
-        .flat_map(|i| expand(i))
-        .map(|p| (canonical(&p), p))
-        .collect();
+    let files: Vec<PathBuf> = inputs.iter().flat_map(|i| expand(i)).collect();
+    check_output_not_files(output, &files)
+}
+
+/// [`check_output_not_input`] against files already named one by one (no `{face}` pattern
+/// expanded in them, whatever they are called): the files a scene was read from, say.
+pub fn check_output_not_files(output: &str, files: &[PathBuf]) -> Result<(), IoError> {
+    let ins: Vec<(PathBuf, &PathBuf)> = files.iter().map(|p| (canonical(p), p)).collect();
     for out in expand(output) {
         let c = canonical(&out);
         if ins.iter().any(|(ci, raw)| *ci == c || same_file(raw, &out)) {
