@@ -61,6 +61,11 @@ pub struct Rendered {
 }
 
 thread_local! {
+    /// The surfaces of the path [`Frame::trace`] follows (object, texture coordinates, cos of
+    /// the incidence), kept from ray to ray so that no ray allocates or clears more than its
+    /// own bounces.
+    static PATH: std::cell::RefCell<Vec<(u32, Vec2, f32)>> =
+        std::cell::RefCell::new(Vec::with_capacity(MAX_DEPTH as usize + 1));
     /// Reflection rays cast by this thread since its last row was counted.
     static REFLECTION_RAYS: std::cell::Cell<u64> = const { std::cell::Cell::new(0) };
 }
@@ -440,37 +445,34 @@ impl<'a> Frame<'a> {
     /// each surface's shading is applied from the last back to the first, exactly as a
     /// recursive tracer unwinds, with no stack frame per bounce.
     fn trace(&self, ray: &Ray, hit: &Hit) -> Vec3 {
-        // (object, texture coordinates, cos of the incidence) of every surface on the path
-        let mut path = [(0u32, Vec2::ZERO, 0.0f32); MAX_DEPTH as usize + 1];
-        let mut len = 0;
-        let (mut ray, mut hit, mut depth) = (*ray, *hit, 0);
-        let end = loop {
-            let sp = surface(self.scene, &ray, &hit);
-            let material = self.scene.material(hit.object);
-            path[len] = (hit.object, sp.uv, sp.normal.dot(-ray.dir));
-            len += 1;
-            if !material.mirror {
-                break Vec3::ZERO;
-            }
-            let q = self.reflection_at(&ray, &hit, &sp, sp.weights);
-            if depth >= self.opts.max_depth {
-                break self.env.lookup(q).truncate();
-            }
-            let origin = sp.position + sp.geometric * self.eps;
-            let next = Ray::new(origin, q.normalize_or_zero());
-            REFLECTION_RAYS.with(|c| c.set(c.get() + 1));
-            match self.scene.intersect(&next, 0.0) {
-                None => break self.env.lookup(next.dir).truncate(),
-                Some(h2) => (ray, hit, depth) = (next, h2, depth + 1),
-            }
-        };
-        path[..len]
-            .iter()
-            .rev()
-            .fold(end, |env, &(object, uv, cos)| {
+        PATH.with(|path| {
+            let mut path = path.borrow_mut();
+            path.clear();
+            let (mut ray, mut hit, mut depth) = (*ray, *hit, 0);
+            let end = loop {
+                let sp = surface(self.scene, &ray, &hit);
+                let material = self.scene.material(hit.object);
+                path.push((hit.object, sp.uv, sp.normal.dot(-ray.dir)));
+                if !material.mirror {
+                    break Vec3::ZERO;
+                }
+                let q = self.reflection_at(&ray, &hit, &sp, sp.weights);
+                if depth >= self.opts.max_depth {
+                    break self.env.lookup(q).truncate();
+                }
+                let origin = sp.position + sp.geometric * self.eps;
+                let next = Ray::new(origin, q.normalize_or_zero());
+                REFLECTION_RAYS.with(|c| c.set(c.get() + 1));
+                match self.scene.intersect(&next, 0.0) {
+                    None => break self.env.lookup(next.dir).truncate(),
+                    Some(h2) => (ray, hit, depth) = (next, h2, depth + 1),
+                }
+            };
+            path.iter().rev().fold(end, |env, &(object, uv, cos)| {
                 let material = self.scene.material(object);
                 material.shade(uv, env.extend(1.0), cos).truncate()
             })
+        })
     }
 
     /// The mip level of a cube lookup from the spread of the reflected rays of the
