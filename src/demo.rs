@@ -118,11 +118,12 @@ pub fn run(a: Args, quiet: bool) -> Result<()> {
         "probe.png",
         "sphere_stale.png",
     ];
-    for f in files.iter().chain(&pictures) {
-        for name in [f.to_string(), format!("diff_{f}")] {
-            let out = dir.join(name).display().to_string();
-            mirrorball_io::check_output_not_input(&out, &env)?;
-        }
+    // each picture but the ray-traced one also gets its comparison, diff_NAME
+    let diffs = pictures[1..].iter().map(|p| format!("diff_{p}"));
+    let outputs = files.iter().chain(&pictures).map(|f| f.to_string());
+    for name in outputs.chain(diffs) {
+        let out = dir.join(name).display().to_string();
+        mirrorball_io::check_output_not_input(&out, &env)?;
     }
     mirrorball_io::write_image(&checker(), &dir.join("checker.png"), &wopts)?;
     let scene_path = dir.join("scene.toml");
