@@ -57,6 +57,7 @@ fn is_bad_input(c: &(dyn std::error::Error + 'static)) -> bool {
         || c.downcast_ref::<mirrorball_core::ShapeError>().is_some()
         || c.downcast_ref::<mirrorball_core::NotAMatcap>().is_some()
         || c.downcast_ref::<mirrorball_core::SizeError>().is_some()
+        || c.downcast_ref::<mirrorball_core::MemoryError>().is_some()
         || c.downcast_ref::<IoError>().is_some_and(|io| io.is_bad_input())
         // every scene and render error is about the files and options given
         || c.downcast_ref::<SceneError>().is_some()
@@ -79,6 +80,14 @@ fn hint(c: &(dyn std::error::Error + 'static)) -> Option<&'static str> {
             IoError::Unrepresentable { .. } => Some("lower --exposure"),
             _ => None,
         };
+    }
+    if c.downcast_ref::<mirrorball_core::MemoryError>().is_some()
+        || matches!(
+            c.downcast_ref(),
+            Some(mirrorball_core::SizeError::Memory(_))
+        )
+    {
+        return Some("a smaller size, or raise the limit with --max-memory");
     }
     if let Some(mirrorball_core::SizeError::TooLarge { .. }) = c.downcast_ref() {
         return Some("a smaller size, or raise the limit with --max-texels");

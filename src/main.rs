@@ -3,6 +3,10 @@
 use clap::{Parser, Subcommand};
 use std::process::ExitCode;
 
+#[global_allocator]
+static ALLOCATOR: alloc::Counting = alloc::Counting;
+
+mod alloc;
 mod common;
 mod compare;
 mod convert;
@@ -28,6 +32,12 @@ struct Cli {
     /// Print nothing but errors (no progress bars).
     #[arg(long, short, global = true)]
     quiet: bool,
+    /// The most memory a command may take, in bytes or with a unit (512M, 4G, 1.5GiB): every
+    /// large buffer (decoded images, made maps, rendered frames, meshes) is checked against it
+    /// before it is allocated.
+    #[arg(long, global = true, value_name = "BYTES", default_value = "4G",
+          value_parser = mirrorball_core::memory::parse_bytes)]
+    max_memory: u64,
     #[command(subcommand)]
     command: Command,
 }
@@ -53,6 +63,7 @@ enum Command {
 
 fn main() -> ExitCode {
     let cli = Cli::parse();
+    mirrorball_core::memory::set_max_memory(cli.max_memory);
     let result = match cli.command {
         Command::Convert(a) => convert::run(a, cli.quiet),
         Command::Info(a) => info::run(a),

@@ -337,3 +337,103 @@ fn meshes_over_the_triangle_limit_are_refused_before_they_are_built() {
         "--max-triangles",
     );
 }
+
+/// A valid Radiance HDR file of `w` x `h` flat grey texels, every scanline run-length coded.
+fn flat_hdr(w: usize, h: usize) -> Vec<u8> {
+    let mut out = format!("#?RADIANCE\nFORMAT=32-bit_rle_rgbe\n\n-Y {h} +X {w}\n").into_bytes();
+    let mut line = vec![2, 2, (w >> 8) as u8, (w & 0xff) as u8];
+    for _ in 0..4 {
+        let mut n = w;
+        while n > 0 {
+            let k = n.min(127);
+            line.extend_from_slice(&[128 + k as u8, 128]);
+            n -= k;
+        }
+    }
+    for _ in 0..h {
+        out.extend_from_slice(&line);
+    }
+    out
+}
+
+#[test]
+fn one_memory_budget_refuses_decoding_resampling_rendering_and_meshes_past_it() {
+    // a valid 16384 x 16384 image (17 MB on disk, 4 GiB of texels): over the default 4 GiB
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    std::fs::write(d.join("big.hdr"), flat_hdr(16384, 16384)).unwrap();
+    let (code, err) = limited(&["info", "big.hdr"], d);
+    assert_eq!(code, Some(2), "{err}");
+    assert!(
+        err.contains("big.hdr: decoding its 16384x16384 texels needs"),
+        "{err}"
+    );
+    assert!(err.contains("over the memory limit of 4.00 GiB"), "{err}");
+    assert!(err.contains("--max-memory"), "{err}");
+    // within a budget it is read
+    std::fs::write(d.join("small.hdr"), flat_hdr(512, 256)).unwrap();
+    ok(&["info", "small.hdr", "--max-memory", "64M"], d);
+
+    let convert = [
+        "convert",
+        "-q",
+        "builtin:sky",
+        "c/{face}.exr",
+        "--to",
+        "cube",
+    ];
+    let big = ["--size", "4096", "--max-memory", "1G"];
+    refused(
+        &[&convert[..], &big[..]].concat(),
+        "the output needs",
+        "over the memory limit",
+    );
+    let render = [
+        "render",
+        "-q",
+        "--spp",
+        "1",
+        "-o",
+        "o.png",
+        "--max-memory",
+        "500M",
+    ];
+    let frame = ["--size", "8000x8000"];
+    refused(
+        &[&render[..], &frame[..]].concat(),
+        "the rendered image",
+        "over the memory limit",
+    );
+    let sphere = [
+        "--mapping",
+        "sphere",
+        "--sphere-size",
+        "8192",
+        "--size",
+        "16x16",
+    ];
+    refused(
+        &[&render[..], &sphere[..]].concat(),
+        "the sphere map",
+        "over the memory limit",
+    );
+
+    let scene = "[[object]]\nmesh = \"sphere:1024\"\n";
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    std::fs::write(d.join("s.toml"), scene).unwrap();
+    let args = [
+        "render", "-q", "--scene", "s.toml", "--size", "16x16", "-o", "o.png",
+    ];
+    let (code, err) = limited(&[&args[..], &["--max-memory", "1G"]].concat(), d);
+    assert_eq!(code, Some(2), "{err}");
+    assert!(
+        err.contains("s.toml: building its 4190208 triangles needs"),
+        "{err}"
+    );
+    assert!(!d.join("o.png").exists());
+
+    let (code, err) = limited(&["info", "small.hdr", "--max-memory", "4X"], d);
+    assert_eq!(code, Some(2), "{err}");
+    assert!(err.contains("not a unit of size"), "{err}");
+}

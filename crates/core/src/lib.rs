@@ -40,6 +40,7 @@ mod envmap;
 mod image;
 pub mod latlong;
 mod limits;
+pub mod memory;
 pub mod octahedral;
 mod procedural;
 mod projection;

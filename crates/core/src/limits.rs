@@ -4,6 +4,7 @@
 //! default limit, [`DEFAULT_MAX_TEXELS`] = 2^28, is a 16384 x 16384 image: 4 GiB of `f32`
 //! RGBA texels, the most one map may take on a machine of a few times that.
 
+use crate::memory::{self, MemoryError};
 use crate::Projection;
 use std::fmt;
 
@@ -29,6 +30,8 @@ pub enum SizeError {
         /// The limit.
         limit: u64,
     },
+    /// More memory than the process's budget has left ([`crate::memory`]).
+    Memory(MemoryError),
 }
 
 impl fmt::Display for SizeError {
@@ -44,6 +47,7 @@ impl fmt::Display for SizeError {
                 f,
                 "{what} of size {size} would have {texels} texels, over the limit of {limit}"
             ),
+            SizeError::Memory(e) => e.fmt(f),
         }
     }
 }
@@ -72,8 +76,8 @@ fn sides_fit(projection: Projection, size: u32) -> bool {
     size as u64 * k <= u32::MAX as u64
 }
 
-/// `Ok` when a `projection` map of `size` (what it is of: `what`) is at least 1 and holds at
-/// most `limit` texels.
+/// `Ok` when a `projection` map of `size` (what it is of: `what`) is at least 1, holds at
+/// most `limit` texels, and its `f32` RGBA texels fit in the process's memory budget.
 pub fn check_map_size(
     what: &str,
     projection: Projection,
@@ -92,7 +96,7 @@ pub fn check_map_size(
             limit,
         });
     }
-    Ok(())
+    memory::reserve(what, memory::texel_bytes(texels, 16)).map_err(SizeError::Memory)
 }
 
 #[cfg(test)]

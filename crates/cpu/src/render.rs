@@ -18,7 +18,8 @@ use crate::RenderError;
 use glam::{Mat3, Vec2, Vec3, Vec4};
 use mirrorball_core::reflect::{matcap_uv, reflect, sphere_map_st};
 use mirrorball_core::{
-    check_map_size, map_texels, EnvMap, Environment, Filter, Image, Projection, SizeError, TexCoord,
+    check_map_size, map_texels, memory, EnvMap, Environment, Filter, Image, Projection, SizeError,
+    TexCoord,
 };
 use mirrorball_scene::{Hit, Mapping, Ray, RenderScene};
 use rayon::prelude::*;
@@ -82,6 +83,9 @@ pub fn render(
     if opts.spp == 0 {
         return Err(RenderError::ZeroSpp);
     }
+    let pixels = camera.width as u64 * camera.height as u64;
+    memory::reserve("the rendered image", memory::texel_bytes(pixels, 16))
+        .map_err(|e| RenderError::Size(SizeError::Memory(e)))?;
     let start = std::time::Instant::now();
     let frame = Frame::new(scene, opts)?;
     let prepared = std::time::Instant::now();
@@ -261,6 +265,9 @@ impl<'a> Frame<'a> {
                     limit: opts.max_texels,
                 }));
             }
+            let what = format!("the cube maps of {} objects", scene.len());
+            memory::reserve(&what, memory::texel_bytes(texels, 16))
+                .map_err(|e| RenderError::Size(SizeError::Memory(e)))?;
         }
         if opts.mapping == Mapping::Sphere {
             let (size, limit) = (opts.sphere_size, opts.max_texels);

@@ -170,6 +170,15 @@ pub enum IoError {
         /// The limit in texels.
         limit: u64,
     },
+    /// Decoding the file would take the process over its memory budget; nothing was allocated
+    /// for its texels.
+    #[error("{}: {source}", path.display())]
+    Memory {
+        /// The file.
+        path: PathBuf,
+        /// The request and the budget.
+        source: mirrorball_core::MemoryError,
+    },
     /// The file is valid but uses a feature mirrorball does not read or write.
     #[error("{}: {message}", path.display())]
     Unsupported {
@@ -286,6 +295,7 @@ impl IoError {
             | IoError::Truncated { path, .. }
             | IoError::Corrupt { path, .. }
             | IoError::TooLarge { path, .. }
+            | IoError::Memory { path, .. }
             | IoError::Unsupported { path, .. }
             | IoError::UnknownFormat { path, .. }
             | IoError::Layout { path, .. }
@@ -344,6 +354,25 @@ impl IoError {
             });
         }
         Ok(())
+    }
+
+    /// Fails with [`IoError::Memory`] when decoding a `width` x `height` image that takes
+    /// `bytes_per_texel` bytes a texel at its peak, plus `extra` bytes, does not fit in the
+    /// memory budget.
+    pub(crate) fn check_memory(
+        path: &Path,
+        width: u64,
+        height: u64,
+        bytes_per_texel: u64,
+        extra: u64,
+    ) -> Result<(), Self> {
+        use mirrorball_core::memory;
+        let what = format!("decoding its {width}x{height} texels");
+        let bytes = memory::texel_bytes(width.saturating_mul(height), bytes_per_texel);
+        memory::reserve(&what, bytes.saturating_add(extra)).map_err(|source| IoError::Memory {
+            path: path.to_path_buf(),
+            source,
+        })
     }
 }
 

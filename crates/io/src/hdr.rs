@@ -323,7 +323,9 @@ fn check_header(h: &Header, len: u64, path: &Path, max_texels: u64) -> Result<()
             format!("the file has {len} bytes, a {w}x{ht} image needs at least {need}"),
         ));
     }
-    Ok(())
+    // the texels, one scanline and the scanline data read from the file
+    let data = len.min(max_data_bytes(w, ht));
+    IoError::check_memory(path, w, ht, 16, data.saturating_add(4 * w))
 }
 
 /// Reads a Radiance HDR file held in `bytes`. Alpha is 1.
@@ -362,14 +364,15 @@ pub fn read_stream(
     decode(&h, &data, path)
 }
 
-/// Decodes the scanlines in `data` (the bytes after the header).
+/// Decodes the scanlines in `data` (the bytes after the header), one line at a time straight
+/// into its row of texels (no plane buffer of the whole image).
 fn decode(h: &Header, data: &[u8], path: &Path) -> Result<Image, IoError> {
     let (w, ht) = (h.width, h.height);
-    let bytes_needed = w * ht * 4;
-    let mut planes = vec![0u8; bytes_needed];
+    let mut line = vec![0u8; 4 * w];
+    let mut texels = vec![Vec4::ZERO; w * ht];
     let mut pos = 0;
-    for (j, line) in planes.chunks_exact_mut(4 * w).enumerate() {
-        decode_scanline(data, &mut pos, line, w).map_err(|e| {
+    for j in 0..ht {
+        decode_scanline(data, &mut pos, &mut line, w).map_err(|e| {
             let at = format!("scanline {} of {ht}", j + 1);
             match e {
                 LineError::EndsEarly => IoError::truncated(path, format!("{at} ends early")),
@@ -382,25 +385,16 @@ fn decode(h: &Header, data: &[u8], path: &Path) -> Result<Image, IoError> {
                 ),
             }
         })?;
-    }
-    let mut texels = vec![Vec4::ZERO; w * ht];
-    texels.par_chunks_mut(w).enumerate().for_each(|(j, row)| {
-        let src = if h.bottom_up { ht - 1 - j } else { j };
-        let line = &planes[src * 4 * w..(src + 1) * 4 * w];
+        let row = if h.bottom_up { ht - 1 - j } else { j };
+        let row = &mut texels[row * w..(row + 1) * w];
         let (r, rest) = line.split_at(w);
         let (g, rest) = rest.split_at(w);
         let (b, e) = rest.split_at(w);
-        if h.right_to_left {
-            for (i, t) in row.iter_mut().enumerate() {
-                let k = w - 1 - i;
-                *t = rgbe::decode(r[k], g[k], b[k], e[k]);
-            }
-        } else {
-            for (i, t) in row.iter_mut().enumerate() {
-                *t = rgbe::decode(r[i], g[i], b[i], e[i]);
-            }
+        for (i, t) in row.iter_mut().enumerate() {
+            let k = if h.right_to_left { w - 1 - i } else { i };
+            *t = rgbe::decode(r[k], g[k], b[k], e[k]);
         }
-    });
+    }
     Image::from_texels(w as u32, ht as u32, texels)
         .ok_or_else(|| IoError::corrupt(path, "internal error: texel count"))
 }

@@ -370,6 +370,8 @@ fn decode(
             ))
         }
     };
+    // the decoder's bytes and the texels made from them
+    IoError::check_memory(path, w as u64, h as u64, 16, decoder.total_bytes())?;
     let mut bytes = vec![0u8; decoder.total_bytes() as usize];
     decoder
         .read_image(&mut bytes)

@@ -290,6 +290,8 @@ fn read_from<R: Read + Seek>(
     check_header(header, channels, path, max_texels)?;
     exr_bounds::check_length(&meta, index, &stored, len, path)?;
     exr_bounds::check_blocks(open(4096)?, &meta, index, &stored, len, path)?;
+    let size = header.layer_size;
+    IoError::check_memory(path, size.width() as u64, size.height() as u64, 16, 0)?;
     // the pixels with the size of the layer actually read: (width, height, texels)
     type Pixels = (usize, usize, Vec<Vec4>);
     let create = |res: x::Vec2<usize>| -> Pixels {

@@ -150,6 +150,15 @@ pub enum SceneError {
         limit: u64,
     },
 
+    /// A model or scene whose meshes would take the process over its memory budget.
+    #[error("{name}: {source}")]
+    Memory {
+        /// The scene file, model file or built-in mesh.
+        name: String,
+        /// The request and the budget.
+        source: mirrorball_core::MemoryError,
+    },
+
     /// A file a model refers to (a glTF buffer or image, an OBJ material library or texture)
     /// that lies outside the model's folder, which a load does not read unless told to.
     #[error(

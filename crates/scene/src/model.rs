@@ -139,20 +139,41 @@ pub fn load_model_with(path: &Path, opts: &LoadOptions) -> Result<Model, SceneEr
     open.read(path, &mut LoadContext::new(opts))
 }
 
-/// Refuses more than `opts.max_triangles` triangles for `name`.
+/// The most bytes one triangle takes while a scene is built and rendered: the loaded mesh and
+/// its world-space copy (vertices and indices), the BVH's nodes, leaf triangles and ids, and
+/// the builder's bounds and centroids. Measured at 248 for a sphere (half a vertex a
+/// triangle); a mesh with three vertices of its own a triangle holds 160 more.
+pub(crate) const BUILD_BYTES_PER_TRIANGLE: u64 = 416;
+
+/// Refuses more than `limit` triangles for `name`, and triangles whose meshes and BVH would not
+/// fit in the process's memory budget.
+pub(crate) fn check_triangle_limit(
+    name: &str,
+    triangles: u64,
+    limit: u64,
+) -> Result<(), SceneError> {
+    if triangles > limit {
+        return Err(SceneError::TooManyTriangles {
+            name: name.to_string(),
+            triangles,
+            limit,
+        });
+    }
+    let what = format!("building its {triangles} triangles");
+    let bytes = mirrorball_core::memory::texel_bytes(triangles, BUILD_BYTES_PER_TRIANGLE);
+    mirrorball_core::memory::reserve(&what, bytes).map_err(|source| SceneError::Memory {
+        name: name.to_string(),
+        source,
+    })
+}
+
+/// Refuses more than `opts.max_triangles` triangles for `name` (see [`check_triangle_limit`]).
 pub(crate) fn check_triangles(
     name: &str,
     triangles: u64,
     opts: &LoadOptions,
 ) -> Result<(), SceneError> {
-    if triangles > opts.max_triangles {
-        return Err(SceneError::TooManyTriangles {
-            name: name.to_string(),
-            triangles,
-            limit: opts.max_triangles,
-        });
-    }
-    Ok(())
+    check_triangle_limit(name, triangles, opts.max_triangles)
 }
 
 /// A built-in mesh (see [`builtin_mesh`]) or, when `spec` names none, the model file `spec`

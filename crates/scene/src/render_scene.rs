@@ -231,13 +231,7 @@ impl Scene {
         let o = overrides;
         let mut inputs = self.inputs.clone();
         let triangles = self.triangle_count() as u64;
-        if triangles > o.max_triangles {
-            return Err(SceneError::TooManyTriangles {
-                name: self.source.clone(),
-                triangles,
-                limit: o.max_triangles,
-            });
-        }
+        crate::model::check_triangle_limit(&self.source, triangles, o.max_triangles)?;
         let texture = match &o.texture {
             Some(t) => {
                 let image = Arc::new(load_texture(t)?);

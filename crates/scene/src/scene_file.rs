@@ -132,13 +132,7 @@ pub fn parse_with(text: &str, path: &Path, opts: &LoadOptions) -> Result<Scene, 
         what: format!("[[object]] {} ({})", k + 1, o.mesh.get_ref()),
     };
     let first = count_objects(&spec.object, &base, opts, &entry)?;
-    if first.triangles > opts.max_triangles {
-        return Err(SceneError::TooManyTriangles {
-            name: file,
-            triangles: first.triangles,
-            limit: opts.max_triangles,
-        });
-    }
+    crate::model::check_triangles(&file, first.triangles, opts)?;
     let mut inputs = vec![path.to_path_buf()];
     let (objects, file_camera) =
         build_objects(&spec.object, first, &base, opts, text, &entry, &mut inputs)?;
