@@ -13,6 +13,7 @@ mod convert;
 mod demo;
 mod figure;
 mod info;
+mod prefilter;
 mod probe;
 mod progress;
 mod render;
@@ -51,6 +52,8 @@ enum Command {
     /// Render reflective objects, environment mapped or ray traced (no arguments: a mirror
     /// teapot in the built-in sky, written to render.png).
     Render(Box<render::Args>),
+    /// Prefilter for image-based lighting: GGX specular levels, irradiance, SH9, DFG table.
+    Prefilter(Box<prefilter::Args>),
     /// Ray trace an environment map from a point in a scene (any projection).
     Probe(Box<probe::Args>),
     /// Environment mapped against ray traced: renders, comparisons and an index.html.
@@ -69,6 +72,7 @@ fn main() -> ExitCode {
         Command::Info(a) => info::run(a),
         Command::Render(a) => render::run(*a, cli.quiet),
         Command::Probe(a) => probe::run(*a, cli.quiet),
+        Command::Prefilter(a) => prefilter::run(*a, cli.quiet),
         Command::Demo(a) => demo::run(a, cli.quiet),
         Command::Compare(a) => compare::run(a, cli.quiet),
         Command::View(a) => view::run(*a, cli.quiet),

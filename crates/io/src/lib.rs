@@ -47,6 +47,7 @@ mod hdr;
 mod layout;
 mod ldr;
 mod openexr;
+mod output_set;
 mod read;
 mod rgbe;
 mod tonemap;
@@ -55,6 +56,7 @@ mod write;
 pub use error::{IoError, LayoutError, UnknownName};
 pub use layout::{detect_layout, env_to_image, image_to_env, Layout};
 pub use openexr::ExrCompression;
+pub use output_set::OutputSet;
 pub use read::{check_finite, decode_image, expand_faces, read_env, read_image, ReadOptions};
 pub use tonemap::Tonemap;
 pub use write::{

@@ -102,7 +102,7 @@ pub fn format_from_path(path: &Path) -> Result<Format, IoError> {
 
 /// A file written to a temporary path, renamed over its target on [`Staged::commit`] and
 /// removed when dropped uncommitted.
-struct Staged {
+pub(crate) struct Staged {
     temp: PathBuf,
     target: PathBuf,
     committed: bool,
@@ -118,7 +118,7 @@ impl Drop for Staged {
 
 impl Staged {
     /// Creates a temporary file beside `target` and fills it with `fill`.
-    fn new(
+    pub(crate) fn new(
         target: &Path,
         fill: impl FnOnce(&mut BufWriter<File>) -> Result<(), IoError>,
     ) -> Result<Staged, IoError> {
@@ -215,7 +215,7 @@ fn remove_stale_temporaries(dir: &Path, name: &str) {
 /// regular file fails the set before anything moves; the files the targets hold are set
 /// aside first, and if a rename fails the new files already in place are removed and the old
 /// ones put back.
-fn commit_all(staged: Vec<Staged>) -> Result<(), IoError> {
+pub(crate) fn commit_all(staged: Vec<Staged>) -> Result<(), IoError> {
     for s in &staged {
         if let Ok(m) = fs::symlink_metadata(&s.target) {
             if !m.is_file() {
@@ -343,7 +343,11 @@ fn check_representable(
     Ok(())
 }
 
-fn stage_image(img: &Image, path: &Path, opts: &WriteOptions) -> Result<Staged, IoError> {
+pub(crate) fn stage_image(
+    img: &Image,
+    path: &Path,
+    opts: &WriteOptions,
+) -> Result<Staged, IoError> {
     let format = format_from_path(path)?;
     Staged::new(path, |out| encode(img, format, opts, path, out))
 }

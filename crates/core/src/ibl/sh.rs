@@ -1,0 +1,125 @@
+//! Nine spherical-harmonic coefficients (bands 0 to 2) of an environment.
+//!
+//! The basis is the real one in mirrorball's world axes (+Y up), in the order
+//! `(l, m)` = (0,0) (1,-1) (1,0) (1,1) (2,-2) (2,-1) (2,0) (2,1) (2,2), each function as
+//! [`SH_BASIS`] writes it. The radiance's coefficients are its exact projection over the
+//! source texels, `L_lm = sum_t L_t Y_lm(d_t) omega_t`; the irradiance form multiplies band
+//! `l` by `A_l / pi` (1, 2/3, 1/4: Ramamoorthi and Hanrahan 2001, divided by pi), so that
+//! `sum L_lm A_l / pi Y_lm(n)` is the radiance a white Lambertian surface facing `n` sends back,
+//! the quantity [`super::irradiance`] stores.
+
+use crate::{EnvMap, Projection, TexCoord};
+use glam::DVec3;
+use rayon::prelude::*;
+
+/// The nine basis functions, as text (for files that write the convention out).
+pub const SH_BASIS: [&str; 9] = [
+    "0.282095",
+    "0.488603 y",
+    "0.488603 z",
+    "0.488603 x",
+    "1.092548 x y",
+    "1.092548 y z",
+    "0.315392 (3 z^2 - 1)",
+    "1.092548 x z",
+    "0.546274 (x^2 - y^2)",
+];
+
+/// The band-`l` factors `A_l / pi` of the irradiance form, per coefficient.
+const IRRADIANCE: [f64; 9] = [
+    1.0,
+    2.0 / 3.0,
+    2.0 / 3.0,
+    2.0 / 3.0,
+    0.25,
+    0.25,
+    0.25,
+    0.25,
+    0.25,
+];
+
+/// The basis functions at the unit direction `d`.
+pub fn basis(d: DVec3) -> [f64; 9] {
+    let (x, y, z) = (d.x, d.y, d.z);
+    // the exact constants: sqrt(1/4pi), sqrt(3/4pi), sqrt(15/4pi), sqrt(5/16pi), sqrt(15/16pi)
+    let c0 = 0.5 * (1.0 / std::f64::consts::PI).sqrt();
+    let c1 = (3.0 / (4.0 * std::f64::consts::PI)).sqrt();
+    let c2 = (15.0 / (4.0 * std::f64::consts::PI)).sqrt();
+    let c3 = (5.0 / (16.0 * std::f64::consts::PI)).sqrt();
+    let c4 = (15.0 / (16.0 * std::f64::consts::PI)).sqrt();
+    [
+        c0,
+        c1 * y,
+        c1 * z,
+        c1 * x,
+        c2 * x * y,
+        c2 * y * z,
+        c3 * (3.0 * z * z - 1.0),
+        c2 * x * z,
+        c4 * (x * x - y * y),
+    ]
+}
+
+/// Nine RGB coefficients of the radiance.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Sh9 {
+    /// `radiance[k]` is the RGB coefficient of basis function `k`.
+    pub radiance: [DVec3; 9],
+}
+
+impl Sh9 {
+    /// The irradiance form (band `l` times `A_l / pi`).
+    pub fn irradiance(&self) -> [DVec3; 9] {
+        std::array::from_fn(|k| self.radiance[k] * IRRADIANCE[k])
+    }
+
+    /// The band-limited radiance in direction `d`.
+    pub fn radiance_at(&self, d: DVec3) -> DVec3 {
+        let y = basis(d.normalize());
+        (0..9).map(|k| self.radiance[k] * y[k]).sum()
+    }
+
+    /// The band-limited irradiance (over pi) for the normal `n`.
+    pub fn irradiance_at(&self, n: DVec3) -> DVec3 {
+        let y = basis(n.normalize());
+        let e = self.irradiance();
+        (0..9).map(|k| e[k] * y[k]).sum()
+    }
+}
+
+/// The exact projection of `map`'s base level on the nine basis functions (double precision,
+/// summed row by row in a fixed order, so the same for any number of threads).
+pub fn sh(map: &EnvMap) -> Sh9 {
+    let p = map.projection();
+    let faces = if p == Projection::Cube { 6 } else { 1 };
+    let (w, h) = map.face_size(0);
+    let rows: Vec<[DVec3; 9]> = (0..faces * h)
+        .into_par_iter()
+        .map(|row| {
+            let (face, j) = ((row / h) as u8, row % h);
+            let mut acc = [DVec3::ZERO; 9];
+            for i in 0..w {
+                let omega = p.texel_solid_angle(face, i, j, w, h);
+                let Some(d) = p.coord_to_dir(TexCoord::centre(face, i, j, w, h)) else {
+                    continue;
+                };
+                if omega <= 0.0 {
+                    continue;
+                }
+                let t = map.texel(0, face, i, j);
+                let l = DVec3::new(t.x as f64, t.y as f64, t.z as f64) * omega;
+                for (a, y) in acc.iter_mut().zip(basis(d)) {
+                    *a += l * y;
+                }
+            }
+            acc
+        })
+        .collect();
+    let mut radiance = [DVec3::ZERO; 9];
+    for r in &rows {
+        for k in 0..9 {
+            radiance[k] += r[k];
+        }
+    }
+    Sh9 { radiance }
+}

@@ -1,0 +1,282 @@
+//! `mirrorball prefilter`: the maps of image-based lighting (GGX specular levels, irradiance,
+//! spherical harmonics, the DFG table) from any environment map.
+
+use crate::common::{self, usage, EnvSource};
+use crate::progress::Progress;
+use anyhow::Result;
+use mirrorball_core::ibl::{self, LutKind, PrefilterOptions, Schedule};
+use mirrorball_core::{EnvMap, Orientation, Projection};
+use mirrorball_io::{ExrCompression, Layout, OutputSet, WriteOptions};
+use std::path::PathBuf;
+
+/// Arguments of `mirrorball prefilter`.
+#[derive(clap::Args, Debug)]
+#[command(after_help = "\
+Examples:
+  mirrorball prefilter builtin:sky -o 'spec/{level}/{face}.exr'
+  mirrorball prefilter studio.hdr -o 'spec/{level}/{face}.hdr' --levels 5 --schedule filament
+  mirrorball prefilter studio.hdr --diffuse 'irr/{face}.exr' --sh sh.json
+  mirrorball prefilter builtin:sky --lut dfg.exr --lut-size 128 --lut-kind multiscatter
+
+Specular level k holds the GGX lobe (n = v = r) of perceptual roughness k / (levels - 1)
+(linear) or 1 - sqrt(1 - k / (levels - 1)) (filament), alpha = roughness^2, each texel
+integrated over the whole sphere. The irradiance map and the SH irradiance hold
+(1/pi) * integral of L(l) max(0, n.l) dl: multiply by the albedo for the diffuse colour.
+Faces follow the OpenGL/Vulkan/KTX table (posx negx posy negy posz negz), as `convert` writes
+them.")]
+pub struct Args {
+    /// Input file, `{face}` pattern of six files, or builtin:sky | builtin:smooth | builtin:grid.
+    pub input: String,
+    /// Specular output: a pattern holding {level} and {face}, e.g. 'spec/{level}/{face}.exr'
+    /// (folders are made; format from the extension: .hdr .exr .png .jpg).
+    #[arg(long, short)]
+    pub output: Option<String>,
+    /// Input projection or layout (default: detected from the aspect ratio).
+    #[arg(long, value_parser = common::parse_layout)]
+    pub from: Option<Layout>,
+    /// Face edge of the specular level 0, a power of two.
+    #[arg(long, default_value_t = 256)]
+    pub size: u32,
+    /// Specular levels (default: the full chain down to 1 x 1, log2(size) + 1).
+    #[arg(long)]
+    pub levels: Option<u32>,
+    /// Roughness of each level: linear (glTF-IBL-Sampler, Bevy) or filament (cmgen).
+    #[arg(long, default_value = "linear", value_parser = parse_schedule)]
+    pub schedule: Schedule,
+    /// Irradiance output: a {face} pattern, e.g. 'irr/{face}.exr'.
+    #[arg(long)]
+    pub diffuse: Option<String>,
+    /// Face edge of the irradiance map.
+    #[arg(long, default_value_t = 32)]
+    pub diffuse_size: u32,
+    /// Spherical harmonics output (JSON: the nine radiance coefficients, their irradiance
+    /// form, and the basis written out).
+    #[arg(long)]
+    pub sh: Option<PathBuf>,
+    /// DFG table output (an image: EXR, HDR or 16-bit PNG).
+    #[arg(long)]
+    pub lut: Option<PathBuf>,
+    /// Edge of the DFG table.
+    #[arg(long, default_value_t = 128)]
+    pub lut_size: u32,
+    /// What the DFG table holds: split-sum (A, B) or multiscatter (B, A + B).
+    #[arg(long, default_value = "split-sum", value_parser = parse_lut_kind)]
+    pub lut_kind: LutKind,
+    /// Rotate the environment: yaw,pitch,roll in degrees (as `convert --rotate`).
+    #[arg(long, value_parser = common::parse_rotation, allow_hyphen_values = true)]
+    pub rotate: Option<[f64; 3]>,
+    /// Read a map authored for the opposite handedness (negate world X).
+    #[arg(long)]
+    pub mirror_x: bool,
+    /// Write half-float EXR (default: 32-bit float).
+    #[arg(long)]
+    pub half: bool,
+    /// EXR compression: none, rle, zips, zip, piz or pxr24.
+    #[arg(long, default_value = "zip")]
+    pub compression: ExrCompression,
+    /// The most texels an input image may have.
+    #[arg(long, default_value_t = mirrorball_core::DEFAULT_MAX_TEXELS)]
+    pub max_texels: u64,
+    /// Replace NaN and infinite input texels with 0 instead of refusing the input.
+    #[arg(long)]
+    pub replace_non_finite: bool,
+}
+
+fn parse_schedule(s: &str) -> Result<Schedule, String> {
+    match s {
+        "linear" => Ok(Schedule::Linear),
+        "filament" => Ok(Schedule::Filament),
+        _ => Err(format!(
+            "unknown schedule '{s}' (expected linear or filament)"
+        )),
+    }
+}
+
+fn parse_lut_kind(s: &str) -> Result<LutKind, String> {
+    match s {
+        "split-sum" | "split" => Ok(LutKind::SplitSum),
+        "multiscatter" | "multi" => Ok(LutKind::Multiscatter),
+        _ => Err(format!(
+            "unknown DFG table '{s}' (expected split-sum or multiscatter)"
+        )),
+    }
+}
+
+/// The files of a `{level}` and `{face}` pattern: `[level][face]`.
+fn level_paths(pattern: &str, levels: u32) -> Vec<[PathBuf; 6]> {
+    (0..levels)
+        .map(|k| {
+            let p = pattern.replace("{level}", &k.to_string());
+            mirrorball_io::expand_faces(&p).unwrap_or_else(|| unreachable!("checked {{face}}"))
+        })
+        .collect()
+}
+
+/// Checks the arguments before any work: sizes, patterns, formats, outputs against the input.
+fn check(a: &Args) -> Result<u32> {
+    if a.output.is_none() && a.diffuse.is_none() && a.sh.is_none() && a.lut.is_none() {
+        return usage("nothing to write: give -o, --diffuse, --sh or --lut");
+    }
+    for (what, size) in [("--size", a.size), ("--diffuse-size", a.diffuse_size)] {
+        if !size.is_power_of_two() || size > 8192 {
+            return usage(format!(
+                "{what} must be a power of two from 1 to 8192, not {size}"
+            ));
+        }
+    }
+    if a.lut_size == 0 || a.lut_size > 4096 {
+        return usage("--lut-size must be between 1 and 4096");
+    }
+    let full = ibl::full_chain(a.size);
+    let levels = a.levels.unwrap_or(full);
+    if levels == 0 || levels > full {
+        return usage(format!(
+            "--levels must be between 1 and {full} (a {0}-texel face halves to 1 x 1 in {full} levels)",
+            a.size
+        ));
+    }
+    let mut outputs: Vec<PathBuf> = Vec::new();
+    if let Some(o) = &a.output {
+        if !o.contains("{level}") || !o.contains("{face}") {
+            return usage(format!(
+                "{o}: the specular output holds every level and face: it needs {{level}} and {{face}}, e.g. 'spec/{{level}}/{{face}}.exr'"
+            ));
+        }
+        outputs.extend(level_paths(o, levels).into_iter().flatten());
+    }
+    if let Some(d) = &a.diffuse {
+        let faces = mirrorball_io::expand_faces(d).ok_or_else(|| {
+            common::UsageError(format!(
+                "{d}: the irradiance output is a cube: it needs {{face}}, e.g. 'irr/{{face}}.exr'"
+            ))
+        })?;
+        outputs.extend(faces);
+    }
+    outputs.extend(a.lut.iter().cloned());
+    for p in &outputs {
+        mirrorball_io::format_from_path(p)?;
+    }
+    outputs.extend(a.sh.iter().cloned());
+    if !common::is_builtin(&a.input) {
+        for p in &outputs {
+            mirrorball_io::check_output_not_input(&p.to_string_lossy(), &[a.input.as_str()])?;
+        }
+    }
+    Ok(levels)
+}
+
+/// The environment to filter: a file (reoriented when asked) or a built-in rendered as a
+/// 2048 x 1024 lat-long map.
+fn source(a: &Args, quiet: bool) -> Result<EnvMap> {
+    let orientation = common::orientation(a.rotate, a.mirror_x);
+    let loaded = common::load_env(&a.input, a.from, a.max_texels, a.replace_non_finite, quiet)?;
+    Ok(match loaded {
+        EnvSource::Builtin(p) => p.render(Projection::LatLong, 1024, 2, &orientation),
+        EnvSource::Map(map) if orientation == Orientation::default() => map,
+        EnvSource::Map(mut map) => {
+            map.build_mips();
+            let size = map.size();
+            let p = map.projection();
+            let opts = mirrorball_core::ResampleOptions {
+                orientation,
+                ..Default::default()
+            };
+            mirrorball_core::resample(&map, p, size, &opts, &|_| {})
+        }
+    })
+}
+
+/// Runs the prefiltering.
+pub fn run(a: Args, quiet: bool) -> Result<()> {
+    let levels = check(&a)?;
+    let need_source = a.output.is_some() || a.diffuse.is_some() || a.sh.is_some();
+    let env = if need_source {
+        Some(source(&a, quiet)?)
+    } else {
+        None
+    };
+    let wopts = WriteOptions {
+        exr_half: a.half,
+        exr_compression: a.compression,
+        png_16bit: true,
+        ..WriteOptions::default()
+    };
+    let mut set = OutputSet::new();
+    if let (Some(pattern), Some(env)) = (&a.output, &env) {
+        let opts = PrefilterOptions {
+            size: a.size,
+            levels,
+            schedule: a.schedule,
+        };
+        let bar = Progress::new(ibl::prefilter_rows(a.size, levels), "specular", quiet);
+        let out = ibl::prefilter(env, &opts, &|n| bar.inc(n))?;
+        bar.finish();
+        if out.negative > 0 && !quiet {
+            eprintln!(
+                "mirrorball: {}: {} texels with a negative channel were taken as 0",
+                a.input, out.negative
+            );
+        }
+        if !quiet {
+            print_schedule(a.schedule, &out.alphas, a.size);
+        }
+        for (k, paths) in level_paths(pattern, levels).iter().enumerate() {
+            for (f, p) in paths.iter().enumerate() {
+                set.image(&out.map.face(k, f as u8), p, &wopts)?;
+            }
+        }
+    }
+    if let (Some(pattern), Some(env)) = (&a.diffuse, &env) {
+        let bar = Progress::new(6 * a.diffuse_size as u64, "irradiance", quiet);
+        let irr = ibl::irradiance(env, a.diffuse_size, &|n| bar.inc(n))?;
+        bar.finish();
+        let paths = mirrorball_io::expand_faces(pattern)
+            .unwrap_or_else(|| unreachable!("checked {{face}}"));
+        for (f, p) in paths.iter().enumerate() {
+            set.image(&irr.face(0, f as u8), p, &wopts)?;
+        }
+    }
+    if let (Some(path), Some(env)) = (&a.sh, &env) {
+        let text = sh_json(&ibl::sh(env), &a.input);
+        set.bytes(text.as_bytes(), path)?;
+    }
+    if let Some(path) = &a.lut {
+        let lut = ibl::dfg_lut(a.lut_size, a.lut_kind);
+        set.image(&lut, path, &wopts)?;
+    }
+    let written = set.commit()?;
+    if !quiet {
+        eprintln!("wrote {} files", written.len());
+    }
+    Ok(())
+}
+
+/// Prints each level's size, roughness and alpha.
+fn print_schedule(schedule: Schedule, alphas: &[f64], size: u32) {
+    eprintln!("schedule {} ({} levels):", schedule.name(), alphas.len());
+    for (k, a) in alphas.iter().enumerate() {
+        let n = (size >> k).max(1);
+        eprintln!(
+            "  level {k}: {n}x{n}, roughness {:.4}, alpha {:.5}",
+            a.sqrt(),
+            a
+        );
+    }
+}
+
+/// The JSON of the nine coefficients, with the convention written out.
+fn sh_json(sh: &ibl::Sh9, input: &str) -> String {
+    let rgb = |v: &[glam::DVec3; 9]| -> Vec<[f64; 3]> { v.iter().map(|c| c.to_array()).collect() };
+    let value = serde_json::json!({
+        "source": input,
+        "axes": "right-handed, +Y up, -Z ahead (mirrorball's world; a lat-long map's centre is -Z)",
+        "basis": ibl::SH_BASIS,
+        "order": ["0,0", "1,-1", "1,0", "1,1", "2,-2", "2,-1", "2,0", "2,1", "2,2"],
+        "radiance": rgb(&sh.radiance),
+        "irradiance_note": "band l times A_l / pi = 1, 2/3, 1/4: sum of irradiance[k] * basis[k](n) is (1/pi) * integral of L(l) max(0, n.l) dl, the radiance a white Lambertian surface facing n reflects",
+        "irradiance": rgb(&sh.irradiance()),
+    });
+    let mut text = serde_json::to_string_pretty(&value).unwrap_or_default();
+    text.push('\n');
+    text
+}
