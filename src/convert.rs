@@ -4,7 +4,7 @@ use crate::common::{self, usage, EnvSource};
 use crate::progress::Progress;
 use anyhow::Result;
 use mirrorball_core::{mip_levels_needed, resample, Filter, ResampleOptions};
-use mirrorball_io::{ExrCompression, Layout, Tonemap, WriteOptions};
+use mirrorball_io::{ExrCompression, GpuFormat, Layout, Tonemap, WriteOptions};
 
 /// Arguments of `mirrorball convert`.
 #[derive(clap::Args, Debug)]
@@ -22,8 +22,8 @@ Without --from the input's layout follows from its aspect ratio; square images n
 pub struct Args {
     /// Input file, `{face}` pattern of six files, or builtin:sky | builtin:smooth | builtin:grid.
     pub input: String,
-    /// Output file (format from the extension: .hdr .exr .png .jpg), or a `{face}` pattern
-    /// with --to cube.
+    /// Output file (format from the extension: .hdr .exr .png .jpg .ktx2), or a `{face}`
+    /// pattern with --to cube; a .ktx2 with --to cube is one cube-map file.
     pub output: String,
     /// Output projection or layout.
     #[arg(long, value_parser = common::parse_layout)]
@@ -61,6 +61,15 @@ pub struct Args {
     /// EXR compression: none, rle, zips, zip, piz or pxr24.
     #[arg(long, default_value = "zip")]
     pub compression: ExrCompression,
+    /// Texel format of a .ktx2 output: rgba16f, rgba32f, b10g11r11 or rgb9e5.
+    #[arg(long, default_value = "rgba16f")]
+    pub format: GpuFormat,
+    /// Compress each level of a .ktx2 output with Zstandard.
+    #[arg(long)]
+    pub zstd: bool,
+    /// Write a .ktx2 cube map with its mip chain down to 1 x 1 (box-filtered levels).
+    #[arg(long)]
+    pub mips: bool,
     /// The most texels an image may have: the input (refused before anything is allocated)
     /// and the output.
     #[arg(long, default_value_t = mirrorball_core::DEFAULT_MAX_TEXELS)]
@@ -83,7 +92,11 @@ pub fn run(a: Args, quiet: bool) -> Result<()> {
     if !builtin {
         mirrorball_io::check_output_not_input(&a.output, &[a.input.as_str()])?;
     }
-    if a.to == Layout::Faces && !a.output.contains("{face}") {
+    let ktx2 = a.output.to_ascii_lowercase().ends_with(".ktx2");
+    if a.mips && !(ktx2 && a.to == Layout::Faces) {
+        return usage("--mips is for a .ktx2 cube map (--to cube)");
+    }
+    if a.to == Layout::Faces && !a.output.contains("{face}") && !ktx2 {
         return usage(format!(
             "{}: --to cube writes six files; the output must contain {{face}}, e.g. 'out/{{face}}.hdr'",
             a.output
@@ -128,8 +141,11 @@ pub fn run(a: Args, quiet: bool) -> Result<()> {
         exr_half: a.half,
         exr_compression: a.compression,
         png_16bit: a.png16,
+        gpu_format: a.format,
+        zstd: a.zstd,
         ..WriteOptions::default()
     };
+    let out = if a.mips { out.with_mips() } else { out };
     lap("convert", t1);
     let t2 = std::time::Instant::now();
     let written = mirrorball_io::write_env(&out, &a.output, a.to, &wopts)?;

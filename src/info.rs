@@ -50,12 +50,32 @@ fn stats_json(s: &ImageStats) -> serde_json::Value {
     })
 }
 
+/// Whether a KTX2 texture is a cube map, and a line on its container: format, levels,
+/// compression, metadata keys.
+fn ktx2_text(t: &mirrorball_io::ktx2::Texture) -> (bool, String) {
+    let keys: Vec<&str> = t.metadata.iter().map(|(k, _)| k.as_str()).collect();
+    let (w, h) = t.size();
+    let text = format!(
+        "KTX2, {} ({}x{}{}), {} level{}, {}, keys: {}",
+        t.format.name(),
+        w,
+        h,
+        if t.faces() == 6 { ", 6 faces" } else { "" },
+        t.levels.len(),
+        if t.levels.len() == 1 { "" } else { "s" },
+        if t.zstd { "Zstandard" } else { "uncompressed" },
+        keys.join(" ")
+    );
+    (t.faces() == 6, text)
+}
+
 /// Prints the report.
 pub fn run(a: Args) -> Result<()> {
     use std::io::Write;
     // written with `?`: a closed pipe ends the command quietly instead of panicking
     let mut out = std::io::stdout().lock();
     let pattern = a.file.contains("{face}");
+    let mut ktx2 = None;
     let img = if pattern {
         let opts = mirrorball_io::ReadOptions {
             layout: Some(Layout::Faces),
@@ -64,10 +84,23 @@ pub fn run(a: Args) -> Result<()> {
         mirrorball_io::read_env(&a.file, &opts)?.into_base()
     } else if common::is_builtin(&a.file) {
         return common::usage("info reads files; builtin environments have no file to inspect");
+    } else if a.file.to_ascii_lowercase().ends_with(".ktx2") {
+        let tex = mirrorball_io::read_ktx2(std::path::Path::new(&a.file), a.max_texels)?;
+        ktx2 = Some(ktx2_text(&tex));
+        match tex.to_cube() {
+            Some(cube) => cube.into_base(),
+            None => mirrorball_io::read_image(std::path::Path::new(&a.file), a.max_texels)?,
+        }
     } else {
         mirrorball_io::read_image(std::path::Path::new(&a.file), a.max_texels)?
     };
-    let (layout, text) = layout_text(&img, pattern);
+    let (layout, text) = match &ktx2 {
+        Some((cube, _)) if *cube => (
+            Some(Layout::Faces),
+            "cube map (six faces, posx negx posy negy posz negz)".to_string(),
+        ),
+        _ => layout_text(&img, pattern),
+    };
     let s = img.stats();
     if a.json {
         let v = json!({
@@ -76,6 +109,7 @@ pub fn run(a: Args) -> Result<()> {
             "height": img.height(),
             "layout": layout.map(|l| l.name()),
             "layout_text": text,
+            "container": ktx2.as_ref().map(|k| k.1.clone()),
             "stats": stats_json(&s),
         });
         writeln!(out, "{}", serde_json::to_string_pretty(&v)?)?;
@@ -84,6 +118,9 @@ pub fn run(a: Args) -> Result<()> {
     writeln!(out, "file:      {}", a.file)?;
     writeln!(out, "size:      {} x {}", img.width(), img.height())?;
     writeln!(out, "layout:    {text}")?;
+    if let Some((_, k)) = &ktx2 {
+        writeln!(out, "container: {k}")?;
+    }
     writeln!(out, "texels:    {}", s.texels)?;
     for (k, name) in ["red", "green", "blue", "alpha"].iter().enumerate() {
         writeln!(

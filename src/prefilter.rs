@@ -6,7 +6,8 @@ use crate::progress::Progress;
 use anyhow::Result;
 use mirrorball_core::ibl::{self, LutKind, PrefilterOptions, Schedule};
 use mirrorball_core::{EnvMap, Orientation, Projection};
-use mirrorball_io::{ExrCompression, Layout, OutputSet, WriteOptions};
+use mirrorball_io::ktx2::Texture;
+use mirrorball_io::{ExrCompression, GpuFormat, Layout, OutputSet, WriteOptions};
 use std::path::PathBuf;
 
 /// Arguments of `mirrorball prefilter`.
@@ -27,8 +28,9 @@ them.")]
 pub struct Args {
     /// Input file, `{face}` pattern of six files, or builtin:sky | builtin:smooth | builtin:grid.
     pub input: String,
-    /// Specular output: a pattern holding {level} and {face}, e.g. 'spec/{level}/{face}.exr'
-    /// (folders are made; format from the extension: .hdr .exr .png .jpg).
+    /// Specular output: one .ktx2 file holding every level, or a pattern holding {level} and
+    /// {face}, e.g. 'spec/{level}/{face}.exr' (folders are made; format from the extension:
+    /// .hdr .exr .png .jpg).
     #[arg(long, short)]
     pub output: Option<String>,
     /// Input projection or layout (default: detected from the aspect ratio).
@@ -43,7 +45,7 @@ pub struct Args {
     /// Roughness of each level: linear (glTF-IBL-Sampler, Bevy) or filament (cmgen).
     #[arg(long, default_value = "linear", value_parser = parse_schedule)]
     pub schedule: Schedule,
-    /// Irradiance output: a {face} pattern, e.g. 'irr/{face}.exr'.
+    /// Irradiance output: a .ktx2 cube map or a {face} pattern, e.g. 'irr/{face}.exr'.
     #[arg(long)]
     pub diffuse: Option<String>,
     /// Face edge of the irradiance map.
@@ -53,7 +55,7 @@ pub struct Args {
     /// form, and the basis written out).
     #[arg(long)]
     pub sh: Option<PathBuf>,
-    /// DFG table output (an image: EXR, HDR or 16-bit PNG).
+    /// DFG table output (an image: EXR, HDR, 16-bit PNG or KTX2).
     #[arg(long)]
     pub lut: Option<PathBuf>,
     /// Edge of the DFG table.
@@ -68,6 +70,12 @@ pub struct Args {
     /// Read a map authored for the opposite handedness (negate world X).
     #[arg(long)]
     pub mirror_x: bool,
+    /// Texel format of .ktx2 outputs: rgba16f, rgba32f, b10g11r11 or rgb9e5.
+    #[arg(long, default_value = "rgba16f")]
+    pub format: GpuFormat,
+    /// Compress each level of .ktx2 outputs with Zstandard.
+    #[arg(long)]
+    pub zstd: bool,
     /// Write half-float EXR (default: 32-bit float).
     #[arg(long)]
     pub half: bool,
@@ -100,6 +108,11 @@ fn parse_lut_kind(s: &str) -> Result<LutKind, String> {
             "unknown DFG table '{s}' (expected split-sum or multiscatter)"
         )),
     }
+}
+
+/// Whether `path` names a KTX2 file.
+fn is_ktx2(path: &str) -> bool {
+    path.to_ascii_lowercase().ends_with(".ktx2")
 }
 
 /// The files of a `{level}` and `{face}` pattern: `[level][face]`.
@@ -136,7 +149,9 @@ fn check(a: &Args) -> Result<u32> {
         ));
     }
     let mut outputs: Vec<PathBuf> = Vec::new();
-    if let Some(o) = &a.output {
+    if let Some(o) = a.output.as_deref().filter(|o| is_ktx2(o)) {
+        outputs.push(PathBuf::from(o));
+    } else if let Some(o) = &a.output {
         if !o.contains("{level}") || !o.contains("{face}") {
             return usage(format!(
                 "{o}: the specular output holds every level and face: it needs {{level}} and {{face}}, e.g. 'spec/{{level}}/{{face}}.exr'"
@@ -144,7 +159,9 @@ fn check(a: &Args) -> Result<u32> {
         }
         outputs.extend(level_paths(o, levels).into_iter().flatten());
     }
-    if let Some(d) = &a.diffuse {
+    if let Some(d) = a.diffuse.as_deref().filter(|d| is_ktx2(d)) {
+        outputs.push(PathBuf::from(d));
+    } else if let Some(d) = &a.diffuse {
         let faces = mirrorball_io::expand_faces(d).ok_or_else(|| {
             common::UsageError(format!(
                 "{d}: the irradiance output is a cube: it needs {{face}}, e.g. 'irr/{{face}}.exr'"
@@ -199,6 +216,8 @@ pub fn run(a: Args, quiet: bool) -> Result<()> {
         exr_half: a.half,
         exr_compression: a.compression,
         png_16bit: true,
+        gpu_format: a.format,
+        zstd: a.zstd,
         ..WriteOptions::default()
     };
     let mut set = OutputSet::new();
@@ -220,9 +239,19 @@ pub fn run(a: Args, quiet: bool) -> Result<()> {
         if !quiet {
             print_schedule(a.schedule, &out.alphas, a.size);
         }
-        for (k, paths) in level_paths(pattern, levels).iter().enumerate() {
-            for (f, p) in paths.iter().enumerate() {
-                set.image(&out.map.face(k, f as u8), p, &wopts)?;
+        if is_ktx2(pattern) {
+            let mut tex = Texture::from_cube(&out.map, a.format);
+            tex.zstd = a.zstd;
+            tex.set_text(
+                "mirrorball.prefilter",
+                &schedule_json(a.schedule, &out.alphas, a.size),
+            );
+            set.ktx2(&tex, &PathBuf::from(pattern))?;
+        } else {
+            for (k, paths) in level_paths(pattern, levels).iter().enumerate() {
+                for (f, p) in paths.iter().enumerate() {
+                    set.image(&out.map.face(k, f as u8), p, &wopts)?;
+                }
             }
         }
     }
@@ -230,10 +259,17 @@ pub fn run(a: Args, quiet: bool) -> Result<()> {
         let bar = Progress::new(6 * a.diffuse_size as u64, "irradiance", quiet);
         let irr = ibl::irradiance(env, a.diffuse_size, &|n| bar.inc(n))?;
         bar.finish();
-        let paths = mirrorball_io::expand_faces(pattern)
-            .unwrap_or_else(|| unreachable!("checked {{face}}"));
-        for (f, p) in paths.iter().enumerate() {
-            set.image(&irr.face(0, f as u8), p, &wopts)?;
+        if is_ktx2(pattern) {
+            let mut tex = Texture::from_cube(&irr, a.format);
+            tex.zstd = a.zstd;
+            tex.set_text("mirrorball.irradiance", IRRADIANCE_NOTE);
+            set.ktx2(&tex, &PathBuf::from(pattern))?;
+        } else {
+            let paths = mirrorball_io::expand_faces(pattern)
+                .unwrap_or_else(|| unreachable!("checked {{face}}"));
+            for (f, p) in paths.iter().enumerate() {
+                set.image(&irr.face(0, f as u8), p, &wopts)?;
+            }
         }
     }
     if let (Some(path), Some(env)) = (&a.sh, &env) {
@@ -262,6 +298,34 @@ fn print_schedule(schedule: Schedule, alphas: &[f64], size: u32) {
             a
         );
     }
+}
+
+/// What an irradiance map holds, as its metadata says.
+const IRRADIANCE_NOTE: &str = "(1/pi) * integral of L(l) max(0, n.l) dl: the radiance a white \
+Lambertian surface facing n reflects; faces +X -X +Y -Y +Z -Z, rows top first";
+
+/// The schedule as JSON, for a file's metadata: each level's size, roughness and alpha.
+fn schedule_json(schedule: Schedule, alphas: &[f64], size: u32) -> String {
+    let levels: Vec<serde_json::Value> = alphas
+        .iter()
+        .enumerate()
+        .map(|(k, a)| {
+            serde_json::json!({
+                "level": k,
+                "size": (size >> k).max(1),
+                "roughness": a.sqrt(),
+                "alpha": a,
+            })
+        })
+        .collect();
+    serde_json::json!({
+        "schedule": schedule.name(),
+        "lobe": "GGX D(h) (n.l) with n = v = r, normalised; level 0 the source resampled",
+        "faces": "+X -X +Y -Y +Z -Z (OpenGL/Vulkan/KTX), rows top first",
+        "axes": "right-handed, +Y up; a lat-long map's centre is -Z",
+        "levels": levels,
+    })
+    .to_string()
 }
 
 /// The JSON of the nine coefficients, with the convention written out.

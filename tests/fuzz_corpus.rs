@@ -60,6 +60,7 @@ fn every_kept_input_gives_a_clean_result() {
         ("hdr", "kept.hdr"),
         ("exr", "kept.exr"),
         ("png_jpeg", "kept.png"),
+        ("ktx2", "kept.ktx2"),
     ] {
         n += replay(target, name, |p, b| {
             mirrorball_io::decode_image(b, p, limit)

@@ -43,7 +43,9 @@
 
 mod error;
 mod exr_bounds;
+mod gpu_format;
 mod hdr;
+pub mod ktx2;
 mod layout;
 mod ldr;
 mod openexr;
@@ -54,10 +56,13 @@ mod tonemap;
 mod write;
 
 pub use error::{IoError, LayoutError, UnknownName};
+pub use gpu_format::GpuFormat;
 pub use layout::{detect_layout, env_to_image, image_to_env, Layout};
 pub use openexr::ExrCompression;
 pub use output_set::OutputSet;
-pub use read::{check_finite, decode_image, expand_faces, read_env, read_image, ReadOptions};
+pub use read::{
+    check_finite, decode_image, expand_faces, read_env, read_image, read_ktx2, ReadOptions,
+};
 pub use tonemap::Tonemap;
 pub use write::{
     check_output_not_files, check_output_not_input, format_from_path, write_env, write_image,

@@ -1,7 +1,8 @@
 //! Many output files written as one: each to a temporary file first, then all renamed into
 //! place, or none (a failure removes the new files and leaves the old ones).
 
-use crate::write::{commit_all, stage_image, Staged};
+use crate::ktx2;
+use crate::write::{check_representable, commit_all, largest, stage_image, Format, Staged};
 use crate::{IoError, WriteOptions};
 use mirrorball_core::Image;
 use std::io::Write;
@@ -51,6 +52,21 @@ impl OutputSet {
         })?;
         self.staged.push(staged);
         Ok(())
+    }
+
+    /// Stages the KTX2 file of `tex` (every level refused when a value is not finite or over
+    /// what its texel format holds).
+    pub fn ktx2(&mut self, tex: &ktx2::Texture, path: &Path) -> Result<(), IoError> {
+        let opts = WriteOptions {
+            gpu_format: tex.format,
+            ..WriteOptions::default()
+        };
+        for faces in &tex.levels {
+            for img in faces {
+                check_representable(img, 1.0, largest(Format::Ktx2, &opts), path)?;
+            }
+        }
+        self.bytes(&ktx2::encode(tex), path)
     }
 
     /// The paths staged so far, in order.

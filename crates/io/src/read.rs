@@ -14,7 +14,7 @@
 
 use crate::error::{IoError, LayoutError};
 use crate::layout::{detect_layout, image_to_env, Layout};
-use crate::{hdr, ldr, openexr};
+use crate::{hdr, ktx2, ldr, openexr};
 use mirrorball_core::cube::FACE_TOKENS;
 use mirrorball_core::{EnvMap, Image};
 use std::fs::File;
@@ -58,6 +58,7 @@ enum Kind {
     Exr,
     Png,
     Jpeg,
+    Ktx2,
 }
 
 fn kind_of(bytes: &[u8], path: &Path) -> Option<Kind> {
@@ -73,12 +74,16 @@ fn kind_of(bytes: &[u8], path: &Path) -> Option<Kind> {
     if hdr::sniff(bytes) {
         return Some(Kind::Hdr);
     }
+    if ktx2::sniff(bytes) {
+        return Some(Kind::Ktx2);
+    }
     let ext = path.extension()?.to_str()?.to_ascii_lowercase();
     match ext.as_str() {
         "hdr" | "pic" | "rgbe" => Some(Kind::Hdr),
         "exr" => Some(Kind::Exr),
         "png" => Some(Kind::Png),
         "jpg" | "jpeg" => Some(Kind::Jpeg),
+        "ktx2" => Some(Kind::Ktx2),
         _ => None,
     }
 }
@@ -167,7 +172,7 @@ pub fn read_image(path: &Path, max_texels: u64) -> Result<Image, IoError> {
     let Some(kind) = kind_of(head, path) else {
         return Err(IoError::UnknownFormat {
             path: path.to_path_buf(),
-            message: "not an HDR, EXR, PNG or JPEG file (neither its content nor its \
+            message: "not an HDR, EXR, PNG, JPEG or KTX2 file (neither its content nor its \
                       extension says which)"
                 .to_string(),
         });
@@ -179,6 +184,12 @@ pub fn read_image(path: &Path, max_texels: u64) -> Result<Image, IoError> {
         Kind::Hdr => hdr::read_stream(buffered(file), len, path, max_texels),
         Kind::Png => ldr::read_png(buffered(file), head, len, path, max_texels),
         Kind::Jpeg => ldr::read_jpeg_stream(buffered(file), len, path, max_texels),
+        Kind::Ktx2 => Ok(ktx2_base(ktx2::read(
+            buffered(file),
+            len,
+            path,
+            max_texels,
+        )?)),
     }
 }
 
@@ -199,7 +210,33 @@ pub fn decode_image(bytes: &[u8], name: &Path, max_texels: u64) -> Result<Image,
         Kind::Png => ldr::read_png(Cursor::new(bytes), bytes, len, name, max_texels),
         Kind::Jpeg => ldr::read_jpeg(bytes, name, max_texels),
         Kind::Exr => openexr::read(bytes, name, max_texels),
+        Kind::Ktx2 => Ok(ktx2_base(ktx2::decode(bytes, name, max_texels)?)),
     }
+}
+
+/// Level 0 of a KTX2 texture as one image: a 2D texture as it is, a cube map as its `N` x `6N`
+/// stack of faces.
+fn ktx2_base(tex: ktx2::Texture) -> Image {
+    match tex.to_cube() {
+        Some(cube) => cube.into_base(),
+        None => tex
+            .levels
+            .into_iter()
+            .next()
+            .and_then(|l| l.into_iter().next())
+            .unwrap_or_else(|| Image::new(1, 1, glam::Vec4::ZERO)),
+    }
+}
+
+/// Reads a KTX2 file whole: the texture with every level and its metadata.
+pub fn read_ktx2(path: &Path, max_texels: u64) -> Result<ktx2::Texture, IoError> {
+    let (file, len) = open_regular(path)?;
+    ktx2::read(
+        BufReader::with_capacity(1 << 16, file),
+        len,
+        path,
+        max_texels,
+    )
 }
 
 /// Reads an environment map: six cube faces through a `{face}` pattern, or one image in
@@ -220,6 +257,14 @@ pub fn read_env(path: &str, opts: &ReadOptions) -> Result<EnvMap, IoError> {
         return read_faces(&paths, opts.max_texels);
     }
     let p = Path::new(path);
+    if p.extension()
+        .is_some_and(|e| e.eq_ignore_ascii_case("ktx2"))
+    {
+        let tex = read_ktx2(p, opts.max_texels)?;
+        if let Some(cube) = tex.to_cube() {
+            return Ok(cube);
+        }
+    }
     let img = read_image(p, opts.max_texels)?;
     let (w, h) = (img.width(), img.height());
     let layout = match opts.layout.or_else(|| detect_layout(w, h)) {

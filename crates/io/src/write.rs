@@ -13,11 +13,12 @@
 //! Unix, device and inode, so hard links count too).
 
 use crate::error::{IoError, LayoutError};
+use crate::gpu_format::GpuFormat;
 use crate::layout::{env_to_image, Layout};
 use crate::openexr::{self, ExrCompression};
 use crate::read::{expand_faces, FACE_PLACEHOLDER};
 use crate::tonemap::{exposure_factor, Tonemap};
-use crate::{hdr, ldr};
+use crate::{hdr, ktx2, ldr};
 use mirrorball_core::{EnvMap, Image, Projection};
 use rayon::prelude::*;
 use std::fs::{self, File, OpenOptions};
@@ -46,6 +47,10 @@ pub struct WriteOptions {
     /// infinities, overflows) instead of refusing the output: for making test data. Default
     /// `false`.
     pub allow_non_finite: bool,
+    /// Texel format of KTX2 files. Default [`GpuFormat::Rgba16f`].
+    pub gpu_format: GpuFormat,
+    /// Compress each level of a KTX2 file with Zstandard. Default `false`.
+    pub zstd: bool,
 }
 
 impl Default for WriteOptions {
@@ -58,6 +63,8 @@ impl Default for WriteOptions {
             png_16bit: false,
             jpeg_quality: 95,
             allow_non_finite: false,
+            gpu_format: GpuFormat::Rgba16f,
+            zstd: false,
         }
     }
 }
@@ -73,6 +80,8 @@ pub enum Format {
     Png,
     /// JPEG (`.jpg`, `.jpeg`).
     Jpeg,
+    /// KTX 2.0 (`.ktx2`): a 2D texture, or with every level a cube map.
+    Ktx2,
 }
 
 /// The output format named by a path's extension (case ignored).
@@ -86,15 +95,16 @@ pub fn format_from_path(path: &Path) -> Result<Format, IoError> {
         Some("exr") => Ok(Format::Exr),
         Some("png") => Ok(Format::Png),
         Some("jpg" | "jpeg") => Ok(Format::Jpeg),
+        Some("ktx2") => Ok(Format::Ktx2),
         Some(other) => Err(IoError::UnknownFormat {
             path: path.to_path_buf(),
             message: format!(
-                "unknown output format \".{other}\" (mirrorball writes .hdr, .exr, .png, .jpg)"
+                "unknown output format \".{other}\" (mirrorball writes .hdr, .exr, .png, .jpg, .ktx2)"
             ),
         }),
         None => Err(IoError::UnknownFormat {
             path: path.to_path_buf(),
-            message: "no extension to tell the output format by (use .hdr, .exr, .png or .jpg)"
+            message: "no extension to tell the output format by (use .hdr, .exr, .png, .jpg or .ktx2)"
                 .to_string(),
         }),
     }
@@ -276,9 +286,8 @@ fn encode(
     out: &mut BufWriter<File>,
 ) -> Result<(), IoError> {
     let factor = exposure_factor(opts.exposure);
-    if matches!(format, Format::Hdr | Format::Exr) && !opts.allow_non_finite {
-        let half = format == Format::Exr && opts.exr_half;
-        check_representable(img, factor, half, format == Format::Exr, path)?;
+    if matches!(format, Format::Hdr | Format::Exr | Format::Ktx2) && !opts.allow_non_finite {
+        check_representable(img, factor, largest(format, opts), path)?;
     }
     match format {
         Format::Hdr => hdr::write(img, factor, out).map_err(|e| IoError::write(path, e)),
@@ -291,6 +300,16 @@ fn encode(
             &mut *out,
         ),
         Format::Png => ldr::write_png(img, factor, opts.tonemap, opts.png_16bit, path, &mut *out),
+        Format::Ktx2 => {
+            let tex = ktx2::Texture {
+                format: opts.gpu_format,
+                levels: vec![vec![img.scaled(factor)]],
+                metadata: Vec::new(),
+                zstd: opts.zstd,
+            };
+            out.write_all(&ktx2::encode(&tex))
+                .map_err(|e| IoError::write(path, e))
+        }
         Format::Jpeg => ldr::write_jpeg(
             img,
             factor,
@@ -306,20 +325,38 @@ fn encode(
 /// The largest finite value of an IEEE half float.
 const HALF_MAX: f32 = 65504.0;
 
-/// Refuses an HDR or EXR output in which some colour value times `factor` (the exposure), or
-/// an alpha value (EXR: `alpha`), would not be finite in the file: over [`HALF_MAX`] for half floats, over
-/// `f32::MAX` (or NaN) otherwise. Such a file would hold infinities that mirrorball itself
-/// refuses to read.
-fn check_representable(
+/// The largest value `format` holds with `opts` (its name for messages) and whether it keeps
+/// alpha.
+pub(crate) fn largest(format: Format, opts: &WriteOptions) -> (f32, &'static str, bool) {
+    match format {
+        Format::Exr if opts.exr_half => (HALF_MAX, "16-bit float (65504)", true),
+        Format::Ktx2 => {
+            let f = opts.gpu_format;
+            let name = match f {
+                GpuFormat::Rgba16f => "16-bit float (65504)",
+                GpuFormat::Rgba32f => "32-bit float",
+                GpuFormat::B10g11r11 => "b10g11r11 (64512)",
+                GpuFormat::Rgb9e5 => "rgb9e5 (65408)",
+            };
+            (f.max_value(), name, f.has_alpha())
+        }
+        Format::Exr => (f32::MAX, "32-bit float", true),
+        _ => (f32::MAX, "32-bit float", false),
+    }
+}
+
+/// Refuses an output in which some colour value times `factor` (the exposure), or an alpha
+/// value where the format keeps alpha, would not be finite in the file or would exceed the
+/// largest value the format holds (`(largest, its name, alpha kept)`). Such a file would hold
+/// infinities or clamped values that mirrorball itself refuses or misreads.
+pub(crate) fn check_representable(
     img: &Image,
     factor: f32,
-    half: bool,
-    alpha: bool,
+    (limit, name, alpha): (f32, &'static str, bool),
     path: &Path,
 ) -> Result<(), IoError> {
-    let limit = if half { HALF_MAX } else { f32::MAX };
     let over = |x: f32| !x.is_finite() || x.abs() > limit;
-    // colour is scaled by the exposure; alpha is written as it is (and only to EXR)
+    // colour is scaled by the exposure; alpha is written as it is
     let bad = |t: &glam::Vec4| {
         let c = t.truncate() * factor;
         over(c.x) || over(c.y) || over(c.z) || (alpha && over(t.w))
@@ -333,11 +370,7 @@ fn check_representable(
         return Err(IoError::Unrepresentable {
             path: path.to_path_buf(),
             texels: count,
-            largest: if half {
-                "16-bit float (65504)"
-            } else {
-                "32-bit float"
-            },
+            largest: name,
         });
     }
     Ok(())
@@ -377,6 +410,33 @@ pub fn write_env(
                 projection: map.projection(),
             },
         });
+    }
+    if layout == Layout::Faces && format_from_path(p).is_ok_and(|f| f == Format::Ktx2) {
+        // one file holding every face and level
+        let tex = ktx2::Texture {
+            zstd: opts.zstd,
+            ..ktx2::Texture::from_cube(map, opts.gpu_format)
+        };
+        let factor = exposure_factor(opts.exposure);
+        if !opts.allow_non_finite {
+            for level in map.levels() {
+                check_representable(level, factor, largest(Format::Ktx2, opts), p)?;
+            }
+        }
+        let tex = ktx2::Texture {
+            levels: tex
+                .levels
+                .into_iter()
+                .map(|faces| faces.into_iter().map(|f| f.scaled(factor)).collect())
+                .collect(),
+            ..tex
+        };
+        let bytes = ktx2::encode(&tex);
+        Staged::new(p, |out| {
+            out.write_all(&bytes).map_err(|e| IoError::write(p, e))
+        })?
+        .commit()?;
+        return Ok(vec![p.to_path_buf()]);
     }
     if layout == Layout::Faces {
         debug_assert_eq!(map.projection(), Projection::Cube);
@@ -503,7 +563,7 @@ mod tests {
         let e = format_from_path(Path::new("a.tga")).unwrap_err();
         assert_eq!(
             e.to_string(),
-            "a.tga: unknown output format \".tga\" (mirrorball writes .hdr, .exr, .png, .jpg)"
+            "a.tga: unknown output format \".tga\" (mirrorball writes .hdr, .exr, .png, .jpg, .ktx2)"
         );
         assert!(e.is_bad_input());
         assert!(format_from_path(Path::new("noext")).is_err());

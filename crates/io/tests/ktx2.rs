@@ -1,0 +1,199 @@
+//! KTX2 files: what mirrorball writes reads back texel for texel, parses with the `ktx2`
+//! crate (the reader Bevy uses) with the fields the specification and `ktx validate` ask for,
+//! and hostile files are refused before anything is allocated for their texels.
+
+use glam::Vec4;
+use mirrorball_core::{EnvMap, Projection};
+use mirrorball_io::ktx2::{decode, encode, Texture};
+use mirrorball_io::GpuFormat;
+use std::path::Path;
+
+/// A cube map with a full chain of distinct texels (values from 1/64 to 1000).
+fn cube(n: u32) -> EnvMap {
+    let map = EnvMap::from_fn(Projection::Cube, n, &|_| {}, |face, i, j, w, _| {
+        let k = (face as u32 * w * w + j * w + i) as f32;
+        Vec4::new(
+            1.0 / 64.0 + k,
+            0.5 + (k * 0.37) % 3.0,
+            1000.0 / (1.0 + k),
+            0.75,
+        )
+    });
+    map.with_mips()
+}
+
+/// The texels as the format stores them (what a file must give back exactly).
+fn stored(format: GpuFormat, texels: &[Vec4]) -> Vec<Vec4> {
+    let mut b = Vec::new();
+    format.encode(texels, &mut b);
+    format.decode(&b)
+}
+
+#[test]
+fn cube_maps_round_trip_in_every_format_with_and_without_zstd() {
+    let map = cube(16);
+    for format in GpuFormat::ALL {
+        for zstd in [false, true] {
+            let mut tex = Texture::from_cube(&map, format);
+            tex.zstd = zstd;
+            tex.set_text("mirrorball.schedule", "linear");
+            let bytes = encode(&tex);
+            let back = decode(&bytes, Path::new("t.ktx2"), u64::MAX).unwrap();
+            assert_eq!(back.format, format);
+            assert_eq!(back.zstd, zstd);
+            assert_eq!(back.levels.len(), 5);
+            assert_eq!(back.text("mirrorball.schedule"), Some("linear"));
+            assert_eq!(back.text("KTXorientation"), Some("rd"));
+            for (k, faces) in back.levels.iter().enumerate() {
+                assert_eq!(faces.len(), 6);
+                for (f, img) in faces.iter().enumerate() {
+                    let want = stored(format, map.face(k, f as u8).texels());
+                    assert_eq!(&want[..], img.texels(), "{format:?} level {k} face {f}");
+                }
+            }
+            let cube = back.to_cube().unwrap();
+            assert_eq!(cube.levels().len(), 5);
+        }
+    }
+}
+
+#[test]
+fn files_parse_with_the_ktx2_crate_as_the_specification_lays_them_out() {
+    let map = cube(8);
+    for format in GpuFormat::ALL {
+        for zstd in [false, true] {
+            let mut tex = Texture::from_cube(&map, format);
+            tex.zstd = zstd;
+            let bytes = encode(&tex);
+            let r = ktx2::Reader::new(&bytes[..]).unwrap();
+            let h = r.header();
+            assert_eq!(
+                h.format.map(|f| f.value()),
+                Some(mirrorball_io::ktx2::vk_format(format))
+            );
+            assert_eq!((h.pixel_width, h.pixel_height, h.pixel_depth), (8, 8, 0));
+            assert_eq!((h.layer_count, h.face_count, h.level_count), (0, 6, 4));
+            assert_eq!(h.supercompression_scheme.is_some(), zstd);
+            let texel = format.texel_bytes();
+            let mut last_offset = u64::MAX;
+            for (k, level) in r.levels().enumerate() {
+                let n = 8usize >> k;
+                assert_eq!(level.uncompressed_byte_length as usize, 6 * n * n * texel);
+                if !zstd {
+                    assert_eq!(level.data.len(), 6 * n * n * texel);
+                }
+                let offset = level.data.as_ptr() as u64 - bytes.as_ptr() as u64;
+                // level data run from the smallest level up, aligned to the texel and 4
+                assert!(offset < last_offset, "level {k}");
+                if !zstd {
+                    assert_eq!(offset % texel.max(4) as u64, 0, "level {k}");
+                }
+                last_offset = offset;
+            }
+            // the value is NUL-terminated, as the specification asks
+            let writer = r.writer().map(|w| w.trim_end_matches('\0'));
+            assert_eq!(
+                writer,
+                Some(concat!("mirrorball ", env!("CARGO_PKG_VERSION")))
+            );
+            let keys: Vec<String> = r.key_value_data().map(|(k, _)| k.to_string()).collect();
+            let mut sorted = keys.clone();
+            sorted.sort();
+            assert_eq!(keys, sorted);
+            assert!(keys.contains(&"KTXorientation".to_string()));
+            // the descriptor: total size then its block size, RGBSDA, BT.709, linear
+            let dfd_offset = u32::from_le_bytes(bytes[48..52].try_into().unwrap()) as usize;
+            let dfd_len = u32::from_le_bytes(bytes[52..56].try_into().unwrap()) as usize;
+            assert_eq!(dfd_offset, 80 + 24 * 4);
+            let word = |k: usize| {
+                u32::from_le_bytes(
+                    bytes[dfd_offset + 4 * k..dfd_offset + 4 * k + 4]
+                        .try_into()
+                        .unwrap(),
+                )
+            };
+            assert_eq!(word(0) as usize, dfd_len);
+            assert_eq!(word(2) >> 16, dfd_len as u32 - 4);
+            assert_eq!(word(3), 0x0001_0101);
+            assert_eq!(word(5) as usize, texel);
+        }
+    }
+}
+
+#[test]
+fn the_descriptor_of_half_floats_is_the_one_ktx_software_writes() {
+    let tex = Texture::from_cube(&cube(1), GpuFormat::Rgba16f);
+    let bytes = encode(&tex);
+    let words: Vec<u32> = bytes[104..104 + 92]
+        .chunks_exact(4)
+        .map(|c| u32::from_le_bytes(c.try_into().unwrap()))
+        .collect();
+    let want = [
+        0x5C,
+        0,
+        0x0058_0002,
+        0x0001_0101,
+        0,
+        8,
+        0, //
+        0xC00F_0000,
+        0,
+        0xBF80_0000,
+        0x3F80_0000, //
+        0xC10F_0010,
+        0,
+        0xBF80_0000,
+        0x3F80_0000, //
+        0xC20F_0020,
+        0,
+        0xBF80_0000,
+        0x3F80_0000, //
+        0xCF0F_0030,
+        0,
+        0xBF80_0000,
+        0x3F80_0000,
+    ];
+    assert_eq!(words, want);
+}
+
+#[test]
+fn hostile_ktx2_files_are_refused_with_a_reason() {
+    let map = cube(8);
+    let good = encode(&Texture::from_cube(&map, GpuFormat::Rgba16f));
+    let p = Path::new("bad.ktx2");
+    // every truncation
+    for len in (0..good.len()).step_by(7) {
+        assert!(decode(&good[..len], p, u64::MAX).is_err(), "{len}");
+    }
+    let set = |at: usize, v: u32| {
+        let mut b = good.clone();
+        b[at..at + 4].copy_from_slice(&v.to_le_bytes());
+        b
+    };
+    let msg = |b: Vec<u8>| decode(&b, p, 1 << 28).unwrap_err().to_string();
+    // an absurd size: refused by the texel limit before any allocation
+    assert!(msg(set(20, 1 << 30)).contains("limit") || msg(set(20, 1 << 30)).contains("square"));
+    let huge = {
+        let mut b = set(20, 1 << 20);
+        b[24..28].copy_from_slice(&(1u32 << 20).to_le_bytes());
+        b
+    };
+    assert!(msg(huge).contains("over the limit"));
+    assert!(msg(set(12, 37)).contains("texel format 37 is not read"));
+    assert!(msg(set(16, 1)).contains("typeSize"));
+    assert!(msg(set(36, 5)).contains("faces"));
+    assert!(msg(set(40, 9)).contains("levels"));
+    assert!(msg(set(44, 1)).contains("supercompression scheme 1"));
+    // a level's offset past the end of the file
+    assert!(msg(set(80, 0xFFFF_FFF0)).contains("past the end"));
+    // a level whose length does not match its size
+    assert!(msg(set(88, 12)).contains("level 0 holds 12 bytes"));
+    // zstd data that are not a frame
+    let mut z = Texture::from_cube(&map, GpuFormat::Rgba16f);
+    z.zstd = true;
+    let mut zb = encode(&z);
+    let off = u64::from_le_bytes(zb[80..88].try_into().unwrap()) as usize;
+    zb[off] ^= 0xFF;
+    let e = decode(&zb, p, u64::MAX).unwrap_err().to_string();
+    assert!(e.contains("level 0"), "{e}");
+}

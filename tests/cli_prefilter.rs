@@ -1,0 +1,198 @@
+//! `mirrorball prefilter` through the real binary: every output written, KTX2 levels equal to
+//! the per-level files, the schedule in the metadata, and bad options refused with nothing
+//! written.
+
+mod common;
+
+use common::{bad, files_in, ok};
+use mirrorball_io::ReadOptions;
+use std::path::Path;
+
+#[test]
+fn writes_every_map_and_the_ktx2_chain_equals_the_level_files() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let base = [
+        "prefilter",
+        "-q",
+        "builtin:sky",
+        "--size",
+        "16",
+        "--format",
+        "rgba32f",
+    ];
+    ok(
+        &[
+            &base[..],
+            &[
+                "-o",
+                "spec.ktx2",
+                "--diffuse",
+                "irr/{face}.exr",
+                "--diffuse-size",
+                "8",
+            ],
+            &["--sh", "sh.json", "--lut", "lut.exr", "--lut-size", "8"],
+        ]
+        .concat(),
+        d,
+    );
+    ok(&[&base[..], &["-o", "spec/{level}/{face}.exr"]].concat(), d);
+    let tex = mirrorball_io::read_ktx2(&d.join("spec.ktx2"), u64::MAX).unwrap();
+    assert_eq!(tex.levels.len(), 5);
+    let meta = tex.text("mirrorball.prefilter").unwrap();
+    let meta: serde_json::Value = serde_json::from_str(meta).unwrap();
+    assert_eq!(meta["schedule"], "linear");
+    assert_eq!(meta["levels"][2]["alpha"], 0.25);
+    for (k, faces) in tex.levels.iter().enumerate() {
+        for (f, img) in faces.iter().enumerate() {
+            let name = mirrorball_core::cube::FACE_TOKENS[f];
+            let p = d.join(format!("spec/{k}/{name}.exr"));
+            let face = mirrorball_io::read_image(&p, u64::MAX).unwrap();
+            // both 32-bit floats: the same numbers
+            for (a, b) in face.texels().iter().zip(img.texels()) {
+                assert_eq!(a.truncate(), b.truncate(), "level {k} face {name}");
+            }
+        }
+    }
+    let opts = ReadOptions {
+        layout: None,
+        max_texels: u64::MAX,
+    };
+    let irr = mirrorball_io::read_env(&d.join("irr/{face}.exr").to_string_lossy(), &opts).unwrap();
+    assert_eq!(irr.face_size(0), (8, 8));
+    let sh: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(d.join("sh.json")).unwrap()).unwrap();
+    assert_eq!(sh["radiance"].as_array().unwrap().len(), 9);
+    assert_eq!(sh["irradiance"].as_array().unwrap().len(), 9);
+    let lut = mirrorball_io::read_image(&d.join("lut.exr"), u64::MAX).unwrap();
+    assert_eq!((lut.width(), lut.height()), (8, 8));
+    // the irradiance of the sky, up, from SH and from the cube, agree within a few percent
+    let up = irr.face(0, 2).get(4, 4);
+    let e = &sh["irradiance"];
+    let y0 = 0.282095;
+    let y1 = 0.488603;
+    let green = e[0][1].as_f64().unwrap() * y0 + e[1][1].as_f64().unwrap() * y1;
+    assert!(
+        ((up.y as f64) - green).abs() < 0.1 * green,
+        "{} {green}",
+        up.y
+    );
+}
+
+#[test]
+fn reads_its_own_ktx2_back_as_an_environment() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    ok(
+        &[
+            "convert",
+            "-q",
+            "builtin:sky",
+            "sky.ktx2",
+            "--to",
+            "cube",
+            "--size",
+            "16",
+        ],
+        d,
+    );
+    ok(
+        &[
+            "prefilter",
+            "-q",
+            "sky.ktx2",
+            "-o",
+            "spec.ktx2",
+            "--size",
+            "8",
+            "--zstd",
+        ],
+        d,
+    );
+    let out = ok(&["info", "spec.ktx2"], d);
+    let text = String::from_utf8_lossy(&out.stdout);
+    assert!(text.contains("8 x 48"), "{text}");
+}
+
+#[test]
+fn bad_options_are_refused_and_nothing_is_written() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let run = |extra: &[&str], name: &str, what: &str| {
+        let args = [&["prefilter", "-q", "builtin:sky"][..], extra].concat();
+        bad(&args, d, name, what);
+        assert!(files_in(d).is_empty(), "{extra:?} wrote {:?}", files_in(d));
+    };
+    run(&["-o", "s.ktx2", "--size", "100"], "--size", "power of two");
+    run(
+        &["-o", "s.ktx2", "--size", "16", "--levels", "9"],
+        "--levels",
+        "between 1 and 5",
+    );
+    run(&["-o", "s.exr"], "s.exr", "{level}");
+    run(&["--diffuse", "irr.exr"], "irr.exr", "{face}");
+    run(&[], "nothing to write", "");
+    run(
+        &["-o", "s.ktx2", "--format", "bc7"],
+        "bc7",
+        "unknown texel format",
+    );
+    run(
+        &["-o", "s.ktx2", "--schedule", "cubic"],
+        "cubic",
+        "unknown schedule",
+    );
+    run(
+        &["-o", "s/{level}/{face}.tga"],
+        "tga",
+        "unknown output format",
+    );
+    // one output that cannot be written: none of the others is left
+    std::fs::create_dir(d.join("lut.exr")).unwrap();
+    let args = [
+        "prefilter",
+        "-q",
+        "builtin:sky",
+        "-o",
+        "s.ktx2",
+        "--size",
+        "8",
+        "--lut",
+        "lut.exr",
+    ];
+    let out = common::run(&args, d);
+    assert!(!out.status.success());
+    assert!(!d.join("s.ktx2").exists());
+    // the input as an output
+    std::fs::remove_dir(d.join("lut.exr")).unwrap();
+    ok(
+        &[
+            "convert",
+            "-q",
+            "builtin:sky",
+            "in.exr",
+            "--to",
+            "latlong",
+            "--size",
+            "16",
+        ],
+        d,
+    );
+    bad(
+        &[
+            "prefilter",
+            "-q",
+            "in.exr",
+            "-o",
+            "s.ktx2",
+            "--lut",
+            "in.exr",
+        ],
+        d,
+        "in.exr",
+        "also an input",
+    );
+    assert!(!d.join("s.ktx2").exists());
+    let _ = Path::new("");
+}
