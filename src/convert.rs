@@ -61,7 +61,7 @@ pub struct Args {
     /// EXR compression: none, rle, zips, zip, piz or pxr24.
     #[arg(long, default_value = "zip")]
     pub compression: ExrCompression,
-    /// Texel format of a .ktx2 output: rgba16f, rgba32f, b10g11r11 or rgb9e5.
+    /// Texel format of a .ktx2, .ktx or .dds output: rgba16f, rgba32f, b10g11r11 or rgb9e5.
     #[arg(long, default_value = "rgba16f")]
     pub format: GpuFormat,
     /// Compress each level of a .ktx2 output with Zstandard.
@@ -92,9 +92,10 @@ pub fn run(a: Args, quiet: bool) -> Result<()> {
     if !builtin {
         mirrorball_io::check_output_not_input(&a.output, &[a.input.as_str()])?;
     }
-    let ktx2 = a.output.to_ascii_lowercase().ends_with(".ktx2");
+    let ktx2 = mirrorball_io::format_from_path(std::path::Path::new(&a.output))
+        .is_ok_and(|f| f.is_texture());
     if a.mips && !(ktx2 && a.to == Layout::Faces) {
-        return usage("--mips is for a .ktx2 cube map (--to cube)");
+        return usage("--mips is for a .ktx2, .ktx or .dds cube map (--to cube)");
     }
     if a.to == Layout::Faces && !a.output.contains("{face}") && !ktx2 {
         return usage(format!(

@@ -28,7 +28,7 @@ them.")]
 pub struct Args {
     /// Input file, `{face}` pattern of six files, or builtin:sky | builtin:smooth | builtin:grid.
     pub input: String,
-    /// Specular output: one .ktx2 file holding every level, or a pattern holding {level} and
+    /// Specular output: one .ktx2, .ktx or .dds file holding every level, or a pattern holding {level} and
     /// {face}, e.g. 'spec/{level}/{face}.exr' (folders are made; format from the extension:
     /// .hdr .exr .png .jpg).
     #[arg(long, short)]
@@ -45,7 +45,7 @@ pub struct Args {
     /// Roughness of each level: linear (glTF-IBL-Sampler, Bevy) or filament (cmgen).
     #[arg(long, default_value = "linear", value_parser = parse_schedule)]
     pub schedule: Schedule,
-    /// Irradiance output: a .ktx2 cube map or a {face} pattern, e.g. 'irr/{face}.exr'.
+    /// Irradiance output: a .ktx2, .ktx or .dds cube map or a {face} pattern, e.g. 'irr/{face}.exr'.
     #[arg(long)]
     pub diffuse: Option<String>,
     /// Face edge of the irradiance map.
@@ -70,7 +70,8 @@ pub struct Args {
     /// Read a map authored for the opposite handedness (negate world X).
     #[arg(long)]
     pub mirror_x: bool,
-    /// Texel format of .ktx2 outputs: rgba16f, rgba32f, b10g11r11 or rgb9e5.
+    /// Texel format of .ktx2, .ktx (Filament) and .dds outputs: rgba16f, rgba32f, b10g11r11 or
+    /// rgb9e5 (not in .ktx: Filament does not load it).
     #[arg(long, default_value = "rgba16f")]
     pub format: GpuFormat,
     /// Compress each level of .ktx2 outputs with Zstandard.
@@ -110,9 +111,9 @@ fn parse_lut_kind(s: &str) -> Result<LutKind, String> {
     }
 }
 
-/// Whether `path` names a KTX2 file.
-fn is_ktx2(path: &str) -> bool {
-    path.to_ascii_lowercase().ends_with(".ktx2")
+/// Whether `path` names a texture container (KTX2, KTX1, DDS), one file for every level.
+fn is_texture(path: &str) -> bool {
+    mirrorball_io::format_from_path(std::path::Path::new(path)).is_ok_and(|f| f.is_texture())
 }
 
 /// The files of a `{level}` and `{face}` pattern: `[level][face]`.
@@ -149,7 +150,7 @@ fn check(a: &Args) -> Result<u32> {
         ));
     }
     let mut outputs: Vec<PathBuf> = Vec::new();
-    if let Some(o) = a.output.as_deref().filter(|o| is_ktx2(o)) {
+    if let Some(o) = a.output.as_deref().filter(|o| is_texture(o)) {
         outputs.push(PathBuf::from(o));
     } else if let Some(o) = &a.output {
         if !o.contains("{level}") || !o.contains("{face}") {
@@ -159,7 +160,7 @@ fn check(a: &Args) -> Result<u32> {
         }
         outputs.extend(level_paths(o, levels).into_iter().flatten());
     }
-    if let Some(d) = a.diffuse.as_deref().filter(|d| is_ktx2(d)) {
+    if let Some(d) = a.diffuse.as_deref().filter(|d| is_texture(d)) {
         outputs.push(PathBuf::from(d));
     } else if let Some(d) = &a.diffuse {
         let faces = mirrorball_io::expand_faces(d).ok_or_else(|| {
@@ -239,14 +240,14 @@ pub fn run(a: Args, quiet: bool) -> Result<()> {
         if !quiet {
             print_schedule(a.schedule, &out.alphas, a.size);
         }
-        if is_ktx2(pattern) {
+        if is_texture(pattern) {
             let mut tex = Texture::from_cube(&out.map, a.format);
             tex.zstd = a.zstd;
             tex.set_text(
                 "mirrorball.prefilter",
                 &schedule_json(a.schedule, &out.alphas, a.size),
             );
-            set.ktx2(&tex, &PathBuf::from(pattern))?;
+            set.texture(&tex, &PathBuf::from(pattern))?;
         } else {
             for (k, paths) in level_paths(pattern, levels).iter().enumerate() {
                 for (f, p) in paths.iter().enumerate() {
@@ -259,11 +260,11 @@ pub fn run(a: Args, quiet: bool) -> Result<()> {
         let bar = Progress::new(6 * a.diffuse_size as u64, "irradiance", quiet);
         let irr = ibl::irradiance(env, a.diffuse_size, &|n| bar.inc(n))?;
         bar.finish();
-        if is_ktx2(pattern) {
+        if is_texture(pattern) {
             let mut tex = Texture::from_cube(&irr, a.format);
             tex.zstd = a.zstd;
             tex.set_text("mirrorball.irradiance", IRRADIANCE_NOTE);
-            set.ktx2(&tex, &PathBuf::from(pattern))?;
+            set.texture(&tex, &PathBuf::from(pattern))?;
         } else {
             let paths = mirrorball_io::expand_faces(pattern)
                 .unwrap_or_else(|| unreachable!("checked {{face}}"));

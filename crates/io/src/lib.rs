@@ -41,10 +41,12 @@
 #![forbid(unsafe_code)]
 #![deny(missing_docs)]
 
+pub mod dds;
 mod error;
 mod exr_bounds;
 mod gpu_format;
 mod hdr;
+pub mod ktx1;
 pub mod ktx2;
 mod layout;
 mod ldr;

@@ -2,7 +2,7 @@
 //! place, or none (a failure removes the new files and leaves the old ones).
 
 use crate::ktx2;
-use crate::write::{check_representable, commit_all, largest, stage_image, Format, Staged};
+use crate::write::{check_representable, commit_all, largest, stage_image, texture_bytes, Staged};
 use crate::{IoError, WriteOptions};
 use mirrorball_core::Image;
 use std::io::Write;
@@ -54,19 +54,26 @@ impl OutputSet {
         Ok(())
     }
 
-    /// Stages the KTX2 file of `tex` (every level refused when a value is not finite or over
-    /// what its texel format holds).
-    pub fn ktx2(&mut self, tex: &ktx2::Texture, path: &Path) -> Result<(), IoError> {
+    /// Stages `tex` in the texture container `path`'s extension names (.ktx2, .ktx, .dds);
+    /// refused when a value is not finite or over what its texel format holds.
+    pub fn texture(&mut self, tex: &ktx2::Texture, path: &Path) -> Result<(), IoError> {
+        let format = crate::format_from_path(path)?;
+        if !format.is_texture() {
+            return Err(IoError::usage(
+                path,
+                "a texture with every level is written to .ktx2, .ktx or .dds",
+            ));
+        }
         let opts = WriteOptions {
             gpu_format: tex.format,
             ..WriteOptions::default()
         };
         for faces in &tex.levels {
             for img in faces {
-                check_representable(img, 1.0, largest(Format::Ktx2, &opts), path)?;
+                check_representable(img, 1.0, largest(format, &opts), path)?;
             }
         }
-        self.bytes(&ktx2::encode(tex), path)
+        self.bytes(&texture_bytes(tex, format, path)?, path)
     }
 
     /// The paths staged so far, in order.

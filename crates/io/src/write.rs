@@ -82,6 +82,40 @@ pub enum Format {
     Jpeg,
     /// KTX 2.0 (`.ktx2`): a 2D texture, or with every level a cube map.
     Ktx2,
+    /// KTX 1.1 as Filament reads it (`.ktx`).
+    Ktx1,
+    /// DDS with the DX10 header (`.dds`).
+    Dds,
+}
+
+impl Format {
+    /// Whether the format is a GPU texture container (KTX2, KTX1, DDS): one file for a whole
+    /// cube map and its levels.
+    pub fn is_texture(self) -> bool {
+        matches!(self, Format::Ktx2 | Format::Ktx1 | Format::Dds)
+    }
+}
+
+/// The bytes of `tex` in the texture container `format`.
+pub(crate) fn texture_bytes(
+    tex: &ktx2::Texture,
+    format: Format,
+    path: &Path,
+) -> Result<Vec<u8>, IoError> {
+    match format {
+        Format::Ktx1 => crate::ktx1::encode(tex).ok_or_else(|| {
+            IoError::usage(
+                path,
+                format!(
+                    "KTX1 (Filament) has no {} encoding Filament loads; use rgba16f, rgba32f or \
+                     b10g11r11, or a .ktx2 file",
+                    tex.format.name()
+                ),
+            )
+        }),
+        Format::Dds => crate::dds::encode(tex).map_err(|e| IoError::usage(path, e)),
+        _ => Ok(ktx2::encode(tex)),
+    }
 }
 
 /// The output format named by a path's extension (case ignored).
@@ -96,15 +130,17 @@ pub fn format_from_path(path: &Path) -> Result<Format, IoError> {
         Some("png") => Ok(Format::Png),
         Some("jpg" | "jpeg") => Ok(Format::Jpeg),
         Some("ktx2") => Ok(Format::Ktx2),
+        Some("ktx") => Ok(Format::Ktx1),
+        Some("dds") => Ok(Format::Dds),
         Some(other) => Err(IoError::UnknownFormat {
             path: path.to_path_buf(),
             message: format!(
-                "unknown output format \".{other}\" (mirrorball writes .hdr, .exr, .png, .jpg, .ktx2)"
+                "unknown output format \".{other}\" (mirrorball writes .hdr, .exr, .png, .jpg, .ktx2, .ktx, .dds)"
             ),
         }),
         None => Err(IoError::UnknownFormat {
             path: path.to_path_buf(),
-            message: "no extension to tell the output format by (use .hdr, .exr, .png, .jpg or .ktx2)"
+            message: "no extension to tell the output format by (use .hdr, .exr, .png, .jpg, .ktx2, .ktx or .dds)"
                 .to_string(),
         }),
     }
@@ -286,7 +322,9 @@ fn encode(
     out: &mut BufWriter<File>,
 ) -> Result<(), IoError> {
     let factor = exposure_factor(opts.exposure);
-    if matches!(format, Format::Hdr | Format::Exr | Format::Ktx2) && !opts.allow_non_finite {
+    if (matches!(format, Format::Hdr | Format::Exr) || format.is_texture())
+        && !opts.allow_non_finite
+    {
         check_representable(img, factor, largest(format, opts), path)?;
     }
     match format {
@@ -300,14 +338,14 @@ fn encode(
             &mut *out,
         ),
         Format::Png => ldr::write_png(img, factor, opts.tonemap, opts.png_16bit, path, &mut *out),
-        Format::Ktx2 => {
+        Format::Ktx2 | Format::Ktx1 | Format::Dds => {
             let tex = ktx2::Texture {
                 format: opts.gpu_format,
                 levels: vec![vec![img.scaled(factor)]],
                 metadata: Vec::new(),
                 zstd: opts.zstd,
             };
-            out.write_all(&ktx2::encode(&tex))
+            out.write_all(&texture_bytes(&tex, format, path)?)
                 .map_err(|e| IoError::write(path, e))
         }
         Format::Jpeg => ldr::write_jpeg(
@@ -330,7 +368,7 @@ const HALF_MAX: f32 = 65504.0;
 pub(crate) fn largest(format: Format, opts: &WriteOptions) -> (f32, &'static str, bool) {
     match format {
         Format::Exr if opts.exr_half => (HALF_MAX, "16-bit float (65504)", true),
-        Format::Ktx2 => {
+        Format::Ktx2 | Format::Ktx1 | Format::Dds => {
             let f = opts.gpu_format;
             let name = match f {
                 GpuFormat::Rgba16f => "16-bit float (65504)",
@@ -411,7 +449,8 @@ pub fn write_env(
             },
         });
     }
-    if layout == Layout::Faces && format_from_path(p).is_ok_and(|f| f == Format::Ktx2) {
+    let container = format_from_path(p).ok().filter(|f| f.is_texture());
+    if let (Layout::Faces, Some(container)) = (layout, container) {
         // one file holding every face and level
         let tex = ktx2::Texture {
             zstd: opts.zstd,
@@ -420,7 +459,7 @@ pub fn write_env(
         let factor = exposure_factor(opts.exposure);
         if !opts.allow_non_finite {
             for level in map.levels() {
-                check_representable(level, factor, largest(Format::Ktx2, opts), p)?;
+                check_representable(level, factor, largest(container, opts), p)?;
             }
         }
         let tex = ktx2::Texture {
@@ -431,7 +470,7 @@ pub fn write_env(
                 .collect(),
             ..tex
         };
-        let bytes = ktx2::encode(&tex);
+        let bytes = texture_bytes(&tex, container, p)?;
         Staged::new(p, |out| {
             out.write_all(&bytes).map_err(|e| IoError::write(p, e))
         })?
@@ -563,7 +602,7 @@ mod tests {
         let e = format_from_path(Path::new("a.tga")).unwrap_err();
         assert_eq!(
             e.to_string(),
-            "a.tga: unknown output format \".tga\" (mirrorball writes .hdr, .exr, .png, .jpg, .ktx2)"
+            "a.tga: unknown output format \".tga\" (mirrorball writes .hdr, .exr, .png, .jpg, .ktx2, .ktx, .dds)"
         );
         assert!(e.is_bad_input());
         assert!(format_from_path(Path::new("noext")).is_err());

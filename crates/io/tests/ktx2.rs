@@ -197,3 +197,63 @@ fn hostile_ktx2_files_are_refused_with_a_reason() {
     let e = decode(&zb, p, u64::MAX).unwrap_err().to_string();
     assert!(e.contains("level 0"), "{e}");
 }
+
+#[test]
+fn dds_files_parse_with_ddsfile_as_cube_maps_with_every_level() {
+    let map = cube(8);
+    for format in GpuFormat::ALL {
+        let tex = Texture::from_cube(&map, format);
+        let bytes = mirrorball_io::dds::encode(&tex).unwrap();
+        let dds = ddsfile::Dds::read(&bytes[..]).unwrap();
+        assert_eq!(
+            dds.get_dxgi_format(),
+            Some(mirrorball_io::dds::dxgi_format(format))
+        );
+        assert_eq!((dds.get_width(), dds.get_height()), (8, 8));
+        assert_eq!(dds.get_num_mipmap_levels(), 4);
+        assert_eq!(dds.get_num_array_layers(), 6);
+        assert!(dds
+            .header10
+            .as_ref()
+            .unwrap()
+            .misc_flag
+            .contains(ddsfile::MiscFlag::TEXTURECUBE));
+        // face 3 (-Y), level 1 starts after its 8x8 level 0
+        let face = dds.get_data(3).unwrap();
+        let texel = format.texel_bytes();
+        let level1 = &face[64 * texel..(64 + 16) * texel];
+        let want = stored(format, map.face(1, 3).texels());
+        assert_eq!(format.decode(level1), want, "{format:?}");
+    }
+}
+
+#[test]
+fn ktx1_files_have_the_header_filament_reads() {
+    let map = cube(4);
+    let mut tex = Texture::from_cube(&map, GpuFormat::B10g11r11);
+    tex.metadata.push(("sh".into(), b"1 2 3\n".to_vec()));
+    let b = mirrorball_io::ktx1::encode(&tex).unwrap();
+    let word = |k: usize| u32::from_le_bytes(b[12 + 4 * k..16 + 4 * k].try_into().unwrap());
+    assert_eq!(&b[..12], &mirrorball_io::ktx1::MAGIC);
+    // endianness, glType 0x8C3A as cmgen writes it, typeSize 1, RGB, internal and base 0x8C3A
+    assert_eq!(
+        (0..6).map(word).collect::<Vec<_>>(),
+        [0x0403_0201, 0x8C3A, 1, 0x1907, 0x8C3A, 0x8C3A]
+    );
+    assert_eq!(
+        (word(6), word(7), word(8), word(9), word(10), word(11)),
+        (4, 4, 0, 0, 6, 3)
+    );
+    let kvd = word(12) as usize;
+    assert_eq!(kvd % 4, 0);
+    assert_eq!(&b[68..70], b"sh");
+    // level 0: imageSize is one face's bytes, then six faces
+    let at = 64 + kvd;
+    assert_eq!(
+        u32::from_le_bytes(b[at..at + 4].try_into().unwrap()),
+        4 * 4 * 4
+    );
+    let total = 64 + kvd + (4 + 6 * 64) + (4 + 6 * 16) + (4 + 6 * 4);
+    assert_eq!(b.len(), total);
+    assert!(mirrorball_io::ktx1::encode(&Texture::from_cube(&map, GpuFormat::Rgb9e5)).is_none());
+}
