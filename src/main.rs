@@ -14,6 +14,7 @@ mod demo;
 mod figure;
 mod info;
 mod prefilter;
+mod preset;
 mod probe;
 mod progress;
 mod render;

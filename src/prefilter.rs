@@ -18,6 +18,7 @@ Examples:
   mirrorball prefilter studio.hdr -o 'spec/{level}/{face}.hdr' --levels 5 --schedule filament
   mirrorball prefilter studio.hdr --diffuse 'irr/{face}.exr' --sh sh.json
   mirrorball prefilter builtin:sky --lut dfg.exr --lut-size 128 --lut-kind multiscatter
+  mirrorball prefilter studio.hdr --preset bevy -o assets/studio
 
 Specular level k holds the GGX lobe (n = v = r) of perceptual roughness k / (levels - 1)
 (linear) or 1 - sqrt(1 - k / (levels - 1)) (filament), alpha = roughness^2, each texel
@@ -28,6 +29,11 @@ them.")]
 pub struct Args {
     /// Input file, `{face}` pattern of six files, or builtin:sky | builtin:smooth | builtin:grid.
     pub input: String,
+    /// Write what an engine loads into the folder -o DIR: bevy (specular.ktx2, diffuse.ktx2,
+    /// z flipped), gltf (specular.ktx2, lambertian.ktx2, lut_ggx.png) or filament
+    /// (DIR_ibl.ktx with its sh key, DIR_skybox.ktx, sh.txt: cmgen --deploy's set).
+    #[arg(long, value_parser = crate::preset::parse)]
+    pub preset: Option<crate::preset::Preset>,
     /// Specular output: one .ktx2, .ktx or .dds file holding every level, or a pattern holding {level} and
     /// {face}, e.g. 'spec/{level}/{face}.exr' (folders are made; format from the extension:
     /// .hdr .exr .png .jpg).
@@ -183,30 +189,52 @@ fn check(a: &Args) -> Result<u32> {
     Ok(levels)
 }
 
-/// The environment to filter: a file (reoriented when asked) or a built-in rendered as a
-/// 2048 x 1024 lat-long map.
+/// The environment to filter: a file, or a built-in rendered as a 2048 x 1024 lat-long map.
 fn source(a: &Args, quiet: bool) -> Result<EnvMap> {
-    let orientation = common::orientation(a.rotate, a.mirror_x);
     let loaded = common::load_env(&a.input, a.from, a.max_texels, a.replace_non_finite, quiet)?;
     Ok(match loaded {
-        EnvSource::Builtin(p) => p.render(Projection::LatLong, 1024, 2, &orientation),
-        EnvSource::Map(map) if orientation == Orientation::default() => map,
-        EnvSource::Map(mut map) => {
-            map.build_mips();
-            let size = map.size();
-            let p = map.projection();
-            let opts = mirrorball_core::ResampleOptions {
-                orientation,
-                ..Default::default()
-            };
-            mirrorball_core::resample(&map, p, size, &opts, &|_| {})
-        }
+        EnvSource::Builtin(p) => p.render(Projection::LatLong, 1024, 2, &Orientation::default()),
+        EnvSource::Map(map) => map,
     })
 }
 
+/// Filament's skybox: the source as a cube map of about its resolution (at most 1024 a face),
+/// turned like the specular levels.
+fn skybox(env: &EnvMap, orientation: Orientation, quiet: bool) -> Texture {
+    let source = EnvSource::Map(env.clone());
+    let size = common::default_size(&source, Projection::Cube, 1 << 22).min(1024);
+    let mut map = env.clone();
+    map.build_mips_to(mirrorball_core::mip_levels_needed(
+        &map,
+        Projection::Cube,
+        size,
+        mirrorball_core::Filter::Bilinear,
+    ));
+    let opts = mirrorball_core::ResampleOptions {
+        orientation,
+        ..Default::default()
+    };
+    let bar = Progress::new(6 * size as u64, "skybox", quiet);
+    let cube = mirrorball_core::resample(&map, Projection::Cube, size, &opts, &|n| bar.inc(n));
+    bar.finish();
+    Texture::from_cube(&cube, GpuFormat::B10g11r11)
+}
+
 /// Runs the prefiltering.
-pub fn run(a: Args, quiet: bool) -> Result<()> {
+pub fn run(mut a: Args, quiet: bool) -> Result<()> {
+    let extras = match a.preset {
+        Some(p) => crate::preset::apply(p, &mut a)?,
+        None => crate::preset::Extras::default(),
+    };
     let levels = check(&a)?;
+    for p in extras.skybox.iter().chain(&extras.filament_sh) {
+        if !common::is_builtin(&a.input) {
+            mirrorball_io::check_output_not_input(&p.to_string_lossy(), &[a.input.as_str()])?;
+        }
+    }
+    let orientation = extras
+        .orientation
+        .followed_by(&common::orientation(a.rotate, a.mirror_x));
     let need_source = a.output.is_some() || a.diffuse.is_some() || a.sh.is_some();
     let env = if need_source {
         Some(source(&a, quiet)?)
@@ -227,6 +255,7 @@ pub fn run(a: Args, quiet: bool) -> Result<()> {
             size: a.size,
             levels,
             schedule: a.schedule,
+            orientation,
         };
         let bar = Progress::new(ibl::prefilter_rows(a.size, levels), "specular", quiet);
         let out = ibl::prefilter(env, &opts, &|n| bar.inc(n))?;
@@ -247,6 +276,11 @@ pub fn run(a: Args, quiet: bool) -> Result<()> {
                 "mirrorball.prefilter",
                 &schedule_json(a.schedule, &out.alphas, a.size),
             );
+            if let Some(txt) = &extras.filament_sh {
+                let (key, file) = crate::preset::filament_sh(&ibl::sh(env, &orientation));
+                tex.metadata.push(("sh".into(), key.into_bytes()));
+                set.bytes(file.as_bytes(), txt)?;
+            }
             set.texture(&tex, &PathBuf::from(pattern))?;
         } else {
             for (k, paths) in level_paths(pattern, levels).iter().enumerate() {
@@ -258,7 +292,7 @@ pub fn run(a: Args, quiet: bool) -> Result<()> {
     }
     if let (Some(pattern), Some(env)) = (&a.diffuse, &env) {
         let bar = Progress::new(6 * a.diffuse_size as u64, "irradiance", quiet);
-        let irr = ibl::irradiance(env, a.diffuse_size, &|n| bar.inc(n))?;
+        let irr = ibl::irradiance(env, a.diffuse_size, &orientation, &|n| bar.inc(n))?;
         bar.finish();
         if is_texture(pattern) {
             let mut tex = Texture::from_cube(&irr, a.format);
@@ -274,8 +308,11 @@ pub fn run(a: Args, quiet: bool) -> Result<()> {
         }
     }
     if let (Some(path), Some(env)) = (&a.sh, &env) {
-        let text = sh_json(&ibl::sh(env), &a.input);
+        let text = sh_json(&ibl::sh(env, &orientation), &a.input);
         set.bytes(text.as_bytes(), path)?;
+    }
+    if let (Some(path), Some(env)) = (&extras.skybox, &env) {
+        set.texture(&skybox(env, orientation, quiet), path)?;
     }
     if let Some(path) = &a.lut {
         let lut = ibl::dfg_lut(a.lut_size, a.lut_kind);

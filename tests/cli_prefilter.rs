@@ -196,3 +196,56 @@ fn bad_options_are_refused_and_nothing_is_written() {
     assert!(!d.join("s.ktx2").exists());
     let _ = Path::new("");
 }
+
+#[test]
+fn presets_write_each_engines_files_with_its_orientation() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let base = ["prefilter", "-q", "builtin:sky", "--size", "16", "--diffuse-size", "8"];
+    ok(&[&base[..], &["--preset", "bevy", "-o", "bevy"]].concat(), d);
+    ok(&[&base[..], &["--preset", "gltf", "-o", "gltf", "--lut-size", "16"]].concat(), d);
+    ok(&[&base[..], &["--preset", "filament", "-o", "fil"]].concat(), d);
+    ok(&[&base[..], &["-o", "plain.ktx2", "--diffuse", "plain_irr.ktx2"]].concat(), d);
+    let names = |sub: &str| -> Vec<String> {
+        files_in(&d.join(sub))
+            .iter()
+            .map(|p| p.file_name().unwrap().to_string_lossy().into_owned())
+            .collect()
+    };
+    assert_eq!(names("bevy"), ["diffuse.ktx2", "specular.ktx2"]);
+    assert_eq!(names("gltf"), ["lambertian.ktx2", "lut_ggx.png", "specular.ktx2"]);
+    assert_eq!(names("fil"), ["fil_ibl.ktx", "fil_skybox.ktx", "sh.txt"]);
+    let read = |p: &str| mirrorball_io::read_ktx2(&d.join(p), u64::MAX).unwrap();
+    let (plain, bevy) = (read("plain.ktx2"), read("bevy/specular.ktx2"));
+    // Bevy samples at (x, y, -z): its +Z face holds mirrorball's -Z face, mirrored left-right
+    for k in 1..3 {
+        let (a, b) = (&bevy.levels[k][4], &plain.levels[k][5]);
+        let n = a.width();
+        for j in 0..n {
+            for i in 0..n {
+                let d = (a.get(i, j) - b.get(n - 1 - i, j)).abs().max_element();
+                assert!(d < 2e-3 * b.get(n - 1 - i, j).max_element().max(1.0), "level {k}");
+            }
+        }
+    }
+    assert_eq!(read("gltf/specular.ktx2").levels, plain.levels);
+    // Filament's ibl: 16 down to... a 16 face chain of cmgen's length, with the sh key
+    let ibl = std::fs::read(d.join("fil/fil_ibl.ktx")).unwrap();
+    assert_eq!(&ibl[..12], &mirrorball_io::ktx1::MAGIC);
+    let levels = u32::from_le_bytes(ibl[56..60].try_into().unwrap());
+    assert_eq!(levels, 1);
+    let text = String::from_utf8_lossy(&ibl);
+    assert!(text.contains("sh\0"));
+    let sh = std::fs::read_to_string(d.join("fil/sh.txt")).unwrap();
+    assert_eq!(sh.lines().count(), 9);
+    assert!(sh.lines().next().unwrap().ends_with("// L00, irradiance, pre-scaled base"));
+    bad(&[&base[..], &["--preset", "three", "-o", "t"]].concat(), d, "three", "PMREM");
+    bad(&[&base[..], &["--preset", "bevy"]].concat(), d, "-o DIR", "folder");
+    bad(
+        &[&base[..], &["--preset", "bevy", "-o", "b2", "--sh", "x.json"]].concat(),
+        d,
+        "--preset",
+        "leave out",
+    );
+    assert!(!d.join("t").exists() && !d.join("b2").exists());
+}

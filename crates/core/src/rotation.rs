@@ -53,6 +53,31 @@ impl Orientation {
         !self.mirror_x && self.rotation == DMat3::IDENTITY
     }
 
+    /// The world direction of source direction `s`: the inverse of [`Orientation::source_dir`].
+    #[inline]
+    pub fn world_dir(&self, s: DVec3) -> DVec3 {
+        let mut m = s;
+        if self.mirror_x {
+            m.x = -m.x;
+        }
+        self.rotation * m
+    }
+
+    /// The orientation that looks up `next`'s source direction of this one's:
+    /// `self.followed_by(next).source_dir(d) == next.source_dir(self.source_dir(d))`.
+    pub fn followed_by(&self, next: &Orientation) -> Orientation {
+        // with F the mirror of X: F_n R_n^T F_s R_s^T = (F_n F_s) (F_s R_n F_s)^T R_s^T
+        let f = if self.mirror_x {
+            DMat3::from_diagonal(DVec3::new(-1.0, 1.0, 1.0))
+        } else {
+            DMat3::IDENTITY
+        };
+        Orientation {
+            rotation: self.rotation * (f * next.rotation * f),
+            mirror_x: self.mirror_x != next.mirror_x,
+        }
+    }
+
     /// The direction to look up in the source for world direction `d`.
     #[inline]
     pub fn source_dir(&self, d: DVec3) -> DVec3 {
@@ -67,6 +92,19 @@ impl Orientation {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn orientations_compose_in_order() {
+        let a = Orientation::from_yaw_pitch_roll(30.0, 10.0, -5.0).with_mirror_x(true);
+        let b = Orientation::from_yaw_pitch_roll(-70.0, 45.0, 20.0);
+        for (x, y) in [(a, b), (b, a), (a, a), (b, b)] {
+            let d = DVec3::new(0.3, -0.5, 0.8).normalize();
+            let want = y.source_dir(x.source_dir(d));
+            let got = x.followed_by(&y).source_dir(d);
+            assert!((want - got).length() < 1e-12, "{want} {got}");
+            assert!((x.world_dir(x.source_dir(d)) - d).length() < 1e-12);
+        }
+    }
 
     #[test]
     fn yaw_moves_front_to_the_left() {

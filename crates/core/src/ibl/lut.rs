@@ -22,7 +22,7 @@ pub enum LutKind {
 }
 
 /// The Gauss-Legendre points per axis of each texel's integral over the half vectors.
-const POINTS: usize = 64;
+const POINTS: usize = 32;
 
 /// The height-correlated Smith visibility `G / (4 (n . l) (n . v))`.
 pub fn visibility(nv: f64, nl: f64, a2: f64) -> f64 {

@@ -23,7 +23,8 @@ pub use sh::{sh, Sh9, SH_BASIS};
 
 use crate::memory;
 use crate::{
-    check_map_size, resample, EnvMap, Image, Projection, ResampleOptions, SizeError, TexCoord,
+    check_map_size, resample, EnvMap, Image, Orientation, Projection, ResampleOptions, SizeError,
+    TexCoord,
 };
 use glam::{Vec3, Vec4};
 use std::f64::consts::PI;
@@ -85,6 +86,9 @@ pub struct PrefilterOptions {
     pub levels: u32,
     /// The roughness of each level (default linear).
     pub schedule: Schedule,
+    /// How the environment is turned or mirrored in the output (default not at all): each
+    /// texel integrates about the source direction of its own, so no resampling is added.
+    pub orientation: Orientation,
 }
 
 impl Default for PrefilterOptions {
@@ -93,6 +97,7 @@ impl Default for PrefilterOptions {
             size: 256,
             levels: 9,
             schedule: Schedule::Linear,
+            orientation: Orientation::default(),
         }
     }
 }
@@ -241,6 +246,7 @@ pub fn prefilter(
         size,
         levels,
         schedule,
+        orientation,
     } = *opts;
     check_map_size("the prefiltered map", Projection::Cube, size, u64::MAX)?;
     let levels = levels.clamp(1, full_chain(size));
@@ -264,6 +270,7 @@ pub fn prefilter(
         let kernel = Ggx::new(alpha);
         let n = (size >> level).max(1);
         images.push(cube_level(n, progress, |r| {
+            let r = orientation.source_dir(r.as_dvec3()).as_vec3();
             let (sum, weight) = tree.integrate(r, &kernel);
             let v = if weight > 0.0 {
                 sum / weight
@@ -289,17 +296,19 @@ pub fn prefilter_rows(size: u32, levels: u32) -> u64 {
     (0..levels).map(|k| 6 * (size >> k).max(1) as u64).sum()
 }
 
-/// The irradiance cube map of `source` at face edge `size`: `(1 / pi) * integral of L(l)
-/// max(0, n . l) dl` for the direction `n` of each texel.
+/// The irradiance cube map of `source` at face edge `size`, turned by `orientation`:
+/// `(1 / pi) * integral of L(l) max(0, n . l) dl` for the direction `n` of each texel.
 pub fn irradiance(
     source: &EnvMap,
     size: u32,
+    orientation: &Orientation,
     progress: &(dyn Fn(u64) + Sync),
 ) -> Result<EnvMap, SizeError> {
     check_map_size("the irradiance map", Projection::Cube, size, u64::MAX)?;
     reserve_tree(source, IRRADIANCE_TREE_NODES)?;
     let tree = Tree::new(source, IRRADIANCE_TREE_NODES);
     let image = cube_level(size, progress, |n| {
+        let n = orientation.source_dir(n.as_dvec3()).as_vec3();
         let (sum, _) = tree.integrate(n, &Cosine);
         sum.as_vec3().extend(1.0)
     });

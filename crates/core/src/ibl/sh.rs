@@ -8,7 +8,7 @@
 //! `sum L_lm A_l / pi Y_lm(n)` is the radiance a white Lambertian surface facing `n` sends back,
 //! the quantity [`super::irradiance`] stores.
 
-use crate::{EnvMap, Projection, TexCoord};
+use crate::{EnvMap, Orientation, Projection, TexCoord};
 use glam::DVec3;
 use rayon::prelude::*;
 
@@ -87,9 +87,10 @@ impl Sh9 {
     }
 }
 
-/// The exact projection of `map`'s base level on the nine basis functions (double precision,
-/// summed row by row in a fixed order, so the same for any number of threads).
-pub fn sh(map: &EnvMap) -> Sh9 {
+/// The exact projection of `map`'s base level, turned by `orientation`, on the nine basis
+/// functions (double precision, summed row by row in a fixed order, so the same for any number
+/// of threads).
+pub fn sh(map: &EnvMap, orientation: &Orientation) -> Sh9 {
     let p = map.projection();
     let faces = if p == Projection::Cube { 6 } else { 1 };
     let (w, h) = map.face_size(0);
@@ -108,7 +109,7 @@ pub fn sh(map: &EnvMap) -> Sh9 {
                 }
                 let t = map.texel(0, face, i, j);
                 let l = DVec3::new(t.x as f64, t.y as f64, t.z as f64) * omega;
-                for (a, y) in acc.iter_mut().zip(basis(d)) {
+                for (a, y) in acc.iter_mut().zip(basis(orientation.world_dir(d))) {
                     *a += l * y;
                 }
             }

@@ -201,6 +201,7 @@ fn every_level_keeps_the_energy_and_a_constant_map_stays_constant() {
         size: 32,
         levels: 6,
         schedule: Schedule::Linear,
+        ..Default::default()
     };
     let out = prefilter(&map, &opts, &|_| {}).unwrap();
     assert_eq!(out.map.levels().len(), 6);
@@ -293,6 +294,7 @@ fn no_level_has_a_seam_across_a_cube_edge() {
         size: 32,
         levels: 6,
         schedule: Schedule::Linear,
+        ..Default::default()
     };
     let out = prefilter(&map, &opts, &|_| {}).unwrap();
     for level in 1..5 {
@@ -321,6 +323,7 @@ fn a_sun_lands_where_it_is() {
         size: 128,
         levels: 5,
         schedule: Schedule::Filament,
+        ..Default::default()
     };
     let out = prefilter(&map, &opts, &|_| {}).unwrap();
     for level in 1..4 {
@@ -360,7 +363,7 @@ fn irradiance_matches_the_exact_cosine_integral() {
         Vec4::new(v as f32, (0.8 * sky) as f32, 0.5, 1.0)
     });
     let src = texels(&map);
-    let irr = irradiance(&map, 16, &|_| {}).unwrap();
+    let irr = irradiance(&map, 16, &crate::Orientation::default(), &|_| {}).unwrap();
     let mut worst = 0.0f64;
     for face in 0..6u8 {
         for j in 0..16 {
@@ -401,7 +404,7 @@ fn sh9_is_the_exact_projection_and_its_irradiance_the_cosine_integral() {
         v.as_vec3().extend(1.0)
     };
     let map = point_map(Projection::Cube, 64, band);
-    let got = sh(&map);
+    let got = sh(&map, &crate::Orientation::default());
     for (k, w) in want.iter().enumerate() {
         for c in 0..3 {
             let e = (got.radiance[k][c] - w[c]).abs() / w.abs().max_element();
@@ -507,5 +510,36 @@ fn the_dfg_table_matches_a_quadrature_at_texel_centres() {
         let t = fine.get(i, 0);
         assert!((t.x as f64 - (1.0 - fc)).abs() < 2e-3, "{i}: {}", t.x);
         assert!((t.y as f64 - fc).abs() < 2e-3, "{i}: {}", t.y);
+    }
+}
+
+#[test]
+fn a_turned_environment_is_integrated_about_its_source_directions() {
+    let map = sky();
+    let turn = crate::Orientation::from_yaw_pitch_roll(180.0, 0.0, 0.0).with_mirror_x(true);
+    let opts = PrefilterOptions {
+        size: 8,
+        levels: 3,
+        ..Default::default()
+    };
+    let plain = prefilter(&map, &opts, &|_| {}).unwrap();
+    let turned = prefilter(&map, &PrefilterOptions { orientation: turn, ..opts }, &|_| {}).unwrap();
+    // yaw 180 then mirror x flips z: +Z of the turned map is -Z of the plain one, mirrored
+    // left to right within the face
+    for level in 1..3 {
+        let n = 8u32 >> level;
+        for j in 0..n {
+            for i in 0..n {
+                let a = turned.map.texel(level, 4, i, j);
+                let b = plain.map.texel(level, 5, n - 1 - i, j);
+                assert!((a - b).abs().max_element() < 1e-4, "level {level} ({i}, {j}): {a} {b}");
+            }
+        }
+    }
+    let s = sh(&map, &turn);
+    let p = sh(&map, &crate::Orientation::default());
+    // z flips: the coefficients odd in z change sign
+    for (k, sign) in [(0, 1.0), (1, 1.0), (2, -1.0), (3, 1.0), (5, -1.0), (7, -1.0), (8, 1.0)] {
+        assert!((s.radiance[k] - p.radiance[k] * sign).abs().max_element() < 1e-9, "{k}");
     }
 }
