@@ -34,10 +34,12 @@ pub fn parse(s: &str) -> Result<Preset, String> {
         "bevy" => Ok(Preset::Bevy),
         "gltf" => Ok(Preset::Gltf),
         "filament" => Ok(Preset::Filament),
-        "three" => Err("there is no three preset: three.js's KTX2Loader reads a six-face float \
+        "three" => Err(
+            "there is no three preset: three.js's KTX2Loader reads a six-face float \
              KTX2 as a 2D texture and its renderer filters every cube map again (PMREM); give \
              it an HDR or EXR lat-long map (mirrorball convert) instead"
-            .into()),
+                .into(),
+        ),
         _ => Err(format!(
             "unknown preset '{s}' (expected bevy, gltf or filament)"
         )),
@@ -70,7 +72,11 @@ pub fn apply(preset: Preset, a: &mut Args) -> Result<Extras> {
     match preset {
         Preset::Bevy | Preset::Gltf => {
             a.output = Some(file("specular.ktx2"));
-            let diffuse = if preset == Preset::Bevy { "diffuse.ktx2" } else { "lambertian.ktx2" };
+            let diffuse = if preset == Preset::Bevy {
+                "diffuse.ktx2"
+            } else {
+                "lambertian.ktx2"
+            };
             a.diffuse = Some(file(diffuse));
             a.schedule = Schedule::Linear;
             a.levels = None;
@@ -82,7 +88,8 @@ pub fn apply(preset: Preset, a: &mut Args) -> Result<Extras> {
                 a.lut_size = a.lut_size.max(256);
             } else {
                 // Bevy samples cube maps at (x, y, -z): yaw 180 then mirror x flips z
-                extras.orientation = Orientation::from_yaw_pitch_roll(180.0, 0.0, 0.0).with_mirror_x(true);
+                extras.orientation =
+                    Orientation::from_yaw_pitch_roll(180.0, 0.0, 0.0).with_mirror_x(true);
             }
         }
         Preset::Filament => {
@@ -95,7 +102,11 @@ pub fn apply(preset: Preset, a: &mut Args) -> Result<Extras> {
             a.output = Some(file(&format!("{name}_ibl.ktx")));
             a.schedule = Schedule::Filament;
             // cmgen's chain: 256 down to 16
-            a.levels = Some(mirrorball_core::ibl::full_chain(a.size).saturating_sub(4).max(1));
+            a.levels = Some(
+                mirrorball_core::ibl::full_chain(a.size)
+                    .saturating_sub(4)
+                    .max(1),
+            );
             if a.format == GpuFormat::Rgb9e5 {
                 return usage("Filament cannot load rgb9e5 KTX1 files");
             }
@@ -124,7 +135,9 @@ pub fn filament_sh(sh: &mirrorball_core::ibl::Sh9) -> (String, String) {
         1.092_548_430_592_079_2,
         0.546_274_215_296_039_6,
     ];
-    const NAMES: [&str; 9] = ["L00", "L1-1", "L10", "L11", "L2-2", "L2-1", "L20", "L21", "L22"];
+    const NAMES: [&str; 9] = [
+        "L00", "L1-1", "L10", "L11", "L2-2", "L2-1", "L20", "L21", "L22",
+    ];
     let e = sh.irradiance();
     let mut key = String::new();
     let mut txt = String::new();

@@ -201,11 +201,39 @@ fn bad_options_are_refused_and_nothing_is_written() {
 fn presets_write_each_engines_files_with_its_orientation() {
     let dir = tempfile::tempdir().unwrap();
     let d = dir.path();
-    let base = ["prefilter", "-q", "builtin:sky", "--size", "16", "--diffuse-size", "8"];
-    ok(&[&base[..], &["--preset", "bevy", "-o", "bevy"]].concat(), d);
-    ok(&[&base[..], &["--preset", "gltf", "-o", "gltf", "--lut-size", "16"]].concat(), d);
-    ok(&[&base[..], &["--preset", "filament", "-o", "fil"]].concat(), d);
-    ok(&[&base[..], &["-o", "plain.ktx2", "--diffuse", "plain_irr.ktx2"]].concat(), d);
+    let base = [
+        "prefilter",
+        "-q",
+        "builtin:sky",
+        "--size",
+        "16",
+        "--diffuse-size",
+        "8",
+    ];
+    ok(
+        &[&base[..], &["--preset", "bevy", "-o", "bevy"]].concat(),
+        d,
+    );
+    ok(
+        &[
+            &base[..],
+            &["--preset", "gltf", "-o", "gltf", "--lut-size", "16"],
+        ]
+        .concat(),
+        d,
+    );
+    ok(
+        &[&base[..], &["--preset", "filament", "-o", "fil"]].concat(),
+        d,
+    );
+    ok(
+        &[
+            &base[..],
+            &["-o", "plain.ktx2", "--diffuse", "plain_irr.ktx2"],
+        ]
+        .concat(),
+        d,
+    );
     let names = |sub: &str| -> Vec<String> {
         files_in(&d.join(sub))
             .iter()
@@ -213,7 +241,10 @@ fn presets_write_each_engines_files_with_its_orientation() {
             .collect()
     };
     assert_eq!(names("bevy"), ["diffuse.ktx2", "specular.ktx2"]);
-    assert_eq!(names("gltf"), ["lambertian.ktx2", "lut_ggx.png", "specular.ktx2"]);
+    assert_eq!(
+        names("gltf"),
+        ["lambertian.ktx2", "lut_ggx.png", "specular.ktx2"]
+    );
     assert_eq!(names("fil"), ["fil_ibl.ktx", "fil_skybox.ktx", "sh.txt"]);
     let read = |p: &str| mirrorball_io::read_ktx2(&d.join(p), u64::MAX).unwrap();
     let (plain, bevy) = (read("plain.ktx2"), read("bevy/specular.ktx2"));
@@ -224,7 +255,10 @@ fn presets_write_each_engines_files_with_its_orientation() {
         for j in 0..n {
             for i in 0..n {
                 let d = (a.get(i, j) - b.get(n - 1 - i, j)).abs().max_element();
-                assert!(d < 2e-3 * b.get(n - 1 - i, j).max_element().max(1.0), "level {k}");
+                assert!(
+                    d < 2e-3 * b.get(n - 1 - i, j).max_element().max(1.0),
+                    "level {k}"
+                );
             }
         }
     }
@@ -238,14 +272,63 @@ fn presets_write_each_engines_files_with_its_orientation() {
     assert!(text.contains("sh\0"));
     let sh = std::fs::read_to_string(d.join("fil/sh.txt")).unwrap();
     assert_eq!(sh.lines().count(), 9);
-    assert!(sh.lines().next().unwrap().ends_with("// L00, irradiance, pre-scaled base"));
-    bad(&[&base[..], &["--preset", "three", "-o", "t"]].concat(), d, "three", "PMREM");
-    bad(&[&base[..], &["--preset", "bevy"]].concat(), d, "-o DIR", "folder");
+    assert!(sh
+        .lines()
+        .next()
+        .unwrap()
+        .ends_with("// L00, irradiance, pre-scaled base"));
     bad(
-        &[&base[..], &["--preset", "bevy", "-o", "b2", "--sh", "x.json"]].concat(),
+        &[&base[..], &["--preset", "three", "-o", "t"]].concat(),
+        d,
+        "three",
+        "PMREM",
+    );
+    bad(
+        &[&base[..], &["--preset", "bevy"]].concat(),
+        d,
+        "-o DIR",
+        "folder",
+    );
+    bad(
+        &[
+            &base[..],
+            &["--preset", "bevy", "-o", "b2", "--sh", "x.json"],
+        ]
+        .concat(),
         d,
         "--preset",
         "leave out",
     );
     assert!(!d.join("t").exists() && !d.join("b2").exists());
+}
+
+#[test]
+fn the_same_bytes_for_any_number_of_threads() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let mut outs = Vec::new();
+    for threads in ["1", "2", "3"] {
+        let name = format!("s{threads}.ktx2");
+        let irr = format!("i{threads}.ktx2");
+        let sh = format!("h{threads}.json");
+        let status = common::bin()
+            .args([
+                "prefilter",
+                "-q",
+                "builtin:sky",
+                "--size",
+                "16",
+                "-o",
+                &name,
+            ])
+            .args(["--diffuse", &irr, "--sh", &sh, "--format", "rgba32f"])
+            .env("RAYON_NUM_THREADS", threads)
+            .current_dir(d)
+            .status()
+            .unwrap();
+        assert!(status.success());
+        let read = |p: &str| std::fs::read(d.join(p)).unwrap();
+        outs.push((read(&name), read(&irr), read(&sh)));
+    }
+    assert!(outs.windows(2).all(|w| w[0] == w[1]));
 }

@@ -183,6 +183,22 @@ impl Zonal for Cosine {
     }
 }
 
+/// The finest nodes a tree of `source` needs for kernels no narrower than `angle` radians
+/// (at most [`TREE_MAX_NODES`]): texels merged in blocks of the largest power of two whose
+/// side stays within a fifth of that angle.
+fn nodes_for(source: &EnvMap, angle: f64) -> u64 {
+    let p = source.projection();
+    let texel = p.centre_texel_angle(source.size());
+    let mut block = 1u64;
+    while (2 * block) as f64 * texel <= 0.2 * angle && block < 1 << 12 {
+        block *= 2;
+    }
+    let (w, h) = source.face_size(0);
+    let faces = if p == Projection::Cube { 6 } else { 1 };
+    let nodes = (w as u64).div_ceil(block) * (h as u64).div_ceil(block) * faces;
+    nodes.min(TREE_MAX_NODES)
+}
+
 /// Checks the memory a tree of `source` with at most `max_nodes` finest nodes takes.
 fn reserve_tree(source: &EnvMap, max_nodes: u64) -> Result<(), SizeError> {
     let (w, h) = source.face_size(0);
@@ -250,8 +266,13 @@ pub fn prefilter(
     } = *opts;
     check_map_size("the prefiltered map", Projection::Cube, size, u64::MAX)?;
     let levels = levels.clamp(1, full_chain(size));
-    reserve_tree(source, TREE_MAX_NODES)?;
-    let tree = Tree::new(source, TREE_MAX_NODES);
+    // the sharpest lobe: alpha of level 1, about 2 alpha wide
+    let sharpest = (1..levels)
+        .map(|k| schedule.alpha(k, levels))
+        .fold(1.0, f64::min);
+    let max_nodes = nodes_for(source, 2.0 * sharpest);
+    reserve_tree(source, max_nodes)?;
+    let tree = Tree::new(source, max_nodes);
     let mut mirror = source.clone();
     let needed = crate::mip_levels_needed(&mirror, Projection::Cube, size, crate::Filter::Bilinear);
     mirror.build_mips_to(needed);
@@ -305,8 +326,9 @@ pub fn irradiance(
     progress: &(dyn Fn(u64) + Sync),
 ) -> Result<EnvMap, SizeError> {
     check_map_size("the irradiance map", Projection::Cube, size, u64::MAX)?;
-    reserve_tree(source, IRRADIANCE_TREE_NODES)?;
-    let tree = Tree::new(source, IRRADIANCE_TREE_NODES);
+    let max_nodes = IRRADIANCE_TREE_NODES.min(nodes_for(source, 0.25));
+    reserve_tree(source, max_nodes)?;
+    let tree = Tree::new(source, max_nodes);
     let image = cube_level(size, progress, |n| {
         let n = orientation.source_dir(n.as_dvec3()).as_vec3();
         let (sum, _) = tree.integrate(n, &Cosine);

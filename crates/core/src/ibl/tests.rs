@@ -523,7 +523,15 @@ fn a_turned_environment_is_integrated_about_its_source_directions() {
         ..Default::default()
     };
     let plain = prefilter(&map, &opts, &|_| {}).unwrap();
-    let turned = prefilter(&map, &PrefilterOptions { orientation: turn, ..opts }, &|_| {}).unwrap();
+    let turned = prefilter(
+        &map,
+        &PrefilterOptions {
+            orientation: turn,
+            ..opts
+        },
+        &|_| {},
+    )
+    .unwrap();
     // yaw 180 then mirror x flips z: +Z of the turned map is -Z of the plain one, mirrored
     // left to right within the face
     for level in 1..3 {
@@ -532,14 +540,28 @@ fn a_turned_environment_is_integrated_about_its_source_directions() {
             for i in 0..n {
                 let a = turned.map.texel(level, 4, i, j);
                 let b = plain.map.texel(level, 5, n - 1 - i, j);
-                assert!((a - b).abs().max_element() < 1e-4, "level {level} ({i}, {j}): {a} {b}");
+                assert!(
+                    (a - b).abs().max_element() < 1e-4,
+                    "level {level} ({i}, {j}): {a} {b}"
+                );
             }
         }
     }
     let s = sh(&map, &turn);
     let p = sh(&map, &crate::Orientation::default());
     // z flips: the coefficients odd in z change sign
-    for (k, sign) in [(0, 1.0), (1, 1.0), (2, -1.0), (3, 1.0), (5, -1.0), (7, -1.0), (8, 1.0)] {
-        assert!((s.radiance[k] - p.radiance[k] * sign).abs().max_element() < 1e-9, "{k}");
+    for (k, sign) in [
+        (0, 1.0),
+        (1, 1.0),
+        (2, -1.0),
+        (3, 1.0),
+        (5, -1.0),
+        (7, -1.0),
+        (8, 1.0),
+    ] {
+        assert!(
+            (s.radiance[k] - p.radiance[k] * sign).abs().max_element() < 1e-9,
+            "{k}"
+        );
     }
 }

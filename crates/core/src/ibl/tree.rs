@@ -112,12 +112,94 @@ struct Grid {
     nodes: Vec<Node>,
 }
 
-/// The pyramids of every face of a source map.
+/// What the traversal reads of every node it visits (32 bytes): where the node is, how large,
+/// and where its children are.
+#[derive(Clone, Copy, Debug, Default)]
+struct Hot {
+    g: Vec3,
+    rho: f32,
+    sin_rho: f32,
+    omega: f32,
+    /// Index of the first child (children are stored together); 0 children for a finest node.
+    first: u32,
+    children: u32,
+}
+
+/// The pyramids of every face of a source map, flattened: each node's children stored side
+/// by side, the moments apart from what the traversal reads.
 pub(crate) struct Tree {
-    /// `faces[f][k]` is level `k` of face `f` (0: the texels).
-    faces: Vec<Vec<Grid>>,
+    hot: Vec<Hot>,
+    cold: Vec<Node>,
+    /// The nodes a traversal starts from: the largest no wider than [`MAX_NODE_RADIUS`].
+    start: Vec<u32>,
     /// Texels with a negative channel, counted and set to 0.
     pub negative: u64,
+}
+
+/// Nodes wider than this (radians) are always split: the kernel's expansion would not hold.
+const MAX_NODE_RADIUS: f32 = 0.5;
+
+/// The pyramids flattened breadth first, so that every node's children lie side by side.
+fn flatten(faces: Vec<Vec<Grid>>) -> (Vec<Hot>, Vec<Node>, Vec<u32>) {
+    let mut order: Vec<(usize, usize, usize, usize)> = Vec::new();
+    for (f, grids) in faces.iter().enumerate() {
+        let top = grids.len() - 1;
+        for j in 0..grids[top].h {
+            for i in 0..grids[top].w {
+                order.push((f, top, i, j));
+            }
+        }
+    }
+    let roots = order.len();
+    let mut hot = Vec::new();
+    let mut cold = Vec::new();
+    let mut at = 0;
+    while at < order.len() {
+        let (f, k, i, j) = order[at];
+        let grid = &faces[f][k];
+        let n = grid.nodes[j * grid.w + i];
+        let first = order.len();
+        if k > 0 {
+            let below = &faces[f][k - 1];
+            for cj in 2 * j..(2 * j + 2).min(below.h) {
+                for ci in 2 * i..(2 * i + 2).min(below.w) {
+                    if below.nodes[cj * below.w + ci].omega > 0.0 {
+                        order.push((f, k - 1, ci, cj));
+                    }
+                }
+            }
+        }
+        hot.push(Hot {
+            g: n.g,
+            rho: n.rho,
+            sin_rho: n.sin_rho,
+            omega: n.omega,
+            first: first as u32,
+            children: (order.len() - first) as u32,
+        });
+        cold.push(n);
+        at += 1;
+    }
+    // the start: roots split while wider than the expansion holds
+    let mut start: Vec<u32> = (0..roots as u32).collect();
+    loop {
+        let mut next = Vec::with_capacity(start.len() * 4);
+        let mut split = false;
+        for &n in &start {
+            let h = hot[n as usize];
+            if h.rho > MAX_NODE_RADIUS && h.children > 0 {
+                next.extend(h.first..h.first + h.children);
+                split = true;
+            } else if h.omega > 0.0 {
+                next.push(n);
+            }
+        }
+        start = next;
+        if !split {
+            break;
+        }
+    }
+    (hot, cold, start)
 }
 
 /// The bytes a tree of at most `nodes` finest nodes takes while it is built.
@@ -177,6 +259,7 @@ impl Tree {
             block *= 2;
         }
         let negative = std::sync::atomic::AtomicU64::new(0);
+        let texels = Texels::new(p, w, h);
         let faces = (0..nfaces as u8)
             .map(|face| {
                 let (mut lw, mut lh) = ((w as usize).div_ceil(block), (h as usize).div_ceil(block));
@@ -185,13 +268,13 @@ impl Tree {
                     .map(|k| {
                         let (bi, bj) = (k % lw * block, k / lw * block);
                         if block == 1 {
-                            return leaf(map, p, face, bi as u32, bj as u32, w, h, &negative);
+                            return leaf(map, &texels, face, bi as u32, bj as u32, &negative);
                         }
                         let mut b = Build::default();
                         let mut kids = Vec::with_capacity(block * block);
                         for j in bj..(bj + block).min(h as usize) {
                             for i in bi..(bi + block).min(w as usize) {
-                                let t = leaf(map, p, face, i as u32, j as u32, w, h, &negative);
+                                let t = leaf(map, &texels, face, i as u32, j as u32, &negative);
                                 b.add(&t);
                                 kids.push(t);
                             }
@@ -222,8 +305,11 @@ impl Tree {
                 grids
             })
             .collect();
+        let (hot, cold, start) = flatten(faces);
         Tree {
-            faces,
+            hot,
+            cold,
+            start,
             negative: negative.into_inner(),
         }
     }
@@ -233,53 +319,39 @@ impl Tree {
     pub(crate) fn integrate(&self, r: Vec3, kernel: &impl Zonal) -> (DVec3, f64) {
         let mut sum = DVec3::ZERO;
         let mut weight = 0.0f64;
-        let mut stack: Vec<(usize, usize, usize, usize)> = Vec::with_capacity(256);
+        let mut stack: Vec<u32> = Vec::with_capacity(self.start.len() + 256);
         let scale = kernel.scale();
         let c_near = kernel.near_ratio();
         let c_far = kernel.far_ratio();
         let horizon = kernel.horizon_radius();
-        for (f, grids) in self.faces.iter().enumerate() {
-            let top = grids.len() - 1;
-            for j in 0..grids[top].h {
-                for i in 0..grids[top].w {
-                    stack.push((f, top, i, j));
+        let support = kernel.support();
+        stack.extend(self.start.iter().rev());
+        while let Some(k) = stack.pop() {
+            let h = &self.hot[k as usize];
+            let xg = r.dot(h.g);
+            let (sin_rho, rho) = (h.sin_rho, h.rho);
+            // wholly behind the kernel's support
+            if xg < support - sin_rho && rho < std::f32::consts::FRAC_PI_2 {
+                continue;
+            }
+            if h.children > 0 {
+                let chord = (2.0 * (1.0 - xg)).max(0.0).sqrt();
+                let near = (chord - rho).max(0.0);
+                let straddles = (xg - support).abs() < sin_rho;
+                let smooth = if near < scale {
+                    rho <= c_near * scale
+                } else {
+                    rho <= c_far * near
+                };
+                if !smooth || (straddles && rho > horizon) || rho > MAX_NODE_RADIUS {
+                    stack.extend(h.first..h.first + h.children);
+                    continue;
                 }
             }
-            while let Some((f, k, i, j)) = stack.pop() {
-                let grid = &self.faces[f][k];
-                let n = &grid.nodes[j * grid.w + i];
-                if n.omega <= 0.0 {
-                    continue;
-                }
-                let xg = r.dot(n.g);
-                let (sin_rho, rho) = (n.sin_rho, n.rho);
-                // wholly behind the kernel's support
-                if xg < kernel.support() - sin_rho && n.rho < std::f32::consts::FRAC_PI_2 {
-                    continue;
-                }
-                if k > 0 {
-                    let chord = (2.0 * (1.0 - xg)).max(0.0).sqrt();
-                    let near = (chord - rho).max(0.0);
-                    let straddles = (xg - kernel.support()).abs() < sin_rho;
-                    let smooth = if near < scale {
-                        rho <= c_near * scale
-                    } else {
-                        rho <= c_far * near
-                    };
-                    if !smooth || (straddles && rho > horizon) || rho > 0.5 {
-                        let below = &self.faces[f][k - 1];
-                        for cj in 2 * j..(2 * j + 2).min(below.h) {
-                            for ci in 2 * i..(2 * i + 2).min(below.w) {
-                                stack.push((f, k - 1, ci, cj));
-                            }
-                        }
-                        continue;
-                    }
-                }
-                weight += n.omega as f64 * expect(kernel, r, n.om_mu, &n.om_cov);
-                if n.e != Vec3::ZERO {
-                    sum += shares(kernel, r, n);
-                }
+            let n = &self.cold[k as usize];
+            weight += n.omega as f64 * expect(kernel, r, n.om_mu, &n.om_cov);
+            if n.e != Vec3::ZERO {
+                sum += shares(kernel, r, n);
             }
         }
         (sum, weight)
@@ -340,23 +412,76 @@ pub(crate) trait Zonal: Sync {
     }
 }
 
+/// Where the texels of a map lie: each one's direction, solid angle and radius (half its
+/// diagonal, as an angle), from per-row and per-column tables for a lat-long map.
+struct Texels {
+    p: Projection,
+    w: u32,
+    h: u32,
+    // lat-long: (sin theta, cos theta, solid angle, radius) per row, (sin phi, cos phi) per column
+    rows: Vec<(f64, f64, f64, f64)>,
+    cols: Vec<(f64, f64)>,
+}
+
+impl Texels {
+    fn new(p: Projection, w: u32, h: u32) -> Texels {
+        use std::f64::consts::PI;
+        let (mut rows, mut cols) = (Vec::new(), Vec::new());
+        if p == Projection::LatLong {
+            let dphi = 2.0 * PI / w as f64;
+            rows = (0..h)
+                .map(|j| {
+                    let (st, ct) = (PI * (j as f64 + 0.5) / h as f64).sin_cos();
+                    let omega = crate::latlong::texel_solid_angle(j, w, h);
+                    let tall = PI / h as f64;
+                    (
+                        st,
+                        ct,
+                        omega,
+                        0.5 * (tall * tall + (st * dphi).powi(2)).sqrt(),
+                    )
+                })
+                .collect();
+            cols = (0..w)
+                .map(|i| (2.0 * PI * ((i as f64 + 0.5) / w as f64 - 0.5)).sin_cos())
+                .collect();
+        }
+        Texels {
+            p,
+            w,
+            h,
+            rows,
+            cols,
+        }
+    }
+
+    /// `(direction, solid angle, radius)` of texel `(i, j)` of `face`; `None` where the map
+    /// has no texel (outside a disc).
+    #[inline]
+    fn at(&self, face: u8, i: u32, j: u32) -> Option<(DVec3, f64, f64)> {
+        if self.p == Projection::LatLong {
+            let (st, ct, omega, rho) = self.rows[j as usize];
+            let (sp, cp) = self.cols[i as usize];
+            return Some((DVec3::new(st * sp, ct, -st * cp), omega, rho));
+        }
+        let omega = self.p.texel_solid_angle(face, i, j, self.w, self.h);
+        let c = crate::TexCoord::centre(face, i, j, self.w, self.h);
+        let d = self.p.coord_to_dir(c).filter(|_| omega > 0.0)?;
+        Some((d, omega, (omega * 0.5).sqrt()))
+    }
+}
+
 /// The moments of texel `(i, j)` of `face`.
-#[allow(clippy::too_many_arguments)]
 fn leaf(
     map: &EnvMap,
-    p: Projection,
+    at: &Texels,
     face: u8,
     i: u32,
     j: u32,
-    w: u32,
-    h: u32,
     negative: &std::sync::atomic::AtomicU64,
 ) -> Build {
-    let omega = p.texel_solid_angle(face, i, j, w, h);
-    let c = crate::TexCoord::centre(face, i, j, w, h);
-    let d = match p.coord_to_dir(c) {
-        Some(d) if omega > 0.0 => d,
-        _ => return Build::default(),
+    let Some((d, omega, rho)) = at.at(face, i, j) else {
+        return Build::default();
     };
     let t = map.texel(0, face, i, j);
     let mut l = DVec3::new(t.x as f64, t.y as f64, t.z as f64);
@@ -369,8 +494,7 @@ fn leaf(
         lum: Acc::point(luminance(l) * omega, d),
         e: l * omega,
         c_mu: [d * (l.x * omega), d * (l.y * omega), d * (l.z * omega)],
-        // half the texel's diagonal, as an angle
-        rho: (omega * 0.5).sqrt(),
+        rho,
     }
 }
 
