@@ -70,6 +70,10 @@ pub struct Args {
     /// What the DFG table holds: split-sum (A, B) or multiscatter (B, A + B).
     #[arg(long, default_value = "split-sum", value_parser = parse_lut_kind)]
     pub lut_kind: LutKind,
+    /// Limit every colour channel of the source to V before filtering (for engines that cannot
+    /// take a sun's range); prints the share of the energy it took away. Off by default.
+    #[arg(long, value_name = "V")]
+    pub clamp: Option<f32>,
     /// Rotate the environment: yaw,pitch,roll in degrees (as `convert --rotate`).
     #[arg(long, value_parser = common::parse_rotation, allow_hyphen_values = true)]
     pub rotate: Option<[f64; 3]>,
@@ -143,6 +147,9 @@ fn check(a: &Args) -> Result<u32> {
                 "{what} must be a power of two from 1 to 8192, not {size}"
             ));
         }
+    }
+    if a.clamp.is_some_and(|v| !(v.is_finite() && v > 0.0)) {
+        return usage("--clamp must be a positive number");
     }
     if a.lut_size == 0 || a.lut_size > 4096 {
         return usage("--lut-size must be between 1 and 4096");
@@ -236,11 +243,21 @@ pub fn run(mut a: Args, quiet: bool) -> Result<()> {
         .orientation
         .followed_by(&common::orientation(a.rotate, a.mirror_x));
     let need_source = a.output.is_some() || a.diffuse.is_some() || a.sh.is_some();
-    let env = if need_source {
+    let mut env = if need_source {
         Some(source(&a, quiet)?)
     } else {
         None
     };
+    if let (Some(limit), Some(map)) = (a.clamp, env.as_mut()) {
+        let c = ibl::clamp(map, limit);
+        if !quiet {
+            eprintln!(
+                "clamped {} texels to {limit}: {:.3} % of the energy taken away",
+                c.texels,
+                100.0 * c.removed
+            );
+        }
+    }
     let wopts = WriteOptions {
         exr_half: a.half,
         exr_compression: a.compression,

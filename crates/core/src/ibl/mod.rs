@@ -339,6 +339,52 @@ pub fn irradiance(
     })
 }
 
+/// What [`clamp`] removed.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Clamped {
+    /// Texels with a channel above the limit.
+    pub texels: u64,
+    /// The share of the map's energy (luminance times solid angle) taken away.
+    pub removed: f64,
+}
+
+/// Limits every colour channel of `map`'s base level to `limit` (a bright sun made dimmer, for
+/// engines that cannot take its range) and says how much of the energy that took away.
+pub fn clamp(map: &mut EnvMap, limit: f32) -> Clamped {
+    let p = map.projection();
+    let faces = if p == Projection::Cube { 6 } else { 1 };
+    let (w, h) = map.face_size(0);
+    let lum = |c: Vec3| 0.2126 * c.x as f64 + 0.7152 * c.y as f64 + 0.0722 * c.z as f64;
+    let (mut before, mut after, mut texels) = (0.0f64, 0.0f64, 0u64);
+    let mut base = map.levels()[0].clone();
+    for face in 0..faces {
+        for j in 0..h {
+            for i in 0..w {
+                let omega = p.texel_solid_angle(face as u8, i, j, w, h);
+                let y = face * h + j;
+                let t = base.get(i, y);
+                let c = t.truncate();
+                let limited = c.min(Vec3::splat(limit));
+                before += lum(c.max(Vec3::ZERO)) * omega;
+                after += lum(limited.max(Vec3::ZERO)) * omega;
+                if limited != c {
+                    texels += 1;
+                    base.set(i, y, limited.extend(t.w));
+                }
+            }
+        }
+    }
+    *map = EnvMap::new(p, base).unwrap_or_else(|_| unreachable!("the same shape"));
+    Clamped {
+        texels,
+        removed: if before > 0.0 {
+            1.0 - after / before
+        } else {
+            0.0
+        },
+    }
+}
+
 /// Integrates the GGX lobe of `alpha` about `r` over `source` through the hierarchy (what
 /// [`prefilter`] computes for one texel): the normalised radiance.
 pub fn prefiltered_at(source: &EnvMap, alpha: f64, r: glam::DVec3) -> glam::DVec3 {

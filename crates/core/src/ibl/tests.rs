@@ -239,57 +239,67 @@ fn the_filament_schedule_is_cmgens() {
     assert_eq!(prefilter_rows(4, 3), 6 * (4 + 2 + 1));
 }
 
-/// The largest step between neighbours across the edges of a cube level, against the
-/// largest step between interior neighbours next to them.
-fn edge_and_interior_steps(map: &EnvMap, level: usize) -> (f32, f32) {
+/// For every texel on a cube edge of `level`: the change across the edge to the texel on the
+/// other face, per radian, against the largest change per radian to the texels next to either
+/// of the two inside their faces (the interior gradient there). Returns the largest ratio.
+fn worst_seam_ratio(map: &EnvMap, level: usize) -> f64 {
     let (n, _) = map.face_size(level);
     let img = &map.levels()[level];
-    let at = |face: u8, i: u32, j: u32| img.get(i, face as u32 * n + j).truncate();
-    let (mut edge, mut inner) = (0.0f32, 0.0f32);
+    let at = |face: u8, i: u32, j: u32| img.get(i, face as u32 * n + j).truncate().as_dvec3();
+    let dir = |face: u8, i: u32, j: u32| {
+        Projection::Cube
+            .coord_to_dir(TexCoord::centre(face, i, j, n, n))
+            .unwrap()
+    };
+    // the change per radian from texel a to its neighbours within the face
+    let inner = |face: u8, i: u32, j: u32| {
+        let mut g = 0.0f64;
+        for (di, dj) in [(-1i64, 0i64), (1, 0), (0, -1), (0, 1)] {
+            let (ci, cj) = (i as i64 + di, j as i64 + dj);
+            if ci < 0 || cj < 0 || ci >= n as i64 || cj >= n as i64 {
+                continue;
+            }
+            let (ci, cj) = (ci as u32, cj as u32);
+            let step = (at(face, i, j) - at(face, ci, cj)).abs().max_element();
+            g = g.max(step / dir(face, i, j).angle_between(dir(face, ci, cj)));
+        }
+        g
+    };
+    let mut worst = 0.0f64;
     for face in 0..6u8 {
         for t in 0..n {
-            for (i, j) in [(0, t), (n - 1, t), (t, 0), (t, n - 1)] {
-                // the neighbour across the edge: the texel of the direction just outside
+            for (i, j, du, dv) in [
+                (0, t, -1.0, 0.0),
+                (n - 1, t, 1.0, 0.0),
+                (t, 0, 0.0, -1.0),
+                (t, n - 1, 0.0, 1.0),
+            ] {
                 let c = TexCoord::centre(face, i, j, n, n);
-                let d = Projection::Cube.coord_to_dir(c).unwrap();
-                let step = 1.0 / n as f64;
-                let (du, dv) = if i == 0 && (i, j) == (0, t) {
-                    (-step, 0.0)
-                } else if i == n - 1 && (i, j) == (n - 1, t) {
-                    (step, 0.0)
-                } else if j == 0 {
-                    (0.0, -step)
-                } else {
-                    (0.0, step)
-                };
-                let out = crate::cube::face_st_to_dir(face, c.u + du, c.v + dv);
-                let Some(o) = Projection::Cube.dir_to_coord(out) else {
-                    continue;
-                };
-                if o.face == face {
-                    continue;
-                }
+                let out =
+                    crate::cube::face_st_to_dir(face, c.u + du / n as f64, c.v + dv / n as f64);
+                let o = Projection::Cube.dir_to_coord(out).unwrap();
                 let (oi, oj) = (
                     ((o.u * n as f64) as u32).min(n - 1),
                     ((o.v * n as f64) as u32).min(n - 1),
                 );
-                edge = edge.max((at(face, i, j) - at(o.face, oi, oj)).abs().max_element());
-                let _ = d;
-                // the interior step beside it, one texel further in
-                let (ii, ij) = (
-                    (i as i64 - (du * n as f64).round() as i64).clamp(0, n as i64 - 1) as u32,
-                    (j as i64 - (dv * n as f64).round() as i64).clamp(0, n as i64 - 1) as u32,
-                );
-                inner = inner.max((at(face, i, j) - at(face, ii, ij)).abs().max_element());
+                let across = (at(face, i, j) - at(o.face, oi, oj)).abs().max_element()
+                    / dir(face, i, j).angle_between(dir(o.face, oi, oj));
+                let interior = inner(face, i, j).max(inner(o.face, oi, oj));
+                if interior > 1e-9 {
+                    worst = worst.max(across / interior);
+                }
             }
         }
     }
-    (edge, inner)
+    worst
 }
 
 #[test]
 fn no_level_has_a_seam_across_a_cube_edge() {
-    let map = sky();
+    // a smooth environment (the sky's checkered ground is finer than the small levels' texels,
+    // so neighbours there differ by the pattern, not by a gradient)
+    let map =
+        Procedural::Smooth.render(Projection::LatLong, 256, 1, &crate::Orientation::default());
     let opts = PrefilterOptions {
         size: 32,
         levels: 6,
@@ -297,14 +307,43 @@ fn no_level_has_a_seam_across_a_cube_edge() {
         ..Default::default()
     };
     let out = prefilter(&map, &opts, &|_| {}).unwrap();
-    for level in 1..5 {
-        let (edge, inner) = edge_and_interior_steps(&out.map, level);
-        println!("level {level}: edge step {edge}, interior step {inner}");
-        assert!(
-            edge <= inner * 1.5 + 1e-6,
-            "level {level}: {edge} > {inner}"
-        );
+    for level in 1..6 {
+        let ratio = worst_seam_ratio(&out.map, level);
+        println!("level {level}: worst step across an edge over the interior gradient {ratio:.3}");
+        // finite steps of a gradient that turns: a few percent over 1 (a seam would be several)
+        if (32 >> level) >= 4 {
+            assert!(ratio <= 1.1, "level {level}: {ratio}");
+        }
     }
+}
+
+#[test]
+fn clamping_reports_the_energy_it_takes_away() {
+    let sun = DVec3::new(0.3, 0.6, -0.74).normalize();
+    let mut map = point_map(Projection::LatLong, 64, |d| {
+        let v = if d.angle_between(sun) < 0.1 {
+            100.0
+        } else {
+            1.0
+        };
+        Vec4::new(v, v, v, 1.0)
+    });
+    let src = texels(&map);
+    let (all, sun_part): (f64, f64) = src.iter().fold((0.0, 0.0), |(a, s), &(_, o, l)| {
+        (
+            a + l.x * o,
+            if l.x > 50.0 { s + (l.x - 10.0) * o } else { s },
+        )
+    });
+    let c = clamp(&mut map, 10.0);
+    assert!(c.texels > 0);
+    assert!(
+        (c.removed - sun_part / all).abs() < 1e-9,
+        "{} {}",
+        c.removed,
+        sun_part / all
+    );
+    assert!(map.base().texels().iter().all(|t| t.x <= 10.0));
 }
 
 #[test]
