@@ -23,7 +23,8 @@ if (args[0] === '--same') {
   process.exit(same ? 0 : 1);
 }
 
-const TEXEL = { 97: 8, 109: 16, 122: 4, 123: 4 };
+const TEXEL = { 97: 8, 109: 16, 122: 4, 123: 4, 131: 16 };
+const BLOCK = { 131: 4 };
 let failed = false;
 for (const path of args) {
   const fail = (m) => { console.log(`${path}: FAIL ${m}`); failed = true; };
@@ -39,13 +40,14 @@ for (const path of args) {
   if (c.levels.length !== Math.max(1, c.levelCount)) fail('level count');
   c.levels.forEach((lv, k) => {
     const w = Math.max(1, c.pixelWidth >> k), h = Math.max(1, c.pixelHeight >> k);
-    const want = w * h * faces * texel;
+    const b = BLOCK[c.vkFormat] ?? 1;
+    const want = Math.ceil(w / b) * Math.ceil(h / b) * faces * texel;
     if (lv.uncompressedByteLength !== want) fail(`level ${k}: uncompressed ${lv.uncompressedByteLength} != ${want}`);
     if (c.supercompressionScheme === KHR_SUPERCOMPRESSION_NONE && lv.levelData.byteLength !== want)
       fail(`level ${k}: ${lv.levelData.byteLength} bytes != ${want}`);
   });
   const dfd = c.dataFormatDescriptor[0];
-  if (dfd.colorModel !== 1 || dfd.transferFunction !== 1) fail(`DFD model ${dfd.colorModel} transfer ${dfd.transferFunction}`);
+  if (dfd.colorModel !== (BLOCK[c.vkFormat] ? 133 : 1) || dfd.transferFunction !== 1) fail(`DFD model ${dfd.colorModel} transfer ${dfd.transferFunction}`);
   if (dfd.bytesPlane[0] !== texel) fail(`bytesPlane0 ${dfd.bytesPlane[0]}`);
   const keys = Object.keys(c.keyValue);
   const sorted = [...keys].sort();

@@ -1,6 +1,6 @@
 //! DDS files with the DX10 header (through the `ddsfile` crate): cube maps (the cube flag, six
 //! array layers) or 2D textures, with every level, in the DXGI formats R16G16B16A16_FLOAT,
-//! R32G32B32A32_FLOAT, R11G11B10_FLOAT and R9G9B9E5_SHAREDEXP. Faces are +X, -X, +Y, -Y, +Z,
+//! R32G32B32A32_FLOAT, R11G11B10_FLOAT, R9G9B9E5_SHAREDEXP and BC6H_UF16. Faces are +X, -X, +Y, -Y, +Z,
 //! -Z (Direct3D's order), rows top first; the data hold each face with all its levels.
 
 use crate::gpu_format::GpuFormat;
@@ -14,6 +14,7 @@ pub fn dxgi_format(f: GpuFormat) -> DxgiFormat {
         GpuFormat::Rgba32f => DxgiFormat::R32G32B32A32_Float,
         GpuFormat::B10g11r11 => DxgiFormat::R11G11B10_Float,
         GpuFormat::Rgb9e5 => DxgiFormat::R9G9B9E5_SharedExp,
+        GpuFormat::Bc6h => DxgiFormat::BC6H_UF16,
     }
 }
 
@@ -41,7 +42,7 @@ pub fn encode(tex: &Texture) -> Result<Vec<u8>, String> {
     for f in 0..faces {
         let mut data = Vec::new();
         for level in &tex.levels {
-            tex.format.encode(level[f as usize].texels(), &mut data);
+            tex.format.encode_image(&level[f as usize], &mut data);
         }
         let slot = dds.get_mut_data(f).map_err(|e| e.to_string())?;
         if slot.len() != data.len() {

@@ -5,6 +5,9 @@
 //!   (5 exponent bits, bias 15, and 6, 6, 5 mantissa bits), red in the low bits; no alpha.
 //! - RGB9E5 (`VK_FORMAT_E5B9G9R9_UFLOAT_PACK32`): three 9-bit mantissas sharing a 5-bit exponent
 //!   (bias 15), red in the low bits; no alpha.
+//! - BC6H (`VK_FORMAT_BC6H_UFLOAT_BLOCK`): 16-byte blocks of 4 x 4 unsigned half-float RGB
+//!   texels, compressed by Intel's ISPC kernels (the `bc6h` feature, on by default) and decoded
+//!   by `bcdec_rs`; a face smaller than 4 x 4 takes one block, its edge texels repeated.
 //!
 //! Encoding rounds to nearest; values below 0 and NaN become 0, values above the largest
 //! finite value of the format become that value (the packed formats have no infinity here).
@@ -23,15 +26,18 @@ pub enum GpuFormat {
     B10g11r11,
     /// Packed shared-exponent 9-9-9-5.
     Rgb9e5,
+    /// BC6H unsigned: 4 x 4 blocks of half-float RGB.
+    Bc6h,
 }
 
 impl GpuFormat {
     /// Every format, in a fixed order.
-    pub const ALL: [GpuFormat; 4] = [
+    pub const ALL: [GpuFormat; 5] = [
         GpuFormat::Rgba16f,
         GpuFormat::Rgba32f,
         GpuFormat::B10g11r11,
         GpuFormat::Rgb9e5,
+        GpuFormat::Bc6h,
     ];
 
     /// The name the command line uses.
@@ -41,7 +47,49 @@ impl GpuFormat {
             GpuFormat::Rgba32f => "rgba32f",
             GpuFormat::B10g11r11 => "b10g11r11",
             GpuFormat::Rgb9e5 => "rgb9e5",
+            GpuFormat::Bc6h => "bc6h",
         }
+    }
+
+    /// Whether this build can write the format (BC6H needs the `bc6h` feature).
+    pub fn can_encode(self) -> bool {
+        self != GpuFormat::Bc6h || cfg!(feature = "bc6h")
+    }
+
+    /// Whether the format stores blocks of 4 x 4 texels.
+    pub fn is_block(self) -> bool {
+        self == GpuFormat::Bc6h
+    }
+
+    /// Bytes of a `w` x `h` image.
+    pub fn image_bytes(self, w: u32, h: u32) -> u64 {
+        if self.is_block() {
+            (w as u64).div_ceil(4) * (h as u64).div_ceil(4) * 16
+        } else {
+            w as u64 * h as u64 * self.texel_bytes() as u64
+        }
+    }
+
+    /// Appends `img` in this format: [`GpuFormat::encode`] for texel formats, 4 x 4 blocks
+    /// row by row for BC6H. Panics for BC6H in a build without the `bc6h` feature (check
+    /// [`GpuFormat::can_encode`] first).
+    pub fn encode_image(self, img: &mirrorball_core::Image, out: &mut Vec<u8>) {
+        if self.is_block() {
+            bc6h::encode(img, out);
+        } else {
+            self.encode(img.texels(), out);
+        }
+    }
+
+    /// Decodes a `w` x `h` image from `bytes` (exactly [`GpuFormat::image_bytes`] long).
+    pub fn decode_image(self, bytes: &[u8], w: u32, h: u32) -> mirrorball_core::Image {
+        let texels = if self.is_block() {
+            bc6h::decode(bytes, w, h)
+        } else {
+            self.decode(bytes)
+        };
+        mirrorball_core::Image::from_texels(w, h, texels)
+            .unwrap_or_else(|| unreachable!("the size follows from the bytes"))
     }
 
     /// Bytes of one texel.
@@ -50,6 +98,8 @@ impl GpuFormat {
             GpuFormat::Rgba16f => 8,
             GpuFormat::Rgba32f => 16,
             GpuFormat::B10g11r11 | GpuFormat::Rgb9e5 => 4,
+            // one block
+            GpuFormat::Bc6h => 16,
         }
     }
 
@@ -61,6 +111,7 @@ impl GpuFormat {
             // (2 - 2^-5) * 2^15 for the 10-bit blue channel; red and green reach 65024
             GpuFormat::B10g11r11 => 64512.0,
             GpuFormat::Rgb9e5 => 65408.0,
+            GpuFormat::Bc6h => 65504.0,
         }
     }
 
@@ -89,6 +140,7 @@ impl GpuFormat {
                     out.extend_from_slice(&v.to_le_bytes());
                 }
                 GpuFormat::Rgb9e5 => out.extend_from_slice(&to_rgb9e5(*t).to_le_bytes()),
+                GpuFormat::Bc6h => unreachable!("BC6H is encoded by the image"),
             }
         }
     }
@@ -120,6 +172,7 @@ impl GpuFormat {
                     )
                 }
                 GpuFormat::Rgb9e5 => from_rgb9e5(u32::from_le_bytes([b[0], b[1], b[2], b[3]])),
+                GpuFormat::Bc6h => unreachable!("BC6H is decoded by the image"),
             })
             .collect()
     }
@@ -208,6 +261,77 @@ pub(crate) fn from_rgb9e5(v: u32) -> Vec4 {
     )
 }
 
+/// BC6H blocks.
+mod bc6h {
+    use glam::Vec4;
+    use mirrorball_core::Image;
+
+    /// The texels of `img` as a surface of whole blocks: RGBA half floats, edges repeated.
+    #[cfg(feature = "bc6h")]
+    fn padded_halves(img: &Image) -> (u32, u32, Vec<u8>) {
+        let (w, h) = (img.width(), img.height());
+        let (pw, ph) = (w.div_ceil(4) * 4, h.div_ceil(4) * 4);
+        let mut bytes = Vec::with_capacity((pw * ph * 8) as usize);
+        for j in 0..ph {
+            for i in 0..pw {
+                let t = img.get(i.min(w - 1), j.min(h - 1));
+                for c in [t.x, t.y, t.z, 1.0] {
+                    // unsigned: negatives and NaN to 0, within the half range
+                    let v = if c.is_nan() {
+                        0.0
+                    } else {
+                        c.clamp(0.0, 65504.0)
+                    };
+                    bytes.extend_from_slice(&half::f16::from_f32(v).to_le_bytes());
+                }
+            }
+        }
+        (pw, ph, bytes)
+    }
+
+    /// Appends the blocks of `img`, row of blocks by row, at the encoder's slow setting.
+    #[cfg(feature = "bc6h")]
+    pub fn encode(img: &Image, out: &mut Vec<u8>) {
+        let (pw, ph, bytes) = padded_halves(img);
+        let surface = intel_tex_2::RgbaSurface {
+            width: pw,
+            height: ph,
+            stride: pw * 8,
+            data: &bytes,
+        };
+        out.extend(intel_tex_2::bc6h::compress_blocks(
+            &intel_tex_2::bc6h::slow_settings(),
+            &surface,
+        ));
+    }
+
+    #[cfg(not(feature = "bc6h"))]
+    pub fn encode(_: &Image, _: &mut Vec<u8>) {
+        unreachable!("callers check GpuFormat::can_encode")
+    }
+
+    /// The `w` x `h` texels of BC6H blocks (alpha 1).
+    pub fn decode(bytes: &[u8], w: u32, h: u32) -> Vec<Vec4> {
+        let bw = w.div_ceil(4) as usize;
+        let mut texels = vec![Vec4::ONE; w as usize * h as usize];
+        let mut rgb = [0f32; 48];
+        for (k, block) in bytes.chunks_exact(16).enumerate() {
+            let (bx, by) = (k % bw * 4, k / bw * 4);
+            bcdec_rs::bc6h_float(block, &mut rgb, 12, false);
+            for y in 0..4 {
+                for x in 0..4 {
+                    let (i, j) = (bx + x, by + y);
+                    if i < w as usize && j < h as usize {
+                        let o = y * 12 + x * 3;
+                        texels[j * w as usize + i] = Vec4::new(rgb[o], rgb[o + 1], rgb[o + 2], 1.0);
+                    }
+                }
+            }
+        }
+        texels
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -242,7 +366,7 @@ mod tests {
             Vec4::new(0.25, 1.5, 300.0, 0.5),
             Vec4::new(0.0, 2.0, 1e-3, 1.0),
         ];
-        for f in GpuFormat::ALL {
+        for f in GpuFormat::ALL.into_iter().filter(|f| !f.is_block()) {
             let mut bytes = Vec::new();
             f.encode(&texels, &mut bytes);
             assert_eq!(bytes.len(), 2 * f.texel_bytes());

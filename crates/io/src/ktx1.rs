@@ -25,6 +25,8 @@ pub fn gl_enums(f: GpuFormat) -> Option<[u32; 5]> {
         GpuFormat::Rgba32f => Some([0x1406, 4, RGBA, 0x8814, RGBA]),
         GpuFormat::B10g11r11 => Some([0x8C3A, 1, RGB, 0x8C3A, 0x8C3A]),
         GpuFormat::Rgb9e5 => None,
+        // compressed: glType and glFormat 0, COMPRESSED_RGB_BPTC_UNSIGNED_FLOAT
+        GpuFormat::Bc6h => Some([0, 1, 0, 0x8E8F, RGB]),
     }
 }
 
@@ -68,7 +70,7 @@ pub fn encode(tex: &Texture) -> Option<Vec<u8>> {
     for level in &tex.levels {
         let mut data = Vec::new();
         for img in level {
-            tex.format.encode(img.texels(), &mut data);
+            tex.format.encode_image(img, &mut data);
         }
         // a non-array cube map's imageSize is one face's
         let size = if faces == 6 {

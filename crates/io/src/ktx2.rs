@@ -109,6 +109,7 @@ pub fn vk_format(f: GpuFormat) -> u32 {
         GpuFormat::Rgba32f => 109,
         GpuFormat::B10g11r11 => 122,
         GpuFormat::Rgb9e5 => 123,
+        GpuFormat::Bc6h => 131,
     }
 }
 
@@ -121,6 +122,7 @@ fn type_size(f: GpuFormat) -> u32 {
     match f {
         GpuFormat::Rgba16f => 2,
         GpuFormat::Rgba32f | GpuFormat::B10g11r11 | GpuFormat::Rgb9e5 => 4,
+        GpuFormat::Bc6h => 1,
     }
 }
 
@@ -163,14 +165,19 @@ fn dfd(f: GpuFormat) -> Vec<u8> {
                 ]
             })
             .collect(),
+        // one 128-bit sample of the BC6H colour channel
+        GpuFormat::Bc6h => vec![sample(0, 128, 0, FLOAT, 0, ONE)],
     };
     let block = 24 + 16 * samples.len() as u32;
+    // colour model RGBSDA (1) or BC6H (133); BT.709 primaries, linear, straight alpha; the
+    // texel block 1 x 1 or 4 x 4 (dimensions stored minus one)
+    let (model, dims) = if f.is_block() { (133, 0x0303) } else { (1, 0) };
     let mut words = vec![
         4 + block,
-        0,                    // vendor Khronos, descriptor type basic
-        2 | block << 16,      // version 2 (KDF 1.3), block size
-        1 | 1 << 8 | 1 << 16, // RGBSDA, BT.709 primaries, linear transfer, straight alpha
-        0,                    // a 1 x 1 x 1 x 1 texel block
+        0,               // vendor Khronos, descriptor type basic
+        2 | block << 16, // version 2 (KDF 1.3), block size
+        model | 1 << 8 | 1 << 16,
+        dims,
         f.texel_bytes() as u32,
         0,
     ];
@@ -221,7 +228,7 @@ fn align(n: usize, a: usize) -> usize {
 fn level_bytes(format: GpuFormat, faces: &[Image]) -> Vec<u8> {
     let mut out = Vec::new();
     for img in faces {
-        format.encode(img.texels(), &mut out);
+        format.encode_image(img, &mut out);
     }
     out
 }
@@ -353,7 +360,7 @@ fn read_header(b: &[u8], len: u64, path: &Path, max_texels: u64) -> Result<Heade
             format!(
                 "KTX2 texel format {vk} is not read (mirrorball reads VK_FORMAT \
                  R16G16B16A16_SFLOAT 97, R32G32B32A32_SFLOAT 109, B10G11R11_UFLOAT_PACK32 122, \
-                 E5B9G9R9_UFLOAT_PACK32 123)"
+                 E5B9G9R9_UFLOAT_PACK32 123, BC6H_UFLOAT_BLOCK 131)"
             ),
         )
     })?;
@@ -405,7 +412,7 @@ fn read_header(b: &[u8], len: u64, path: &Path, max_texels: u64) -> Result<Heade
         .map(|k| ((width >> k).max(1) as u64) * ((height >> k).max(1) as u64) * faces as u64)
         .sum();
     IoError::check_size(path, texels, 1, max_texels)?;
-    IoError::check_memory(path, texels, 1, 16 + format.texel_bytes() as u64, 0)?;
+    IoError::check_memory(path, texels, 1, 16 + format.texel_bytes().min(8) as u64, 0)?;
     let index_end = HEADER + 24 * levels;
     if len < index_end as u64 {
         return Err(IoError::truncated(
@@ -425,7 +432,9 @@ fn read_header(b: &[u8], len: u64, path: &Path, max_texels: u64) -> Result<Heade
     }
     // the index, descriptor and key/value data, and every level raw (a Zstandard frame of
     // incompressible data is a little longer than its data)
-    let raw = texels * format.texel_bytes() as u64;
+    let raw: u64 = (0..levels)
+        .map(|k| format.image_bytes((width >> k).max(1), (height >> k).max(1)) * faces as u64)
+        .sum();
     let most_bytes = (index_end as u64)
         .saturating_add(u32_at(b, 52) as u64)
         .saturating_add(kvd_len as u64)
@@ -506,7 +515,7 @@ pub fn decode(bytes: &[u8], path: &Path, max_texels: u64) -> Result<Texture, IoE
             u64_at(bytes, at + 16),
         );
         let (w, ht) = ((h.width >> k).max(1), (h.height >> k).max(1));
-        let expect = w as u64 * ht as u64 * h.faces as u64 * h.format.texel_bytes() as u64;
+        let expect = h.format.image_bytes(w, ht) * h.faces as u64;
         if raw != expect || (!h.zstd && length != expect) {
             return Err(IoError::corrupt(
                 path,
@@ -541,10 +550,7 @@ pub fn decode(bytes: &[u8], path: &Path, max_texels: u64) -> Result<Texture, IoE
         let face_bytes = data.len() / h.faces as usize;
         let faces = data
             .chunks_exact(face_bytes)
-            .map(|f| {
-                Image::from_texels(w, ht, h.format.decode(f))
-                    .unwrap_or_else(|| unreachable!("sizes checked"))
-            })
+            .map(|f| h.format.decode_image(f, w, ht))
             .collect();
         levels.push(faces);
     }

@@ -102,6 +102,12 @@ pub(crate) fn texture_bytes(
     format: Format,
     path: &Path,
 ) -> Result<Vec<u8>, IoError> {
+    if !tex.format.can_encode() {
+        return Err(IoError::usage(
+            path,
+            "this mirrorball was built without its BC6H encoder (the bc6h feature)",
+        ));
+    }
     match format {
         Format::Ktx1 => crate::ktx1::encode(tex).ok_or_else(|| {
             IoError::usage(
@@ -375,6 +381,7 @@ pub(crate) fn largest(format: Format, opts: &WriteOptions) -> (f32, &'static str
                 GpuFormat::Rgba32f => "32-bit float",
                 GpuFormat::B10g11r11 => "b10g11r11 (64512)",
                 GpuFormat::Rgb9e5 => "rgb9e5 (65408)",
+                GpuFormat::Bc6h => "bc6h (65504)",
             };
             (f.max_value(), name, f.has_alpha())
         }

@@ -32,7 +32,7 @@ fn stored(format: GpuFormat, texels: &[Vec4]) -> Vec<Vec4> {
 #[test]
 fn cube_maps_round_trip_in_every_format_with_and_without_zstd() {
     let map = cube(16);
-    for format in GpuFormat::ALL {
+    for format in GpuFormat::ALL.into_iter().filter(|f| !f.is_block()) {
         for zstd in [false, true] {
             let mut tex = Texture::from_cube(&map, format);
             tex.zstd = zstd;
@@ -77,10 +77,11 @@ fn files_parse_with_the_ktx2_crate_as_the_specification_lays_them_out() {
             let texel = format.texel_bytes();
             let mut last_offset = u64::MAX;
             for (k, level) in r.levels().enumerate() {
-                let n = 8usize >> k;
-                assert_eq!(level.uncompressed_byte_length as usize, 6 * n * n * texel);
+                let n = 8u32 >> k;
+                let bytes_n = 6 * format.image_bytes(n, n) as usize;
+                assert_eq!(level.uncompressed_byte_length as usize, bytes_n);
                 if !zstd {
-                    assert_eq!(level.data.len(), 6 * n * n * texel);
+                    assert_eq!(level.data.len(), bytes_n);
                 }
                 let offset = level.data.as_ptr() as u64 - bytes.as_ptr() as u64;
                 // level data run from the smallest level up, aligned to the texel and 4
@@ -114,7 +115,8 @@ fn files_parse_with_the_ktx2_crate_as_the_specification_lays_them_out() {
             };
             assert_eq!(word(0) as usize, dfd_len);
             assert_eq!(word(2) >> 16, dfd_len as u32 - 4);
-            assert_eq!(word(3), 0x0001_0101);
+            let model = if format.is_block() { 133 } else { 1 };
+            assert_eq!(word(3), 0x0001_0100 | model);
             assert_eq!(word(5) as usize, texel);
         }
     }
@@ -154,6 +156,28 @@ fn the_descriptor_of_half_floats_is_the_one_ktx_software_writes() {
         0x3F80_0000,
     ];
     assert_eq!(words, want);
+    if GpuFormat::Bc6h.can_encode() {
+        let bytes = encode(&Texture::from_cube(&cube(4), GpuFormat::Bc6h));
+        let at = 80 + 24 * 3;
+        let words: Vec<u32> = bytes[at..at + 44]
+            .chunks_exact(4)
+            .map(|c| u32::from_le_bytes(c.try_into().unwrap()))
+            .collect();
+        let want = [
+            0x2C,
+            0,
+            0x0028_0002,
+            0x0001_0185,
+            0x0303,
+            16,
+            0, //
+            0x807F_0000,
+            0,
+            0,
+            0x3F80_0000,
+        ];
+        assert_eq!(words, want);
+    }
 }
 
 #[test]
@@ -201,7 +225,7 @@ fn hostile_ktx2_files_are_refused_with_a_reason() {
 #[test]
 fn dds_files_parse_with_ddsfile_as_cube_maps_with_every_level() {
     let map = cube(8);
-    for format in GpuFormat::ALL {
+    for format in GpuFormat::ALL.into_iter().filter(|f| !f.is_block()) {
         let tex = Texture::from_cube(&map, format);
         let bytes = mirrorball_io::dds::encode(&tex).unwrap();
         let dds = ddsfile::Dds::read(&bytes[..]).unwrap();
@@ -256,4 +280,64 @@ fn ktx1_files_have_the_header_filament_reads() {
     let total = 64 + kvd + (4 + 6 * 64) + (4 + 6 * 16) + (4 + 6 * 4);
     assert_eq!(b.len(), total);
     assert!(mirrorball_io::ktx1::encode(&Texture::from_cube(&map, GpuFormat::Rgb9e5)).is_none());
+}
+
+#[test]
+fn bc6h_keeps_the_texels_within_a_fifth_of_a_percent_in_every_container() {
+    if !GpuFormat::Bc6h.can_encode() {
+        eprintln!("built without the bc6h feature: nothing to check");
+        return;
+    }
+    // what BC6H is for: a prefiltered chain (the built-in sky, sun and ground, 256 down to 1)
+    let sky = mirrorball_core::Procedural::Sky.render(
+        Projection::LatLong,
+        512,
+        1,
+        &mirrorball_core::Orientation::default(),
+    );
+    let opts = mirrorball_core::ibl::PrefilterOptions {
+        size: 256,
+        levels: 9,
+        ..Default::default()
+    };
+    let map = mirrorball_core::ibl::prefilter(&sky, &opts, &|_| {})
+        .unwrap()
+        .map;
+    let tex = Texture::from_cube(&map, GpuFormat::Bc6h);
+    let back = decode(&encode(&tex), Path::new("t.ktx2"), u64::MAX).unwrap();
+    // the error of each texel's luminance, relative
+    let lum = |t: &Vec4| 0.2126 * t.x as f64 + 0.7152 * t.y as f64 + 0.0722 * t.z as f64;
+    let (mut sum, mut n) = (0.0f64, 0u64);
+    for (k, faces) in back.levels.iter().enumerate() {
+        let (mut ls, mut ln) = (0.0, 0);
+        for (f, img) in faces.iter().enumerate() {
+            for (a, b) in map.face(k, f as u8).texels().iter().zip(img.texels()) {
+                let e = (lum(a) - lum(b)).abs() / lum(a);
+                ls += e;
+                ln += 1;
+            }
+        }
+        println!("BC6H level {k}: mean {:.4} %", 100.0 * ls / ln as f64);
+        sum += ls;
+        n += ln;
+    }
+    let mean = sum / n as f64;
+    println!("BC6H: mean relative error {:.4} %", 100.0 * mean);
+    assert!(mean <= 0.002, "{mean}");
+    // every level down to 1 x 1 takes whole blocks
+    let r = ktx2::Reader::new(encode(&tex)).unwrap();
+    assert_eq!(r.header().type_size, 1);
+    let last = r.levels().last().unwrap();
+    assert_eq!(last.uncompressed_byte_length, 6 * 16);
+    // DDS and KTX1 hold the same blocks
+    let dds = ddsfile::Dds::read(&mirrorball_io::dds::encode(&tex).unwrap()[..]).unwrap();
+    assert_eq!(dds.get_dxgi_format(), Some(ddsfile::DxgiFormat::BC6H_UF16));
+    let level0: Vec<u8> = {
+        let mut v = Vec::new();
+        GpuFormat::Bc6h.encode_image(&map.face(0, 2), &mut v);
+        v
+    };
+    assert_eq!(&dds.get_data(2).unwrap()[..level0.len()], &level0[..]);
+    let k1 = mirrorball_io::ktx1::encode(&tex).unwrap();
+    assert_eq!(u32::from_le_bytes(k1[28..32].try_into().unwrap()), 0x8E8F);
 }
