@@ -61,6 +61,11 @@ pub struct Args {
     /// form, and the basis written out).
     #[arg(long)]
     pub sh: Option<PathBuf>,
+    /// Window the SH (a Hann window reaching zero at this band, e.g. 3): less ringing around a
+    /// bright sun, more blur. Off by default; when on, the error it adds against the exact
+    /// irradiance is printed and written into the JSON.
+    #[arg(long, value_name = "CUTOFF")]
+    pub sh_window: Option<f64>,
     /// DFG table output (an image: EXR, HDR, 16-bit PNG or KTX2).
     #[arg(long)]
     pub lut: Option<PathBuf>,
@@ -147,6 +152,12 @@ fn check(a: &Args) -> Result<u32> {
                 "{what} must be a power of two from 1 to 8192, not {size}"
             ));
         }
+    }
+    if a.sh_window.is_some_and(|c| !(c.is_finite() && c > 0.0)) {
+        return usage("--sh-window must be a positive band number, e.g. 3");
+    }
+    if a.sh_window.is_some() && a.sh.is_none() {
+        return usage("--sh-window windows the coefficients --sh writes: give --sh too");
     }
     if a.clamp.is_some_and(|v| !(v.is_finite() && v > 0.0)) {
         return usage("--clamp must be a positive number");
@@ -267,66 +278,23 @@ pub fn run(mut a: Args, quiet: bool) -> Result<()> {
         ..WriteOptions::default()
     };
     let mut set = OutputSet::new();
-    if let (Some(pattern), Some(env)) = (&a.output, &env) {
-        let opts = PrefilterOptions {
-            size: a.size,
-            levels,
-            schedule: a.schedule,
+    if let Some(env) = &env {
+        let job = Job {
+            a: &a,
+            env,
             orientation,
+            wopts,
+            quiet,
         };
-        let bar = Progress::new(ibl::prefilter_rows(a.size, levels), "specular", quiet);
-        let out = ibl::prefilter(env, &opts, &|n| bar.inc(n))?;
-        bar.finish();
-        if out.negative > 0 && !quiet {
-            eprintln!(
-                "mirrorball: {}: {} texels with a negative channel were taken as 0",
-                a.input, out.negative
-            );
+        if let Some(pattern) = &a.output {
+            job.specular(pattern, levels, &extras, &mut set)?;
         }
-        if !quiet {
-            print_schedule(a.schedule, &out.alphas, a.size);
+        if let Some(pattern) = &a.diffuse {
+            job.diffuse(pattern, &mut set)?;
         }
-        if is_texture(pattern) {
-            let mut tex = Texture::from_cube(&out.map, a.format);
-            tex.zstd = a.zstd;
-            tex.set_text(
-                "mirrorball.prefilter",
-                &schedule_json(a.schedule, &out.alphas, a.size),
-            );
-            if let Some(txt) = &extras.filament_sh {
-                let (key, file) = crate::preset::filament_sh(&ibl::sh(env, &orientation));
-                tex.metadata.push(("sh".into(), key.into_bytes()));
-                set.bytes(file.as_bytes(), txt)?;
-            }
-            set.texture(&tex, &PathBuf::from(pattern))?;
-        } else {
-            for (k, paths) in level_paths(pattern, levels).iter().enumerate() {
-                for (f, p) in paths.iter().enumerate() {
-                    set.image(&out.map.face(k, f as u8), p, &wopts)?;
-                }
-            }
+        if let Some(path) = &a.sh {
+            job.sh(path, &mut set)?;
         }
-    }
-    if let (Some(pattern), Some(env)) = (&a.diffuse, &env) {
-        let bar = Progress::new(6 * a.diffuse_size as u64, "irradiance", quiet);
-        let irr = ibl::irradiance(env, a.diffuse_size, &orientation, &|n| bar.inc(n))?;
-        bar.finish();
-        if is_texture(pattern) {
-            let mut tex = Texture::from_cube(&irr, a.format);
-            tex.zstd = a.zstd;
-            tex.set_text("mirrorball.irradiance", IRRADIANCE_NOTE);
-            set.texture(&tex, &PathBuf::from(pattern))?;
-        } else {
-            let paths = mirrorball_io::expand_faces(pattern)
-                .unwrap_or_else(|| unreachable!("checked {{face}}"));
-            for (f, p) in paths.iter().enumerate() {
-                set.image(&irr.face(0, f as u8), p, &wopts)?;
-            }
-        }
-    }
-    if let (Some(path), Some(env)) = (&a.sh, &env) {
-        let text = sh_json(&ibl::sh(env, &orientation), &a.input);
-        set.bytes(text.as_bytes(), path)?;
     }
     if let (Some(path), Some(env)) = (&extras.skybox, &env) {
         set.texture(&skybox(env, orientation, quiet), path)?;
@@ -340,6 +308,117 @@ pub fn run(mut a: Args, quiet: bool) -> Result<()> {
         eprintln!("wrote {} files", written.len());
     }
     Ok(())
+}
+
+/// One run's source, its turn and how files are written.
+struct Job<'a> {
+    a: &'a Args,
+    env: &'a EnvMap,
+    orientation: Orientation,
+    wopts: WriteOptions,
+    quiet: bool,
+}
+
+impl Job<'_> {
+    /// Stages the specular chain: one texture file, or every level's faces.
+    fn specular(
+        &self,
+        pattern: &str,
+        levels: u32,
+        extras: &crate::preset::Extras,
+        set: &mut OutputSet,
+    ) -> Result<()> {
+        let a = self.a;
+        let opts = PrefilterOptions {
+            size: a.size,
+            levels,
+            schedule: a.schedule,
+            orientation: self.orientation,
+        };
+        let bar = Progress::new(ibl::prefilter_rows(a.size, levels), "specular", self.quiet);
+        let out = ibl::prefilter(self.env, &opts, &|n| bar.inc(n))?;
+        bar.finish();
+        if out.negative > 0 && !self.quiet {
+            eprintln!(
+                "mirrorball: {}: {} texels with a negative channel were taken as 0",
+                a.input, out.negative
+            );
+        }
+        if !self.quiet {
+            print_schedule(a.schedule, &out.alphas, a.size);
+        }
+        if !is_texture(pattern) {
+            for (k, paths) in level_paths(pattern, levels).iter().enumerate() {
+                for (f, p) in paths.iter().enumerate() {
+                    set.image(&out.map.face(k, f as u8), p, &self.wopts)?;
+                }
+            }
+            return Ok(());
+        }
+        let mut tex = Texture::from_cube(&out.map, a.format);
+        tex.zstd = a.zstd;
+        tex.set_text(
+            "mirrorball.prefilter",
+            &schedule_json(a.schedule, &out.alphas, a.size),
+        );
+        if let Some(txt) = &extras.filament_sh {
+            let (key, file) = crate::preset::filament_sh(&ibl::sh(self.env, &self.orientation));
+            tex.metadata.push(("sh".into(), key.into_bytes()));
+            set.bytes(file.as_bytes(), txt)?;
+        }
+        set.texture(&tex, &PathBuf::from(pattern))?;
+        Ok(())
+    }
+
+    /// Stages the irradiance cube: one texture file or six faces.
+    fn diffuse(&self, pattern: &str, set: &mut OutputSet) -> Result<()> {
+        let a = self.a;
+        let bar = Progress::new(6 * a.diffuse_size as u64, "irradiance", self.quiet);
+        let irr = ibl::irradiance(self.env, a.diffuse_size, &self.orientation, &|n| bar.inc(n))?;
+        bar.finish();
+        if is_texture(pattern) {
+            let mut tex = Texture::from_cube(&irr, a.format);
+            tex.zstd = a.zstd;
+            tex.set_text("mirrorball.irradiance", IRRADIANCE_NOTE);
+            set.texture(&tex, &PathBuf::from(pattern))?;
+        } else {
+            let paths = mirrorball_io::expand_faces(pattern)
+                .unwrap_or_else(|| unreachable!("checked {{face}}"));
+            for (f, p) in paths.iter().enumerate() {
+                set.image(&irr.face(0, f as u8), p, &self.wopts)?;
+            }
+        }
+        Ok(())
+    }
+
+    /// Stages the SH JSON, windowed when asked (with the errors measured both ways).
+    fn sh(&self, path: &std::path::Path, set: &mut OutputSet) -> Result<()> {
+        let exact = ibl::sh(self.env, &self.orientation);
+        let window = match self.a.sh_window {
+            Some(cutoff) => {
+                let cube = ibl::irradiance(self.env, 32, &self.orientation, &|_| {})?;
+                let windowed = exact.windowed(cutoff);
+                let (e0, m0) = exact.irradiance_error(&cube);
+                let (e1, m1) = windowed.irradiance_error(&cube);
+                if !self.quiet {
+                    eprintln!(
+                        "SH irradiance against the exact integral (luminance, 32x32 faces): \
+                         {:.2} % mean, {:.2} % max; windowed at band {cutoff}: {:.2} % mean, \
+                         {:.2} % max",
+                        100.0 * e0,
+                        100.0 * m0,
+                        100.0 * e1,
+                        100.0 * m1
+                    );
+                }
+                Some((cutoff, windowed, [e0, m0, e1, m1]))
+            }
+            None => None,
+        };
+        let text = sh_json(&exact, window.as_ref(), &self.a.input);
+        set.bytes(text.as_bytes(), path)?;
+        Ok(())
+    }
 }
 
 /// Prints each level's size, roughness and alpha.
@@ -383,8 +462,9 @@ fn schedule_json(schedule: Schedule, alphas: &[f64], size: u32) -> String {
     .to_string()
 }
 
-/// The JSON of the nine coefficients, with the convention written out.
-fn sh_json(sh: &ibl::Sh9, input: &str) -> String {
+/// The JSON of the nine coefficients, with the convention written out; with a window, the
+/// irradiance form is the windowed one and the errors are recorded.
+fn sh_json(sh: &ibl::Sh9, window: Option<&(f64, ibl::Sh9, [f64; 4])>, input: &str) -> String {
     let rgb = |v: &[glam::DVec3; 9]| -> Vec<[f64; 3]> { v.iter().map(|c| c.to_array()).collect() };
     let value = serde_json::json!({
         "source": input,
@@ -393,8 +473,17 @@ fn sh_json(sh: &ibl::Sh9, input: &str) -> String {
         "order": ["0,0", "1,-1", "1,0", "1,1", "2,-2", "2,-1", "2,0", "2,1", "2,2"],
         "radiance": rgb(&sh.radiance),
         "irradiance_note": "band l times A_l / pi = 1, 2/3, 1/4: sum of irradiance[k] * basis[k](n) is (1/pi) * integral of L(l) max(0, n.l) dl, the radiance a white Lambertian surface facing n reflects",
-        "irradiance": rgb(&sh.irradiance()),
+        "irradiance": rgb(&window.map_or(*sh, |w| w.1).irradiance()),
     });
+    let mut value = value;
+    if let Some((cutoff, _, e)) = window {
+        value["window"] = serde_json::json!({
+            "kind": "hann",
+            "cutoff_band": cutoff,
+            "irradiance_error_exact": {"mean": e[0], "max": e[1]},
+            "irradiance_error_windowed": {"mean": e[2], "max": e[3]},
+        });
+    }
     let mut text = serde_json::to_string_pretty(&value).unwrap_or_default();
     text.push('\n');
     text

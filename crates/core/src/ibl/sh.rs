@@ -79,6 +79,54 @@ impl Sh9 {
         (0..9).map(|k| self.radiance[k] * y[k]).sum()
     }
 
+    /// The coefficients with band `l` scaled by a Hann window reaching zero at band `cutoff`:
+    /// `(1 + cos(pi l / cutoff)) / 2` below it, 0 from it on (less ringing around a bright sun,
+    /// at the price of blur).
+    pub fn windowed(&self, cutoff: f64) -> Sh9 {
+        let band = |k: usize| match k {
+            0 => 0.0,
+            1..=3 => 1.0,
+            _ => 2.0,
+        };
+        let w = |l: f64| {
+            if l >= cutoff {
+                0.0
+            } else {
+                0.5 * (1.0 + (std::f64::consts::PI * l / cutoff).cos())
+            }
+        };
+        Sh9 {
+            radiance: std::array::from_fn(|k| self.radiance[k] * w(band(k))),
+        }
+    }
+
+    /// The luminance errors (mean, largest) of the SH irradiance against an irradiance cube
+    /// map `exact` ([`super::irradiance`]) at its texel centres, relative.
+    pub fn irradiance_error(&self, exact: &EnvMap) -> (f64, f64) {
+        let (n, _) = exact.face_size(0);
+        let lum = |c: DVec3| 0.2126 * c.x + 0.7152 * c.y + 0.0722 * c.z;
+        let (mut sum, mut worst, mut count) = (0.0, 0.0f64, 0);
+        for face in 0..6u8 {
+            for j in 0..n {
+                for i in 0..n {
+                    let d = Projection::Cube
+                        .coord_to_dir(TexCoord::centre(face, i, j, n, n))
+                        .unwrap_or(DVec3::Z);
+                    let t = exact.texel(0, face, i, j);
+                    let want = lum(DVec3::new(t.x as f64, t.y as f64, t.z as f64));
+                    if want <= 0.0 {
+                        continue;
+                    }
+                    let e = (lum(self.irradiance_at(d)) - want).abs() / want;
+                    sum += e;
+                    worst = worst.max(e);
+                    count += 1;
+                }
+            }
+        }
+        (sum / count.max(1) as f64, worst)
+    }
+
     /// The band-limited irradiance (over pi) for the normal `n`.
     pub fn irradiance_at(&self, n: DVec3) -> DVec3 {
         let y = basis(n.normalize());

@@ -604,3 +604,37 @@ fn a_turned_environment_is_integrated_about_its_source_directions() {
         );
     }
 }
+
+#[test]
+fn windowing_the_sh_smooths_and_its_error_is_measured() {
+    let map = sky();
+    let o = crate::Orientation::default();
+    let exact = sh(&map, &o);
+    assert_eq!(exact.windowed(1e9).radiance, exact.radiance);
+    let w = exact.windowed(3.0);
+    assert_eq!(w.radiance[0], exact.radiance[0]);
+    // band 1 times (1 + cos(pi / 3)) / 2 = 0.75, band 2 times 0.25
+    assert!(
+        (w.radiance[2] - exact.radiance[2] * 0.75)
+            .abs()
+            .max_element()
+            < 1e-12
+    );
+    assert!(
+        (w.radiance[6] - exact.radiance[6] * 0.25)
+            .abs()
+            .max_element()
+            < 1e-12
+    );
+    let cube = irradiance(&map, 16, &o, &|_| {}).unwrap();
+    let (mean, max) = exact.irradiance_error(&cube);
+    let (wmean, wmax) = w.irradiance_error(&cube);
+    println!(
+        "SH9 irradiance: {:.2} % mean, {:.2} % max; windowed {:.2} % / {:.2} %",
+        100.0 * mean,
+        100.0 * max,
+        100.0 * wmean,
+        100.0 * wmax
+    );
+    assert!(mean > 0.0 && max >= mean && wmax >= wmean);
+}
