@@ -336,7 +336,8 @@ impl Job<'_> {
             orientation: self.orientation,
         };
         let bar = Progress::new(ibl::prefilter_rows(a.size, levels), "specular", self.quiet);
-        let out = ibl::prefilter(self.env, &opts, &|n| bar.inc(n))?;
+        let out = ibl::prefilter(self.env, &opts, &|n| bar.inc(n))
+            .map_err(|e| anyhow::Error::new(e).context(a.input.clone()))?;
         bar.finish();
         if out.negative > 0 && !self.quiet {
             eprintln!(
@@ -374,7 +375,8 @@ impl Job<'_> {
     fn diffuse(&self, pattern: &str, set: &mut OutputSet) -> Result<()> {
         let a = self.a;
         let bar = Progress::new(6 * a.diffuse_size as u64, "irradiance", self.quiet);
-        let irr = ibl::irradiance(self.env, a.diffuse_size, &self.orientation, &|n| bar.inc(n))?;
+        let irr = ibl::irradiance(self.env, a.diffuse_size, &self.orientation, &|n| bar.inc(n))
+            .map_err(|e| anyhow::Error::new(e).context(a.input.clone()))?;
         bar.finish();
         if is_texture(pattern) {
             let mut tex = Texture::from_cube(&irr, a.format);

@@ -38,6 +38,18 @@ pub struct TexCoord {
 }
 
 impl TexCoord {
+    /// The centre of cell `(a, b)` of a `k` x `k` grid over texel `(i, j)` of `face`, faces
+    /// `w` x `h` texels: `((i + (a + 0.5) / k) / w, (j + (b + 0.5) / k) / h)`.
+    #[inline]
+    #[allow(clippy::too_many_arguments)]
+    pub fn sub(face: u8, i: u32, j: u32, a: u32, b: u32, k: u32, w: u32, h: u32) -> Self {
+        TexCoord {
+            face,
+            u: (i as f64 + (a as f64 + 0.5) / k as f64) / w as f64,
+            v: (j as f64 + (b as f64 + 0.5) / k as f64) / h as f64,
+        }
+    }
+
     /// A coordinate on face 0.
     pub fn new(u: f64, v: f64) -> Self {
         TexCoord { face: 0, u, v }

@@ -106,11 +106,7 @@ pub(crate) fn integrate_texel(
     let mut wsum = 0.0f64;
     for b in 0..k {
         for a in 0..k {
-            let c = TexCoord {
-                face,
-                u: (i as f64 + (a as f64 + 0.5) / k as f64) / w as f64,
-                v: (j as f64 + (b as f64 + 0.5) / k as f64) / h as f64,
-            };
+            let c = TexCoord::sub(face, i, j, a, b, k, w, h);
             let Some(value) = to.coord_to_dir(c).and_then(&f) else {
                 continue;
             };

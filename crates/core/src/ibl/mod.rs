@@ -234,11 +234,7 @@ fn cube_level(n: u32, progress: &(dyn Fn(u64) + Sync), f: impl Fn(Vec3) -> Vec4 
         let (mut sum, mut weight) = (glam::DVec4::ZERO, 0.0);
         for b in 0..sub {
             for a in 0..sub {
-                let c = TexCoord {
-                    face,
-                    u: (i as f64 + (a as f64 + 0.5) / sub as f64) / w as f64,
-                    v: (j as f64 + (b as f64 + 0.5) / sub as f64) / h as f64,
-                };
+                let c = TexCoord::sub(face, i, j, a, b, sub, w, h);
                 let d = Projection::Cube.coord_to_dir(c).unwrap_or(glam::DVec3::Z);
                 let omega = Projection::Cube.density(c);
                 sum += f(d.as_vec3()).as_dvec4() * omega;
@@ -273,6 +269,15 @@ pub fn prefilter(
     let max_nodes = nodes_for(source, 2.0 * sharpest);
     reserve_tree(source, max_nodes)?;
     let tree = Tree::new(source, max_nodes);
+    // level 0 resamples a copy of the source with the mip levels it reads
+    let (w, h) = source.face_size(0);
+    let faces = if source.projection() == Projection::Cube {
+        6
+    } else {
+        1
+    };
+    let copy = memory::texel_bytes(w as u64 * h as u64 * faces, 16 * 4 / 3);
+    memory::reserve("a copy of the source with its mip levels", copy).map_err(SizeError::Memory)?;
     let mut mirror = source.clone();
     let needed = crate::mip_levels_needed(&mirror, Projection::Cube, size, crate::Filter::Bilinear);
     mirror.build_mips_to(needed);
