@@ -278,26 +278,26 @@ pub fn run(mut a: Args, quiet: bool) -> Result<()> {
         ..WriteOptions::default()
     };
     let mut set = OutputSet::new();
-    if let Some(env) = &env {
+    if let Some(env) = env {
         let job = Job {
             a: &a,
-            env,
             orientation,
             wopts,
             quiet,
         };
-        if let Some(pattern) = &a.output {
-            job.specular(pattern, levels, &extras, &mut set)?;
-        }
         if let Some(pattern) = &a.diffuse {
-            job.diffuse(pattern, &mut set)?;
+            job.diffuse(&env, pattern, &mut set)?;
         }
         if let Some(path) = &a.sh {
-            job.sh(path, &mut set)?;
+            job.sh(&env, path, &mut set)?;
         }
-    }
-    if let (Some(path), Some(env)) = (&extras.skybox, &env) {
-        set.texture(&skybox(env, orientation, quiet), path)?;
+        if let Some(path) = &extras.skybox {
+            set.texture(&skybox(&env, orientation, quiet), path)?;
+        }
+        // last: the specular chain may keep the source for its level 0
+        if let Some(pattern) = &a.output {
+            job.specular(env, pattern, levels, &extras, &mut set)?;
+        }
     }
     if let Some(path) = &a.lut {
         let lut = ibl::dfg_lut(a.lut_size, a.lut_kind);
@@ -313,7 +313,6 @@ pub fn run(mut a: Args, quiet: bool) -> Result<()> {
 /// One run's source, its turn and how files are written.
 struct Job<'a> {
     a: &'a Args,
-    env: &'a EnvMap,
     orientation: Orientation,
     wopts: WriteOptions,
     quiet: bool,
@@ -323,6 +322,7 @@ impl Job<'_> {
     /// Stages the specular chain: one texture file, or every level's faces.
     fn specular(
         &self,
+        env: EnvMap,
         pattern: &str,
         levels: u32,
         extras: &crate::preset::Extras,
@@ -335,8 +335,15 @@ impl Job<'_> {
             schedule: a.schedule,
             orientation: self.orientation,
         };
+        // Filament's SH key, from the source before the chain takes it
+        let filament = extras.filament_sh.as_ref().map(|txt| {
+            (
+                txt,
+                crate::preset::filament_sh(&ibl::sh(&env, &self.orientation)),
+            )
+        });
         let bar = Progress::new(ibl::prefilter_rows(a.size, levels), "specular", self.quiet);
-        let out = ibl::prefilter(self.env, &opts, &|n| bar.inc(n))
+        let out = ibl::prefilter_owned(env, &opts, &|n| bar.inc(n))
             .map_err(|e| anyhow::Error::new(e).context(a.input.clone()))?;
         bar.finish();
         if out.negative > 0 && !self.quiet {
@@ -362,8 +369,7 @@ impl Job<'_> {
             "mirrorball.prefilter",
             &schedule_json(a.schedule, &out.alphas, a.size),
         );
-        if let Some(txt) = &extras.filament_sh {
-            let (key, file) = crate::preset::filament_sh(&ibl::sh(self.env, &self.orientation));
+        if let Some((txt, (key, file))) = filament {
             tex.metadata.push(("sh".into(), key.into_bytes()));
             set.bytes(file.as_bytes(), txt)?;
         }
@@ -372,10 +378,10 @@ impl Job<'_> {
     }
 
     /// Stages the irradiance cube: one texture file or six faces.
-    fn diffuse(&self, pattern: &str, set: &mut OutputSet) -> Result<()> {
+    fn diffuse(&self, env: &EnvMap, pattern: &str, set: &mut OutputSet) -> Result<()> {
         let a = self.a;
         let bar = Progress::new(6 * a.diffuse_size as u64, "irradiance", self.quiet);
-        let irr = ibl::irradiance(self.env, a.diffuse_size, &self.orientation, &|n| bar.inc(n))
+        let irr = ibl::irradiance(env, a.diffuse_size, &self.orientation, &|n| bar.inc(n))
             .map_err(|e| anyhow::Error::new(e).context(a.input.clone()))?;
         bar.finish();
         if is_texture(pattern) {
@@ -394,11 +400,11 @@ impl Job<'_> {
     }
 
     /// Stages the SH JSON, windowed when asked (with the errors measured both ways).
-    fn sh(&self, path: &std::path::Path, set: &mut OutputSet) -> Result<()> {
-        let exact = ibl::sh(self.env, &self.orientation);
+    fn sh(&self, env: &EnvMap, path: &std::path::Path, set: &mut OutputSet) -> Result<()> {
+        let exact = ibl::sh(env, &self.orientation);
         let window = match self.a.sh_window {
             Some(cutoff) => {
-                let cube = ibl::irradiance(self.env, 32, &self.orientation, &|_| {})?;
+                let cube = ibl::irradiance(env, 32, &self.orientation, &|_| {})?;
                 let windowed = exact.windowed(cutoff);
                 let (e0, m0) = exact.irradiance_error(&cube);
                 let (e1, m1) = windowed.irradiance_error(&cube);

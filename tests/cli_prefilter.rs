@@ -248,8 +248,9 @@ fn presets_write_each_engines_files_with_its_orientation() {
     assert_eq!(names("fil"), ["fil_ibl.ktx", "fil_skybox.ktx", "sh.txt"]);
     let read = |p: &str| mirrorball_io::read_ktx2(&d.join(p), u64::MAX).unwrap();
     let (plain, bevy) = (read("plain.ktx2"), read("bevy/specular.ktx2"));
-    // Bevy samples at (x, y, -z): its +Z face holds mirrorball's -Z face, mirrored left-right
-    for k in 1..3 {
+    // Bevy samples at (x, y, -z): its +Z face holds mirrorball's -Z face, mirrored left-right,
+    // on every level (level 0 resampled, the others integrated)
+    for k in 0..3 {
         let (a, b) = (&bevy.levels[k][4], &plain.levels[k][5]);
         let n = a.width();
         for j in 0..n {

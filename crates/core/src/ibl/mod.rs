@@ -254,6 +254,25 @@ pub fn prefilter(
     opts: &PrefilterOptions,
     progress: &(dyn Fn(u64) + Sync),
 ) -> Result<Prefiltered, SizeError> {
+    prefilter_from(std::borrow::Cow::Borrowed(source), opts, progress)
+}
+
+/// [`prefilter`] of a source it may keep: its mip levels are built in place for level 0,
+/// where [`prefilter`] builds them on a copy (for a large source, the difference between
+/// fitting the memory budget and not).
+pub fn prefilter_owned(
+    source: EnvMap,
+    opts: &PrefilterOptions,
+    progress: &(dyn Fn(u64) + Sync),
+) -> Result<Prefiltered, SizeError> {
+    prefilter_from(std::borrow::Cow::Owned(source), opts, progress)
+}
+
+fn prefilter_from(
+    source: std::borrow::Cow<'_, EnvMap>,
+    opts: &PrefilterOptions,
+    progress: &(dyn Fn(u64) + Sync),
+) -> Result<Prefiltered, SizeError> {
     let PrefilterOptions {
         size,
         levels,
@@ -266,28 +285,32 @@ pub fn prefilter(
     let sharpest = (1..levels)
         .map(|k| schedule.alpha(k, levels))
         .fold(1.0, f64::min);
-    let max_nodes = nodes_for(source, 2.0 * sharpest);
-    reserve_tree(source, max_nodes)?;
-    let tree = Tree::new(source, max_nodes);
-    // level 0 resamples a copy of the source with the mip levels it reads
+    let max_nodes = nodes_for(&source, 2.0 * sharpest);
+    reserve_tree(&source, max_nodes)?;
+    let tree = Tree::new(&source, max_nodes);
+    // level 0 resamples the source with the mip levels it reads (a third more), built on a
+    // copy when the source is borrowed
     let (w, h) = source.face_size(0);
     let faces = if source.projection() == Projection::Cube {
         6
     } else {
         1
     };
-    let copy = memory::texel_bytes(w as u64 * h as u64 * faces, 16 * 4 / 3);
-    memory::reserve("a copy of the source with its mip levels", copy).map_err(SizeError::Memory)?;
-    let mut mirror = source.clone();
+    let texels = w as u64 * h as u64 * faces;
+    let copy = match &source {
+        std::borrow::Cow::Borrowed(_) => memory::texel_bytes(texels, 16),
+        std::borrow::Cow::Owned(_) => 0,
+    };
+    let what = "the source's mip levels for level 0";
+    memory::reserve(what, copy + memory::texel_bytes(texels, 16) / 3).map_err(SizeError::Memory)?;
+    let mut mirror = source.into_owned();
     let needed = crate::mip_levels_needed(&mirror, Projection::Cube, size, crate::Filter::Bilinear);
     mirror.build_mips_to(needed);
-    let base = resample(
-        &mirror,
-        Projection::Cube,
-        size,
-        &ResampleOptions::default(),
-        progress,
-    );
+    let ro = ResampleOptions {
+        orientation,
+        ..ResampleOptions::default()
+    };
+    let base = resample(&mirror, Projection::Cube, size, &ro, progress);
     drop(mirror);
     let mut images = vec![base.into_base()];
     let mut alphas = vec![0.0];

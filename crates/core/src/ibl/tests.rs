@@ -572,8 +572,8 @@ fn a_turned_environment_is_integrated_about_its_source_directions() {
     )
     .unwrap();
     // yaw 180 then mirror x flips z: +Z of the turned map is -Z of the plain one, mirrored
-    // left to right within the face
-    for level in 1..3 {
+    // left to right within the face (level 0 resampled turned, the others integrated)
+    for level in 0..3 {
         let n = 8u32 >> level;
         for j in 0..n {
             for i in 0..n {
