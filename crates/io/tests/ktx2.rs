@@ -341,3 +341,51 @@ fn bc6h_keeps_the_texels_within_a_fifth_of_a_percent_in_every_container() {
     let k1 = mirrorball_io::ktx1::encode(&tex).unwrap();
     assert_eq!(u32::from_le_bytes(k1[28..32].try_into().unwrap()), 0x8E8F);
 }
+
+#[test]
+fn dds_files_decode_with_image_dds_to_the_same_texels() {
+    use image_dds::ddsfile::Dds;
+    let map = cube(8);
+    let mut checked = Vec::new();
+    for format in GpuFormat::ALL {
+        if !format.can_encode() {
+            continue;
+        }
+        let tex = Texture::from_cube(&map, format);
+        let bytes = mirrorball_io::dds::encode(&tex).unwrap();
+        let dds = Dds::read(&bytes[..]).unwrap();
+        let surface = match image_dds::Surface::from_dds(&dds) {
+            Ok(s) => s,
+            Err(e) => {
+                println!("image_dds does not read {}: {e}", format.name());
+                continue;
+            }
+        };
+        assert_eq!((surface.width, surface.height), (8, 8));
+        assert_eq!((surface.layers, surface.mipmaps), (6, 4));
+        let rgba = surface.decode_rgbaf32().unwrap();
+        // layer 2 (+Y), level 0: the first 64 texels of that layer's data
+        let per_layer: usize = (0..4).map(|k| (8usize >> k).pow(2) * 4).sum();
+        let got = &rgba.data[2 * per_layer..2 * per_layer + 64 * 4];
+        let want = &back_texels(&tex, format)[..];
+        for (k, w) in want.iter().enumerate() {
+            for c in 0..3 {
+                let g = got[4 * k + c];
+                assert!(
+                    (g - w[c]).abs() <= 1e-3 * w[c].abs().max(1.0),
+                    "{format:?} {k}: {g} {w}"
+                );
+            }
+        }
+        checked.push(format.name());
+    }
+    println!("image_dds decodes: {checked:?}");
+    assert!(checked.contains(&"rgba16f") && checked.contains(&"rgba32f"));
+}
+
+/// The texels of face 2, level 0 of `tex` as the format stores them.
+fn back_texels(tex: &Texture, format: GpuFormat) -> Vec<Vec4> {
+    let mut b = Vec::new();
+    format.encode_image(&tex.levels[0][2], &mut b);
+    format.decode_image(&b, 8, 8).texels().to_vec()
+}
