@@ -87,10 +87,7 @@ pub fn run(a: Args) -> Result<()> {
     } else if a.file.to_ascii_lowercase().ends_with(".ktx2") {
         let tex = mirrorball_io::read_ktx2(std::path::Path::new(&a.file), a.max_texels)?;
         ktx2 = Some(ktx2_text(&tex));
-        match tex.to_cube() {
-            Some(cube) => cube.into_base(),
-            None => mirrorball_io::read_image(std::path::Path::new(&a.file), a.max_texels)?,
-        }
+        tex.into_base()
     } else {
         mirrorball_io::read_image(std::path::Path::new(&a.file), a.max_texels)?
     };

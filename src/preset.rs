@@ -124,17 +124,6 @@ pub fn apply(preset: Preset, a: &mut Args) -> Result<Extras> {
 /// constant, the polynomials 1, y, z, x, yx, yz, 3z^2 - 1, zx, x^2 - y^2), as `sh` metadata
 /// ("r g b" lines) and as sh.txt.
 pub fn filament_sh(sh: &mirrorball_core::ibl::Sh9) -> (String, String) {
-    const C: [f64; 9] = [
-        0.282_094_791_773_878_1,
-        0.488_602_511_902_919_9,
-        0.488_602_511_902_919_9,
-        0.488_602_511_902_919_9,
-        1.092_548_430_592_079_2,
-        1.092_548_430_592_079_2,
-        0.315_391_565_252_520_05,
-        1.092_548_430_592_079_2,
-        0.546_274_215_296_039_6,
-    ];
     const NAMES: [&str; 9] = [
         "L00", "L1-1", "L10", "L11", "L2-2", "L2-1", "L20", "L21", "L22",
     ];
@@ -142,7 +131,7 @@ pub fn filament_sh(sh: &mirrorball_core::ibl::Sh9) -> (String, String) {
     let mut key = String::new();
     let mut txt = String::new();
     for k in 0..9 {
-        let v = e[k] * C[k];
+        let v = e[k] * mirrorball_core::ibl::SH_CONSTANTS[k];
         key.push_str(&format!("{} {} {}\n", v.x as f32, v.y as f32, v.z as f32));
         txt.push_str(&format!(
             "({:>18.15}, {:>18.15}, {:>18.15}); // {}, irradiance, pre-scaled base\n",

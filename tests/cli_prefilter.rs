@@ -6,7 +6,6 @@ mod common;
 
 use common::{bad, files_in, ok};
 use mirrorball_io::ReadOptions;
-use std::path::Path;
 
 #[test]
 fn writes_every_map_and_the_ktx2_chain_equals_the_level_files() {
@@ -194,7 +193,6 @@ fn bad_options_are_refused_and_nothing_is_written() {
         "also an input",
     );
     assert!(!d.join("s.ktx2").exists());
-    let _ = Path::new("");
 }
 
 #[test]

@@ -4,6 +4,8 @@
 //! the machine) and must exit 2 with a message naming the problem, no panic, and no output.
 
 mod common;
+#[path = "../crates/io/tests/common/hostile.rs"]
+mod hostile;
 
 use common::{files_in, ok, run_limited, ADDRESS_SPACE};
 use std::path::Path;
@@ -338,30 +340,12 @@ fn meshes_over_the_triangle_limit_are_refused_before_they_are_built() {
     );
 }
 
-/// A valid Radiance HDR file of `w` x `h` flat grey texels, every scanline run-length coded.
-fn flat_hdr(w: usize, h: usize) -> Vec<u8> {
-    let mut out = format!("#?RADIANCE\nFORMAT=32-bit_rle_rgbe\n\n-Y {h} +X {w}\n").into_bytes();
-    let mut line = vec![2, 2, (w >> 8) as u8, (w & 0xff) as u8];
-    for _ in 0..4 {
-        let mut n = w;
-        while n > 0 {
-            let k = n.min(127);
-            line.extend_from_slice(&[128 + k as u8, 128]);
-            n -= k;
-        }
-    }
-    for _ in 0..h {
-        out.extend_from_slice(&line);
-    }
-    out
-}
-
 #[test]
 fn one_memory_budget_refuses_decoding_resampling_rendering_and_meshes_past_it() {
     // a valid 16384 x 16384 image (17 MB on disk, 4 GiB of texels): over the default 4 GiB
     let dir = tempfile::tempdir().unwrap();
     let d = dir.path();
-    std::fs::write(d.join("big.hdr"), flat_hdr(16384, 16384)).unwrap();
+    std::fs::write(d.join("big.hdr"), hostile::hdr_flat(16384, 16384)).unwrap();
     let (code, err) = limited(&["info", "big.hdr"], d);
     assert_eq!(code, Some(2), "{err}");
     assert!(
@@ -371,7 +355,7 @@ fn one_memory_budget_refuses_decoding_resampling_rendering_and_meshes_past_it() 
     assert!(err.contains("over the memory limit of 4.00 GiB"), "{err}");
     assert!(err.contains("--max-memory"), "{err}");
     // within a budget it is read
-    std::fs::write(d.join("small.hdr"), flat_hdr(512, 256)).unwrap();
+    std::fs::write(d.join("small.hdr"), hostile::hdr_flat(512, 256)).unwrap();
     ok(&["info", "small.hdr", "--max-memory", "64M"], d);
 
     let convert = [

@@ -74,6 +74,19 @@ impl Texture {
         EnvMap::with_levels(Projection::Cube, images)
     }
 
+    /// Level 0 as one image: a 2D texture's as it is, a cube map's as its `N` x `6N` stack of
+    /// faces.
+    pub fn into_base(self) -> Image {
+        if let Some(cube) = self.to_cube() {
+            return cube.into_base();
+        }
+        self.levels
+            .into_iter()
+            .next()
+            .and_then(|l| l.into_iter().next())
+            .unwrap_or_else(|| Image::new(1, 1, glam::Vec4::ZERO))
+    }
+
     /// The number of faces: 1 or 6.
     pub fn faces(&self) -> usize {
         self.levels.first().map_or(0, |l| l.len())
@@ -569,20 +582,13 @@ pub fn read(mut r: impl Read, len: u64, path: &Path, max_texels: u64) -> Result<
         path: path.to_path_buf(),
         source,
     };
-    let mut head = [0u8; HEADER];
-    let n = (&mut r)
+    let mut head = Vec::with_capacity(HEADER);
+    (&mut r)
         .take(HEADER as u64)
-        .read(&mut head)
+        .read_to_end(&mut head)
         .map_err(read_error)?;
-    let mut got = n;
-    while got < HEADER {
-        let k = r.read(&mut head[got..]).map_err(read_error)?;
-        if k == 0 {
-            break;
-        }
-        got += k;
-    }
-    let h = read_header(&head[..got], len, path, max_texels)?;
+    let got = head.len();
+    let h = read_header(&head, len, path, max_texels)?;
     if len > h.most_bytes {
         return Err(IoError::corrupt(
             path,
@@ -599,7 +605,7 @@ pub fn read(mut r: impl Read, len: u64, path: &Path, max_texels: u64) -> Result<
             e.to_string(),
         ))
     })?;
-    bytes.extend_from_slice(&head[..got]);
+    bytes.extend_from_slice(&head);
     r.take(len - got as u64)
         .read_to_end(&mut bytes)
         .map_err(read_error)?;

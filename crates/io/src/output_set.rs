@@ -2,7 +2,7 @@
 //! place, or none (a failure removes the new files and leaves the old ones).
 
 use crate::ktx2;
-use crate::write::{check_representable, commit_all, largest, stage_image, texture_bytes, Staged};
+use crate::write::{checked_texture_bytes, commit_all, stage_image, Staged};
 use crate::{IoError, WriteOptions};
 use mirrorball_core::Image;
 use std::io::Write;
@@ -64,16 +64,7 @@ impl OutputSet {
                 "a texture with every level is written to .ktx2, .ktx or .dds",
             ));
         }
-        let opts = WriteOptions {
-            gpu_format: tex.format,
-            ..WriteOptions::default()
-        };
-        for faces in &tex.levels {
-            for img in faces {
-                check_representable(img, 1.0, largest(format, &opts), path)?;
-            }
-        }
-        self.bytes(&texture_bytes(tex, format, path)?, path)
+        self.bytes(&checked_texture_bytes(tex, format, false, path)?, path)
     }
 
     /// The paths staged so far, in order.

@@ -184,12 +184,7 @@ pub fn read_image(path: &Path, max_texels: u64) -> Result<Image, IoError> {
         Kind::Hdr => hdr::read_stream(buffered(file), len, path, max_texels),
         Kind::Png => ldr::read_png(buffered(file), head, len, path, max_texels),
         Kind::Jpeg => ldr::read_jpeg_stream(buffered(file), len, path, max_texels),
-        Kind::Ktx2 => Ok(ktx2_base(ktx2::read(
-            buffered(file),
-            len,
-            path,
-            max_texels,
-        )?)),
+        Kind::Ktx2 => Ok(ktx2::read(buffered(file), len, path, max_texels)?.into_base()),
     }
 }
 
@@ -210,21 +205,7 @@ pub fn decode_image(bytes: &[u8], name: &Path, max_texels: u64) -> Result<Image,
         Kind::Png => ldr::read_png(Cursor::new(bytes), bytes, len, name, max_texels),
         Kind::Jpeg => ldr::read_jpeg(bytes, name, max_texels),
         Kind::Exr => openexr::read(bytes, name, max_texels),
-        Kind::Ktx2 => Ok(ktx2_base(ktx2::decode(bytes, name, max_texels)?)),
-    }
-}
-
-/// Level 0 of a KTX2 texture as one image: a 2D texture as it is, a cube map as its `N` x `6N`
-/// stack of faces.
-fn ktx2_base(tex: ktx2::Texture) -> Image {
-    match tex.to_cube() {
-        Some(cube) => cube.into_base(),
-        None => tex
-            .levels
-            .into_iter()
-            .next()
-            .and_then(|l| l.into_iter().next())
-            .unwrap_or_else(|| Image::new(1, 1, glam::Vec4::ZERO)),
+        Kind::Ktx2 => Ok(ktx2::decode(bytes, name, max_texels)?.into_base()),
     }
 }
 
@@ -257,15 +238,19 @@ pub fn read_env(path: &str, opts: &ReadOptions) -> Result<EnvMap, IoError> {
         return read_faces(&paths, opts.max_texels);
     }
     let p = Path::new(path);
-    if p.extension()
+    let img = if p
+        .extension()
         .is_some_and(|e| e.eq_ignore_ascii_case("ktx2"))
     {
+        // a cube map with its levels, or a 2D texture's level 0 read as any image
         let tex = read_ktx2(p, opts.max_texels)?;
         if let Some(cube) = tex.to_cube() {
             return Ok(cube);
         }
-    }
-    let img = read_image(p, opts.max_texels)?;
+        tex.into_base()
+    } else {
+        read_image(p, opts.max_texels)?
+    };
     let (w, h) = (img.width(), img.height());
     let layout = match opts.layout.or_else(|| detect_layout(w, h)) {
         Some(l) => l,

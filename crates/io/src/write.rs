@@ -96,6 +96,26 @@ impl Format {
     }
 }
 
+/// [`texture_bytes`], refused unless `allow_non_finite` when a value of some level is not
+/// finite or over what the texel format holds.
+pub(crate) fn checked_texture_bytes(
+    tex: &ktx2::Texture,
+    format: Format,
+    allow_non_finite: bool,
+    path: &Path,
+) -> Result<Vec<u8>, IoError> {
+    if !allow_non_finite {
+        let opts = WriteOptions {
+            gpu_format: tex.format,
+            ..WriteOptions::default()
+        };
+        for img in tex.levels.iter().flatten() {
+            check_representable(img, 1.0, largest(format, &opts), path)?;
+        }
+    }
+    texture_bytes(tex, format, path)
+}
+
 /// The bytes of `tex` in the texture container `format`.
 pub(crate) fn texture_bytes(
     tex: &ktx2::Texture,
@@ -458,26 +478,14 @@ pub fn write_env(
     }
     let container = format_from_path(p).ok().filter(|f| f.is_texture());
     if let (Layout::Faces, Some(container)) = (layout, container) {
-        // one file holding every face and level
-        let tex = ktx2::Texture {
-            zstd: opts.zstd,
-            ..ktx2::Texture::from_cube(map, opts.gpu_format)
-        };
+        // one file holding every face and level, the exposure applied
         let factor = exposure_factor(opts.exposure);
-        if !opts.allow_non_finite {
-            for level in map.levels() {
-                check_representable(level, factor, largest(container, opts), p)?;
-            }
+        let mut tex = ktx2::Texture::from_cube(map, opts.gpu_format);
+        tex.zstd = opts.zstd;
+        for face in tex.levels.iter_mut().flatten() {
+            *face = face.scaled(factor);
         }
-        let tex = ktx2::Texture {
-            levels: tex
-                .levels
-                .into_iter()
-                .map(|faces| faces.into_iter().map(|f| f.scaled(factor)).collect())
-                .collect(),
-            ..tex
-        };
-        let bytes = texture_bytes(&tex, container, p)?;
+        let bytes = checked_texture_bytes(&tex, container, opts.allow_non_finite, p)?;
         Staged::new(p, |out| {
             out.write_all(&bytes).map_err(|e| IoError::write(p, e))
         })?

@@ -389,3 +389,34 @@ fn back_texels(tex: &Texture, format: GpuFormat) -> Vec<Vec4> {
     format.encode_image(&tex.levels[0][2], &mut b);
     format.decode_image(&b, 8, 8).texels().to_vec()
 }
+
+#[test]
+fn a_cube_map_container_over_its_formats_range_is_refused_and_not_written() {
+    let dir = tempfile::tempdir().unwrap();
+    let map = cube(4);
+    for ext in ["ktx2", "ktx", "dds"] {
+        let p = dir.path().join(format!("c.{ext}"));
+        let path = p.to_string_lossy().into_owned();
+        // texels up to 1000 times 2^10 pass 65504, the largest half float
+        let opts = mirrorball_io::WriteOptions {
+            exposure: 10.0,
+            ..Default::default()
+        };
+        let e =
+            mirrorball_io::write_env(&map, &path, mirrorball_io::Layout::Faces, &opts).unwrap_err();
+        assert!(e.to_string().contains("16-bit float (65504)"), "{e}");
+        assert!(!p.exists());
+        // within the range it is written, the exposure applied
+        let opts = mirrorball_io::WriteOptions {
+            exposure: 1.0,
+            gpu_format: GpuFormat::Rgba32f,
+            ..Default::default()
+        };
+        mirrorball_io::write_env(&map, &path, mirrorball_io::Layout::Faces, &opts).unwrap();
+        if ext == "ktx2" {
+            let back = mirrorball_io::read_ktx2(&p, u64::MAX).unwrap();
+            let (a, b) = (back.levels[1][3].get(1, 0), map.face(1, 3).get(1, 0));
+            assert_eq!(a.truncate(), b.truncate() * 2.0);
+        }
+    }
+}

@@ -19,7 +19,7 @@ mod sh;
 mod tree;
 
 pub use lut::{dfg_lut, dfg_texel, LutKind};
-pub use sh::{sh, Sh9, SH_BASIS};
+pub use sh::{sh, Sh9, SH_BASIS, SH_CONSTANTS};
 
 use crate::memory;
 use crate::{
@@ -411,14 +411,6 @@ pub fn clamp(map: &mut EnvMap, limit: f32) -> Clamped {
             0.0
         },
     }
-}
-
-/// Integrates the GGX lobe of `alpha` about `r` over `source` through the hierarchy (what
-/// [`prefilter`] computes for one texel): the normalised radiance.
-pub fn prefiltered_at(source: &EnvMap, alpha: f64, r: glam::DVec3) -> glam::DVec3 {
-    let tree = Tree::new(source, TREE_MAX_NODES);
-    let (sum, weight) = tree.integrate(r.normalize().as_vec3(), &Ggx::new(alpha));
-    sum / weight
 }
 
 #[cfg(test)]

@@ -38,25 +38,35 @@ const IRRADIANCE: [f64; 9] = [
     0.25,
 ];
 
+/// The constant factor of each basis function (the polynomials 1, y, z, x, xy, yz,
+/// 3z^2 - 1, xz, x^2 - y^2): sqrt(1/4pi), sqrt(3/4pi) three times, sqrt(15/4pi) twice,
+/// sqrt(5/16pi), sqrt(15/4pi), sqrt(15/16pi).
+pub const SH_CONSTANTS: [f64; 9] = [
+    0.282_094_791_773_878_1,
+    0.488_602_511_902_919_9,
+    0.488_602_511_902_919_9,
+    0.488_602_511_902_919_9,
+    1.092_548_430_592_079_2,
+    1.092_548_430_592_079_2,
+    0.315_391_565_252_520_05,
+    1.092_548_430_592_079_2,
+    0.546_274_215_296_039_6,
+];
+
 /// The basis functions at the unit direction `d`.
 pub fn basis(d: DVec3) -> [f64; 9] {
     let (x, y, z) = (d.x, d.y, d.z);
-    // the exact constants: sqrt(1/4pi), sqrt(3/4pi), sqrt(15/4pi), sqrt(5/16pi), sqrt(15/16pi)
-    let c0 = 0.5 * (1.0 / std::f64::consts::PI).sqrt();
-    let c1 = (3.0 / (4.0 * std::f64::consts::PI)).sqrt();
-    let c2 = (15.0 / (4.0 * std::f64::consts::PI)).sqrt();
-    let c3 = (5.0 / (16.0 * std::f64::consts::PI)).sqrt();
-    let c4 = (15.0 / (16.0 * std::f64::consts::PI)).sqrt();
+    let c = SH_CONSTANTS;
     [
-        c0,
-        c1 * y,
-        c1 * z,
-        c1 * x,
-        c2 * x * y,
-        c2 * y * z,
-        c3 * (3.0 * z * z - 1.0),
-        c2 * x * z,
-        c4 * (x * x - y * y),
+        c[0],
+        c[1] * y,
+        c[2] * z,
+        c[3] * x,
+        c[4] * x * y,
+        c[5] * y * z,
+        c[6] * (3.0 * z * z - 1.0),
+        c[7] * x * z,
+        c[8] * (x * x - y * y),
     ]
 }
 
@@ -171,4 +181,28 @@ pub fn sh(map: &EnvMap, orientation: &Orientation) -> Sh9 {
         }
     }
     Sh9 { radiance }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_constants_are_the_normalisations() {
+        let pi = std::f64::consts::PI;
+        let want = [
+            (1.0 / (4.0 * pi)).sqrt(),
+            (3.0 / (4.0 * pi)).sqrt(),
+            (3.0 / (4.0 * pi)).sqrt(),
+            (3.0 / (4.0 * pi)).sqrt(),
+            (15.0 / (4.0 * pi)).sqrt(),
+            (15.0 / (4.0 * pi)).sqrt(),
+            (5.0 / (16.0 * pi)).sqrt(),
+            (15.0 / (4.0 * pi)).sqrt(),
+            (15.0 / (16.0 * pi)).sqrt(),
+        ];
+        for (c, w) in SH_CONSTANTS.iter().zip(want) {
+            assert!((c - w).abs() < 1e-15, "{c} {w}");
+        }
+    }
 }

@@ -321,27 +321,24 @@ impl Tree {
         let mut weight = 0.0f64;
         let mut stack: Vec<u32> = Vec::with_capacity(self.start.len() + 256);
         let scale = kernel.scale();
-        let c_near = kernel.near_ratio();
-        let c_far = kernel.far_ratio();
         let horizon = kernel.horizon_radius();
-        let support = kernel.support();
         stack.extend(self.start.iter().rev());
         while let Some(k) = stack.pop() {
             let h = &self.hot[k as usize];
             let xg = r.dot(h.g);
             let (sin_rho, rho) = (h.sin_rho, h.rho);
-            // wholly behind the kernel's support
-            if xg < support - sin_rho && rho < std::f32::consts::FRAC_PI_2 {
+            // wholly behind the horizon, where every kernel is zero
+            if xg < -sin_rho && rho < std::f32::consts::FRAC_PI_2 {
                 continue;
             }
             if h.children > 0 {
                 let chord = (2.0 * (1.0 - xg)).max(0.0).sqrt();
                 let near = (chord - rho).max(0.0);
-                let straddles = (xg - support).abs() < sin_rho;
+                let straddles = xg.abs() < sin_rho;
                 let smooth = if near < scale {
-                    rho <= c_near * scale
+                    rho <= NEAR_RATIO * scale
                 } else {
-                    rho <= c_far * near
+                    rho <= FAR_RATIO * near
                 };
                 if !smooth || (straddles && rho > horizon) || rho > MAX_NODE_RADIUS {
                     stack.extend(h.first..h.first + h.children);
@@ -388,27 +385,21 @@ fn shares(kernel: &impl Zonal, r: Vec3, n: &Node) -> DVec3 {
     }))
 }
 
-/// A kernel of the cosine `x` of the angle between the lookup direction and a direction.
+/// The largest node radius, as a share of the kernel's scale, taken whole near the peak.
+const NEAR_RATIO: f32 = 0.4;
+/// The largest node radius, as a share of its distance, taken whole away from the peak.
+const FAR_RATIO: f32 = 0.4;
+
+/// A kernel of the cosine `x` of the angle between the lookup direction and a direction,
+/// zero behind the horizon (`x <= 0`).
 pub(crate) trait Zonal: Sync {
     /// The kernel and its first and second derivatives at `x`.
     fn eval(&self, x: f64) -> (f64, f64, f64);
     /// The angle (radians) over which the kernel changes near its peak.
     fn scale(&self) -> f32;
-    /// The kernel is zero for cosines below this.
-    fn support(&self) -> f32 {
-        0.0
-    }
-    /// The largest node radius taken whole where it straddles the edge of the support.
+    /// The largest node radius taken whole where it straddles the horizon.
     fn horizon_radius(&self) -> f32 {
         0.02
-    }
-    /// The largest node radius, as a share of `scale`, taken whole near the peak.
-    fn near_ratio(&self) -> f32 {
-        0.4
-    }
-    /// The largest node radius, as a share of its distance, taken whole away from the peak.
-    fn far_ratio(&self) -> f32 {
-        0.4
     }
 }
 

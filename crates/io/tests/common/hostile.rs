@@ -119,6 +119,26 @@ pub fn hdr_header(width: u32, height: u32) -> Vec<u8> {
     format!("#?RADIANCE\nFORMAT=32-bit_rle_rgbe\n\n-Y {height} +X {width}\n").into_bytes()
 }
 
+/// A valid Radiance HDR file of `width` x `height` flat grey texels, every scanline run-length
+/// coded (a few bytes a line, whatever the size it declares).
+pub fn hdr_flat(width: u32, height: u32) -> Vec<u8> {
+    let w = width as usize;
+    let mut out = hdr_header(width, height);
+    let mut line = vec![2, 2, (w >> 8) as u8, (w & 0xff) as u8];
+    for _ in 0..4 {
+        let mut n = w;
+        while n > 0 {
+            let k = n.min(127);
+            line.extend_from_slice(&[128 + k as u8, 128]);
+            n -= k;
+        }
+    }
+    for _ in 0..height {
+        out.extend_from_slice(&line);
+    }
+    out
+}
+
 /// CRC-32 (ISO 3309, as PNG uses it).
 pub fn crc32(bytes: &[u8]) -> u32 {
     let mut crc = !0u32;
