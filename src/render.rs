@@ -80,6 +80,14 @@ pub struct Args {
     /// caster.
     #[arg(long)]
     pub gpu: bool,
+    /// How pbr objects read diffuse light with a map mapping: cube (the irradiance cube) or
+    /// sh (nine spherical-harmonic coefficients). Direct mapping integrates it exactly.
+    #[arg(long, default_value = "cube")]
+    pub diffuse: mirrorball_core::ibl::Diffuse,
+    /// Add the multiple-scattering energy of rough specular surfaces to pbr objects (a white
+    /// rough metal then reflects all the light it gets).
+    #[arg(long)]
+    pub multiscatter: bool,
     /// With --mapping cube or dynamic-cube: compute the reflection in eye space and turn it to
     /// world space (the lecture's first cube-mapping shader) instead of computing it in world
     /// space; the two agree up to rounding.
@@ -233,7 +241,15 @@ pub fn run(a: Args, quiet: bool) -> Result<()> {
         max_depth: a.max_depth,
         max_texels: a.scene.max_texels,
         probe_at_centre: a.probe_at == Some(ProbeAt::Centre),
+        diffuse: a.diffuse,
+        multiscatter: a.multiscatter,
     };
+    let baked = !matches!(a.mapping, Mapping::Direct | Mapping::Raytrace) || a.gpu;
+    if scene.uses_pbr() && baked {
+        let bar = Progress::new(scene.lighting_rows(), "prefiltering the lighting", quiet);
+        scene.lighting(&|n| bar.inc(n))?;
+        bar.finish();
+    }
     let load_seconds = started.elapsed().as_secs_f64();
     if a.gpu {
         return render_gpu(&a, &scene, &opts, quiet);

@@ -77,9 +77,22 @@ pub struct SceneArgs {
     /// Vertical field of view in degrees.
     #[arg(long)]
     pub fov: Option<f32>,
-    /// Blend of every object's colour with the reflection: env, add[:K], mix[:K], multiply.
+    /// Blend of every object's colour with the reflection: env, add[:K], mix[:K], multiply,
+    /// or pbr (the glTF metallic-roughness model, lit by the environment's prefiltered
+    /// lighting; see --metallic and --roughness).
     #[arg(long)]
     pub blend: Option<Blend>,
+    /// Metalness of every object for --blend pbr, 0 to 1 (default: the model's, else 1).
+    #[arg(long, value_parser = parse_unit)]
+    pub metallic: Option<f32>,
+    /// Perceptual roughness of every object for --blend pbr, 0 (a mirror) to 1 (default: the
+    /// model's, else 1); GGX alpha is its square.
+    #[arg(long, value_parser = parse_unit)]
+    pub roughness: Option<f32>,
+    /// Face edge of the prefiltered lighting baked for pbr objects (the chain runs to 1x1;
+    /// the irradiance cube is 32).
+    #[arg(long, default_value_t = 256, value_parser = parse_lighting_size)]
+    pub lighting_size: u32,
     /// Base colour of every object, linear r,g,b.
     #[arg(long, value_parser = parse_vec3)]
     pub color: Option<Vec3>,
@@ -136,7 +149,29 @@ impl SceneArgs {
             replace_non_finite: self.replace_non_finite,
             allow_outside_paths: self.allow_outside_paths,
             max_triangles: self.max_triangles,
+            metallic: self.metallic,
+            roughness: self.roughness,
+            lighting: mirrorball_core::ibl::LightingOptions {
+                size: self.lighting_size,
+                ..Default::default()
+            },
         }
+    }
+}
+
+/// A number from 0 to 1.
+pub fn parse_unit(s: &str) -> Result<f32, String> {
+    match s.trim().parse::<f32>() {
+        Ok(v) if (0.0..=1.0).contains(&v) => Ok(v),
+        _ => Err(format!("'{s}' is not a number from 0 to 1")),
+    }
+}
+
+/// A power of two from 4 to 4096.
+fn parse_lighting_size(s: &str) -> Result<u32, String> {
+    match s.trim().parse::<u32>() {
+        Ok(v) if v.is_power_of_two() && (4..=4096).contains(&v) => Ok(v),
+        _ => Err(format!("'{s}' is not a power of two from 4 to 4096")),
     }
 }
 

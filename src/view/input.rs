@@ -34,7 +34,7 @@ fn next_blend(b: Blend) -> Blend {
         Blend::Env => Blend::Add(0.4),
         Blend::Add(_) => Blend::Mix(0.8),
         Blend::Mix(_) => Blend::Multiply,
-        Blend::Multiply => Blend::Env,
+        Blend::Multiply | Blend::Pbr => Blend::Env,
     }
 }
 

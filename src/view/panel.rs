@@ -118,6 +118,7 @@ fn drawing(ui: &mut egui::Ui, s: &mut Settings) {
                 Blend::Add(_) => "add",
                 Blend::Mix(_) => "mix",
                 Blend::Multiply => "multiply",
+                Blend::Pbr => "pbr",
             };
             let same = std::mem::discriminant(&b) == std::mem::discriminant(&s.blend);
             if ui.selectable_label(same, name).clicked() && !same {

@@ -105,6 +105,21 @@ impl EnvMap {
         &self.levels
     }
 
+    /// A 64-bit hash of the projection, the size and the bit patterns of level 0's texels:
+    /// the same on every machine and in every run (a key for maps made from this one).
+    pub fn content_hash(&self) -> u64 {
+        let mut h = Hasher64::new(self.projection as u64);
+        let base = self.base();
+        h.word(base.width() as u64);
+        h.word(base.height() as u64);
+        for t in base.texels() {
+            let [a, b, c, d] = t.to_array().map(f32::to_bits);
+            h.word((a as u64) << 32 | b as u64);
+            h.word((c as u64) << 32 | d as u64);
+        }
+        h.finish()
+    }
+
     /// Consumes the map, returning level 0.
     pub fn into_base(mut self) -> Image {
         self.levels.swap_remove(0)
@@ -376,3 +391,32 @@ impl fmt::Display for NotAMatcap {
 }
 
 impl std::error::Error for NotAMatcap {}
+
+/// A 64-bit hash of a stream of words: each word mixed in by a multiply and a rotation, the
+/// total through SplitMix64's finaliser. Own code, so its values never change with a
+/// dependency.
+#[derive(Clone, Copy, Debug)]
+pub struct Hasher64(u64);
+
+impl Hasher64 {
+    /// A hash started from `seed`.
+    pub fn new(seed: u64) -> Hasher64 {
+        Hasher64(seed ^ 0x243F_6A88_85A3_08D3)
+    }
+
+    /// Mixes in one word.
+    #[inline]
+    pub fn word(&mut self, w: u64) {
+        self.0 = (self.0 ^ w.wrapping_mul(0x9E37_79B9_7F4A_7C15))
+            .rotate_left(29)
+            .wrapping_mul(0xBF58_476D_1CE4_E5B9);
+    }
+
+    /// The hash.
+    pub fn finish(self) -> u64 {
+        let mut z = self.0;
+        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+        z ^ (z >> 31)
+    }
+}

@@ -54,7 +54,7 @@ pub mod srgb;
 mod stats;
 
 pub use environment::Environment;
-pub use envmap::{EnvMap, NotAMatcap, ShapeError};
+pub use envmap::{EnvMap, Hasher64, NotAMatcap, ShapeError};
 pub use image::Image;
 pub use limits::{check_map_size, map_texels, SizeError, DEFAULT_MAX_TEXELS};
 pub use memory::{MemoryError, DEFAULT_MAX_MEMORY};

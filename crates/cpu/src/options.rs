@@ -1,6 +1,7 @@
 //! What a render does: the mapping, sampling and background.
 
 use glam::Vec3;
+use mirrorball_core::ibl::Diffuse;
 use mirrorball_core::DEFAULT_MAX_TEXELS;
 use mirrorball_scene::{Camera, Mapping};
 use std::str::FromStr;
@@ -80,6 +81,11 @@ pub struct RenderOptions {
     /// With [`Mapping::Cube`], give every object its own cube map ray traced from the centre
     /// of its bounds with the object left out (default off: one cube map of the environment).
     pub probe_at_centre: bool,
+    /// How `pbr` objects read diffuse light with a map mapping (default the irradiance cube).
+    pub diffuse: Diffuse,
+    /// Add the multiple-scattering energy of rough specular surfaces to `pbr` objects on every
+    /// mapping (default off: single scattering, as the glTF specification's BRDF).
+    pub multiscatter: bool,
 }
 
 impl Default for RenderOptions {
@@ -98,6 +104,8 @@ impl Default for RenderOptions {
             max_depth: 8,
             max_texels: DEFAULT_MAX_TEXELS,
             probe_at_centre: false,
+            diffuse: Diffuse::Cube,
+            multiscatter: false,
         }
     }
 }

@@ -11,8 +11,11 @@
 //! perspective-correct interpolation of a rasterizer. Sphere mapping interpolates the sphere
 //! map's `(s, t)`; cube and direct mapping interpolate the world-space reflection vector.
 
+#[path = "pbr.rs"]
+mod pbr;
+
 use crate::options::{Background, RenderOptions, MAX_DEPTH};
-use crate::sampler::pixel_offset;
+use crate::sampler::{pixel_offset, Rng};
 use crate::surface::{epsilon, plane_weights, surface, SurfacePoint};
 use crate::RenderError;
 use glam::{Mat3, Vec2, Vec3, Vec4};
@@ -21,7 +24,8 @@ use mirrorball_core::{
     check_map_size, map_texels, memory, EnvMap, Environment, Filter, Image, Projection, SizeError,
     TexCoord,
 };
-use mirrorball_scene::{Hit, Mapping, Ray, RenderScene};
+use mirrorball_scene::{Blend, Hit, Mapping, Ray, RenderScene};
+use pbr::Light;
 use rayon::prelude::*;
 
 /// The map a mapping reads, made once per render.
@@ -45,7 +49,18 @@ struct Frame<'a> {
     vertex_data: Vec<Vec<Vec3>>,
     /// Per object, its own cube map seen from its centre (empty unless `probe_at_centre`).
     probes: Vec<EnvMap>,
+    /// What `pbr` objects are lit by.
+    light: Light,
     eps: f32,
+}
+
+/// One surface of the path [`Frame::trace`] follows.
+#[derive(Clone, Copy)]
+enum Step {
+    /// A surface of the lecture's blends: object, texture coordinates, cos of the incidence.
+    Blend(u32, Vec2, f32),
+    /// A `pbr` surface: the path's weight for the direction it went on in.
+    Scale(Vec3),
 }
 
 /// A finished render and what it cost.
@@ -62,10 +77,9 @@ pub struct Rendered {
 }
 
 thread_local! {
-    /// The surfaces of the path [`Frame::trace`] follows (object, texture coordinates, cos of
-    /// the incidence), kept from ray to ray so that no ray allocates or clears more than its
-    /// own bounces.
-    static PATH: std::cell::RefCell<Vec<(u32, Vec2, f32)>> =
+    /// The surfaces of the path [`Frame::trace`] follows, kept from ray to ray so that no ray
+    /// allocates or clears more than its own bounces.
+    static PATH: std::cell::RefCell<Vec<Step>> =
         std::cell::RefCell::new(Vec::with_capacity(MAX_DEPTH as usize + 1));
     /// Reflection rays cast by this thread since its last row was counted.
     static REFLECTION_RAYS: std::cell::Cell<u64> = const { std::cell::Cell::new(0) };
@@ -109,7 +123,8 @@ pub fn render(
                     // the neighbours' rays, for the footprint of trilinear lookups only
                     let diff =
                         differentials.then(|| [rays.ray(px + 1.0, py), rays.ray(px, py + 1.0)]);
-                    sum += frame.primary(&ray, diff.as_ref());
+                    let mut rng = Rng::new(i, j, s, opts.seed);
+                    sum += frame.primary(&ray, diff.as_ref(), &mut rng);
                 }
                 *out = (sum / opts.spp as f32).extend(1.0);
             }
@@ -180,6 +195,7 @@ pub fn probe(
         eye_from_world: Mat3::IDENTITY,
         vertex_data: Vec::new(),
         probes: Vec::new(),
+        light: Light::Traced,
         eps: epsilon(scene),
     };
     let spp = spp.max(1);
@@ -201,9 +217,10 @@ pub fn probe(
             };
             if let Some(d) = to.coord_to_dir(c) {
                 let ray = Ray::new(at, d.as_vec3());
+                let mut rng = Rng::new(i, row, s, 0);
                 sum += match scene.intersect(&ray, 0.0) {
                     None => env.lookup(ray.dir).truncate(),
-                    Some(hit) => frame.shade(&ray, &hit, None),
+                    Some(hit) => frame.shade(&ray, &hit, None, &mut rng),
                 };
                 n += 1;
             }
@@ -316,6 +333,7 @@ impl<'a> Frame<'a> {
             eye_from_world,
             vertex_data: Vec::new(),
             probes,
+            light: Light::for_render(scene, opts)?,
             eps: epsilon(scene),
         };
         if opts.per_vertex {
@@ -368,10 +386,10 @@ impl<'a> Frame<'a> {
         }
     }
 
-    fn primary(&self, ray: &Ray, diff: Option<&[Ray; 2]>) -> Vec3 {
+    fn primary(&self, ray: &Ray, diff: Option<&[Ray; 2]>, rng: &mut Rng) -> Vec3 {
         match self.scene.intersect(ray, 0.0) {
             None => self.background(ray.dir),
-            Some(hit) => self.shade(ray, &hit, diff),
+            Some(hit) => self.shade(ray, &hit, diff, rng),
         }
     }
 
@@ -451,7 +469,7 @@ impl<'a> Frame<'a> {
     /// bounce to what ends it (a matte surface, a miss, or the last bounce allowed), then
     /// each surface's shading is applied from the last back to the first, exactly as a
     /// recursive tracer unwinds, with no stack frame per bounce.
-    fn trace(&self, ray: &Ray, hit: &Hit) -> Vec3 {
+    fn trace(&self, ray: &Ray, hit: &Hit, rng: &mut Rng) -> Vec3 {
         PATH.with(|path| {
             let mut path = path.borrow_mut();
             path.clear();
@@ -459,11 +477,19 @@ impl<'a> Frame<'a> {
             let end = loop {
                 let sp = surface(self.scene, &ray, &hit);
                 let material = self.scene.material(hit.object);
-                path.push((hit.object, sp.uv, sp.normal.dot(-ray.dir)));
-                if !material.mirror {
-                    break Vec3::ZERO;
-                }
-                let q = self.reflection_at(&ray, &hit, &sp, sp.weights);
+                let q = if material.blend == Blend::Pbr {
+                    let Some((l, w)) = self.scatter_pbr(&ray, &sp, material, rng) else {
+                        break Vec3::ZERO;
+                    };
+                    path.push(Step::Scale(w));
+                    l
+                } else {
+                    path.push(Step::Blend(hit.object, sp.uv, sp.normal.dot(-ray.dir)));
+                    if !material.mirror {
+                        break Vec3::ZERO;
+                    }
+                    self.reflection_at(&ray, &hit, &sp, sp.weights)
+                };
                 if depth >= self.opts.max_depth {
                     break self.env.lookup(q).truncate();
                 }
@@ -475,9 +501,12 @@ impl<'a> Frame<'a> {
                     Some(h2) => (ray, hit, depth) = (next, h2, depth + 1),
                 }
             };
-            path.iter().rev().fold(end, |env, &(object, uv, cos)| {
-                let material = self.scene.material(object);
-                material.shade(uv, env.extend(1.0), cos).truncate()
+            path.iter().rev().fold(end, |env, step| match *step {
+                Step::Blend(object, uv, cos) => {
+                    let material = self.scene.material(object);
+                    material.shade(uv, env.extend(1.0), cos).truncate()
+                }
+                Step::Scale(w) => env * w,
             })
         })
     }
@@ -520,12 +549,16 @@ impl<'a> Frame<'a> {
         }
     }
 
-    fn shade(&self, ray: &Ray, hit: &Hit, diff: Option<&[Ray; 2]>) -> Vec3 {
+    fn shade(&self, ray: &Ray, hit: &Hit, diff: Option<&[Ray; 2]>, rng: &mut Rng) -> Vec3 {
         if matches!(self.lookup, Lookup::Raytrace) {
-            return self.trace(ray, hit);
+            return self.trace(ray, hit, rng);
         }
         let sp = surface(self.scene, ray, hit);
         let material = self.scene.material(hit.object);
+        if material.blend == Blend::Pbr {
+            let r = self.reflection_at(ray, hit, &sp, sp.weights);
+            return self.shade_pbr(ray, &sp, r, material);
+        }
         let env = if material.mirror {
             self.env_colour(ray, hit, &sp, diff)
         } else {

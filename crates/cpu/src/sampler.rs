@@ -31,6 +31,32 @@ pub fn pixel_offset(i: u32, j: u32, s: u32, n: u32, seed: u64) -> (f32, f32) {
     ((sx as f32 + a) / m as f32, (sy as f32 + b) / m as f32)
 }
 
+/// A stream of uniform numbers for one pixel sample (the directions a Monte Carlo path
+/// takes), seeded like [`uniform2`] so that the picture is the same whatever the thread count.
+#[derive(Clone, Copy, Debug)]
+pub struct Rng(u64);
+
+impl Rng {
+    /// The stream of sample `sample` of pixel `(i, j)` under `seed`.
+    pub fn new(i: u32, j: u32, sample: u32, seed: u64) -> Rng {
+        let key = ((j as u64) << 32 | i as u64) ^ mix(seed ^ 0x5851_F42D_4C95_7F2D);
+        Rng(mix(key ^ mix(sample as u64 ^ 0xD1B5_4A32_D192_ED03)))
+    }
+
+    /// A uniform number in `[0, 1)`.
+    #[inline]
+    pub fn next_f32(&mut self) -> f32 {
+        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
+        (mix(self.0) >> 40) as f32 / (1u64 << 24) as f32
+    }
+
+    /// Two uniform numbers in `[0, 1)`.
+    #[inline]
+    pub fn next2(&mut self) -> glam::Vec2 {
+        glam::Vec2::new(self.next_f32(), self.next_f32())
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

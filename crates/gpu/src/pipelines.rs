@@ -26,7 +26,7 @@ impl Shading {
                 0
             } else {
                 match m.blend {
-                    Blend::Env => 1,
+                    Blend::Env | Blend::Pbr => 1,
                     Blend::Add(_) => 2,
                     Blend::Mix(_) => 3,
                     Blend::Multiply => 4,

@@ -181,7 +181,7 @@ struct MaterialUniforms {
 fn material_uniforms(m: &Material) -> MaterialUniforms {
     let k = match m.blend {
         Blend::Add(k) | Blend::Mix(k) => k,
-        Blend::Env | Blend::Multiply => 1.0,
+        Blend::Env | Blend::Multiply | Blend::Pbr => 1.0,
     };
     MaterialUniforms {
         base_color: m.base_color.to_array(),

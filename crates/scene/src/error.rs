@@ -115,6 +115,16 @@ pub enum SceneError {
         source: mirrorball_io::IoError,
     },
 
+    /// The environment's lighting for rough surfaces could not be baked (a size over a limit).
+    #[error("baking the lighting of the environment {spec}: {source}")]
+    Lighting {
+        /// The environment as named.
+        spec: String,
+        /// What went wrong.
+        #[source]
+        source: mirrorball_core::SizeError,
+    },
+
     /// A value in a scene that makes no sense (a camera whose eye is its target, a zero scale).
     #[error("{context}: {message}")]
     Invalid {

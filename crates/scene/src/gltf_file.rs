@@ -351,11 +351,30 @@ impl Loader<'_> {
             Some(info) => Some(self.image(info.texture().source().index())?),
             None => None,
         };
+        let metallic_roughness_texture = match pbr.metallic_roughness_texture() {
+            Some(info) => {
+                let image = self.image(info.texture().source().index())?;
+                // glTF's images are PNG or JPEG, read through the sRGB curve
+                Some(Arc::new(crate::texture::as_data(&image, false)))
+            }
+            None => None,
+        };
         let out = Material {
             base_color: Vec4::from(pbr.base_color_factor()),
             base_texture,
+            metallic: pbr.metallic_factor(),
+            roughness: pbr.roughness_factor(),
+            metallic_roughness_texture,
             ..Material::default()
         };
+        out.check_factors().map_err(|message| SceneError::Invalid {
+            context: format!(
+                "{}: materials[{}].pbrMetallicRoughness",
+                self.path.display(),
+                m.index().map_or("default".to_string(), |i| i.to_string())
+            ),
+            message,
+        })?;
         self.materials.insert(m.index(), out.clone());
         Ok(out)
     }

@@ -57,6 +57,7 @@ mod geometry;
 mod gltf_check;
 pub mod gltf_file;
 mod guard;
+mod lighting;
 mod load;
 mod mapping;
 mod material;

@@ -11,6 +11,12 @@
 //! | `add:K` | `surface + K env` | the sphere-map fragment shader, `color + env * 0.4` (default `K = 0.4`) |
 //! | `mix:K` | `surface (1 - K) + env K` | the cube-map fragment shader, `mix(base, cube, 0.8)` (default `K = 0.8`) |
 //! | `multiply` | `env * surface` | "env map * surface color = reflection mapping" |
+//! | `pbr` | the glTF metallic-roughness model ([`mirrorball_core::ibl::brdf`]) | rough metal, plastic and matte surfaces lit by the environment |
+//!
+//! With `pbr`, the material's `metallic` and `roughness` (and their texture, glTF's blue and
+//! green channels) apply; a material that is not a mirror is Lambertian alone, lit by the
+//! environment's irradiance. As a plain blend of two colours (`Blend::apply`) `pbr` is the
+//! mirror: renderers shade it with [`Material::pbr_at`] instead.
 //!
 //! With `fresnel`, a renderer weighs the reflection by Schlick's approximation with the blend's
 //! weight as the reflectance at normal incidence (`K` for add and mix, 1 for env and
@@ -18,6 +24,7 @@
 
 use crate::texture::sample_bilinear_repeat;
 use glam::{Vec2, Vec4};
+use mirrorball_core::ibl::brdf::Pbr;
 use mirrorball_core::Image;
 use std::fmt;
 use std::str::FromStr;
@@ -40,6 +47,8 @@ pub enum Blend {
     Mix(f32),
     /// `env * surface`.
     Multiply,
+    /// The glTF metallic-roughness model.
+    Pbr,
 }
 
 impl Blend {
@@ -54,7 +63,7 @@ impl Blend {
     pub fn apply_weighted(self, surface: Vec4, env: Vec4, w: f32) -> Vec4 {
         let (s, e) = (surface.truncate(), env.truncate());
         let c = match self {
-            Blend::Env => e * w,
+            Blend::Env | Blend::Pbr => e * w,
             Blend::Add(_) => s + e * w,
             Blend::Mix(_) => s.lerp(e, w),
             Blend::Multiply => e * s * w,
@@ -65,7 +74,7 @@ impl Blend {
     /// The reflection weight: `k` for add and mix, 1 for env and multiply.
     pub fn weight(self) -> f32 {
         match self {
-            Blend::Env | Blend::Multiply => 1.0,
+            Blend::Env | Blend::Multiply | Blend::Pbr => 1.0,
             Blend::Add(k) | Blend::Mix(k) => k,
         }
     }
@@ -86,6 +95,7 @@ impl fmt::Display for Blend {
             Blend::Add(k) => write!(f, "add:{k}"),
             Blend::Mix(k) => write!(f, "mix:{k}"),
             Blend::Multiply => f.write_str("multiply"),
+            Blend::Pbr => f.write_str("pbr"),
         }
     }
 }
@@ -93,14 +103,15 @@ impl fmt::Display for Blend {
 impl FromStr for Blend {
     type Err = String;
 
-    /// `env`, `add`, `add:K` (K >= 0), `mix`, `mix:K` (K in [0, 1]) or `multiply`, in any case.
+    /// `env`, `add`, `add:K` (K >= 0), `mix`, `mix:K` (K in [0, 1]), `multiply` or `pbr`, in
+    /// any case.
     fn from_str(s: &str) -> Result<Self, Self::Err> {
         let lower = s.trim().to_ascii_lowercase();
         let (name, k) = match lower.split_once(':') {
             Some((n, k)) => (n, Some(k)),
             None => (lower.as_str(), None),
         };
-        let expected = "expected env, add[:K], mix[:K] or multiply";
+        let expected = "expected env, add[:K], mix[:K], multiply or pbr";
         let factor = |default: f32, max: f32| -> Result<f32, String> {
             let Some(k) = k else { return Ok(default) };
             match k.trim().parse::<f32>() {
@@ -118,6 +129,7 @@ impl FromStr for Blend {
         match name {
             "env" => no_factor(Blend::Env),
             "multiply" => no_factor(Blend::Multiply),
+            "pbr" => no_factor(Blend::Pbr),
             "add" => factor(ADD_DEFAULT, f32::MAX).map(Blend::Add),
             "mix" => factor(MIX_DEFAULT, 1.0).map(Blend::Mix),
             _ => Err(format!("unknown blend '{s}' ({expected})")),
@@ -137,8 +149,17 @@ pub struct Material {
     /// Weigh the reflection by Schlick's Fresnel term (see the module docs).
     pub fresnel: bool,
     /// Whether the surface reflects at all. A non-mirror is matte: it shows its base colour
-    /// alone, whatever the blend (a floor, a backdrop).
+    /// alone, whatever the blend (a floor, a backdrop); with `pbr` it is Lambertian, lit by
+    /// the environment.
     pub mirror: bool,
+    /// Metalness for `pbr`, 0 to 1 (glTF's `metallicFactor`, default 1); multiplies the
+    /// texture's blue channel.
+    pub metallic: f32,
+    /// Perceptual roughness for `pbr`, 0 to 1 (glTF's `roughnessFactor`, default 1;
+    /// `alpha = roughness^2`); multiplies the texture's green channel.
+    pub roughness: f32,
+    /// glTF's metallic-roughness texture (linear): green roughness, blue metalness.
+    pub metallic_roughness_texture: Option<Arc<Image>>,
 }
 
 impl Default for Material {
@@ -150,6 +171,9 @@ impl Default for Material {
             blend: Blend::Env,
             fresnel: false,
             mirror: true,
+            metallic: 1.0,
+            roughness: 1.0,
+            metallic_roughness_texture: None,
         }
     }
 }
@@ -163,6 +187,34 @@ impl Material {
             Some(t) => self.base_color * sample_bilinear_repeat(t, uv),
             None => self.base_color,
         }
+    }
+
+    /// The material model at texture coordinates `uv` (for `pbr`).
+    #[inline]
+    pub fn pbr_at(&self, uv: Vec2) -> Pbr {
+        let (mut metallic, mut roughness) = (self.metallic, self.roughness);
+        if let Some(t) = &self.metallic_roughness_texture {
+            let s = sample_bilinear_repeat(t, uv);
+            roughness *= s.y;
+            metallic *= s.z;
+        }
+        Pbr {
+            base: self.base_color_at(uv).truncate(),
+            metallic: metallic.clamp(0.0, 1.0),
+            roughness: roughness.clamp(0.0, 1.0),
+            specular: self.mirror,
+        }
+    }
+
+    /// Checks the factors of `pbr`: metallic and roughness from 0 to 1 (NaN refused); the
+    /// message names the key.
+    pub fn check_factors(&self) -> Result<(), String> {
+        for (key, v) in [("metallic", self.metallic), ("roughness", self.roughness)] {
+            if !(0.0..=1.0).contains(&v) {
+                return Err(format!("{key} {v} is not a number from 0 to 1"));
+            }
+        }
+        Ok(())
     }
 
     /// The shaded colour of a surface point: `base_color_at(uv)` combined with `env` by the
@@ -202,7 +254,11 @@ mod tests {
         ] {
             assert_eq!(b.to_string().parse::<Blend>().unwrap(), b);
         }
-        for bad in ["mirror", "mix:2", "mix:x", "add:-1", "env:1", "add:nan"] {
+        assert_eq!("PBR".parse::<Blend>().unwrap(), Blend::Pbr);
+        assert_eq!(Blend::Pbr.to_string(), "pbr");
+        for bad in [
+            "mirror", "mix:2", "mix:x", "add:-1", "env:1", "add:nan", "pbr:1",
+        ] {
             assert!(bad.parse::<Blend>().is_err(), "{bad}");
         }
         let e = "shiny".parse::<Blend>().unwrap_err();

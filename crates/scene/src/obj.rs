@@ -290,7 +290,7 @@ fn mesh_of(m: &tobj::Mesh, name: &str) -> Result<Mesh, SceneError> {
     Ok(mesh)
 }
 
-/// An MTL material: `Kd`, `d` and `map_Kd`.
+/// An MTL material: `Kd`, `d`, `map_Kd`, and `Pm` and `Pr` of the PBR extension.
 fn material_of(
     mat: &tobj::Material,
     path: &Path,
@@ -311,9 +311,20 @@ fn material_of(
         }
         _ => None,
     };
-    Ok(Material {
+    let mut out = Material {
         base_color: Vec4::new(kd[0], kd[1], kd[2], alpha),
         base_texture,
         ..Material::default()
-    })
+    };
+    // the PBR extension of MTL: Pm metallic, Pr roughness
+    for (key, field) in [("Pm", &mut out.metallic), ("Pr", &mut out.roughness)] {
+        if let Some(v) = mat.unknown_param.get(key) {
+            *field = v.trim().parse::<f32>().unwrap_or(f32::NAN);
+        }
+    }
+    out.check_factors().map_err(|message| SceneError::Invalid {
+        context: format!("{}: material '{}'", path.display(), mat.name),
+        message,
+    })?;
+    Ok(out)
 }

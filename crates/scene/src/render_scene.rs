@@ -7,12 +7,14 @@
 //! [`RenderScene`], is read by every renderer the same way.
 
 use crate::files::record;
+use crate::lighting::LightingCell;
 use crate::scene_file::check_environment_files;
 use crate::{
     texture::load_texture, Aabb, Blend, Camera, Hit, LoadOptions, Material, Mesh, Ray, Scene,
     SceneError, SceneGeometry, DEFAULT_MAX_TRIANGLES, MAX_IMAGE_SIDE,
 };
 use glam::{Vec3, Vec4};
+use mirrorball_core::ibl::LightingOptions;
 use mirrorball_core::{EnvMap, Environment, Orientation, Procedural, Projection};
 use mirrorball_io::{Layout, ReadOptions};
 use std::path::PathBuf;
@@ -66,6 +68,12 @@ pub struct Overrides {
     pub max_triangles: u64,
     /// Let models read files outside their own folder ([`Overrides::load_options`]).
     pub allow_outside_paths: bool,
+    /// Every object's metalness for `pbr` (0 to 1).
+    pub metallic: Option<f32>,
+    /// Every object's perceptual roughness for `pbr` (0 to 1).
+    pub roughness: Option<f32>,
+    /// The sizes of the lighting baked for `pbr` ([`RenderScene::lighting`]).
+    pub lighting: LightingOptions,
 }
 
 impl Overrides {
@@ -98,6 +106,9 @@ impl Default for Overrides {
             replace_non_finite: false,
             max_triangles: DEFAULT_MAX_TRIANGLES,
             allow_outside_paths: false,
+            metallic: None,
+            roughness: None,
+            lighting: LightingOptions::default(),
         }
     }
 }
@@ -128,6 +139,8 @@ pub struct RenderScene {
     /// its six `{face}` files). Paths are as given, joined to the folder they are relative
     /// to; a command that writes files compares its outputs with them.
     pub inputs: Vec<PathBuf>,
+    /// The environment's baked lighting, made on first use ([`RenderScene::lighting`]).
+    pub(crate) lighting: Arc<LightingCell>,
 }
 
 impl RenderScene {
@@ -146,6 +159,7 @@ impl RenderScene {
             environment,
             warnings: Vec::new(),
             inputs: Vec::new(),
+            lighting: LightingCell::new("the environment".into(), LightingOptions::default()),
         })
     }
 
@@ -169,6 +183,12 @@ impl RenderScene {
     #[inline]
     pub fn material(&self, k: u32) -> &Material {
         &self.objects[k as usize].material
+    }
+
+    /// Gives object `k` the material `m` (a viewer's sliders; the lighting is made again only
+    /// when what it depends on changes, see [`RenderScene::lighting_key`]).
+    pub fn set_material(&mut self, k: u32, m: Material) {
+        self.objects[k as usize].material = m;
     }
 
     /// The world-space meshes and their BVH.
@@ -205,6 +225,7 @@ impl RenderScene {
             environment: self.environment.clone(),
             warnings: Vec::new(),
             inputs: self.inputs.clone(),
+            lighting: self.lighting.clone(),
         }
     }
 }
@@ -261,11 +282,23 @@ impl Scene {
             if o.fresnel {
                 material.fresnel = true;
             }
+            if let Some(v) = o.metallic {
+                material.metallic = v;
+            }
+            if let Some(v) = o.roughness {
+                material.roughness = v;
+            }
+            material
+                .check_factors()
+                .map_err(|message| SceneError::Invalid {
+                    context: format!("{}: object {}", self.source, x.name),
+                    message,
+                })?;
             objects.push((x.name.clone(), mesh, material));
         }
         let (geometry, objects) = assemble(objects)?;
         let camera = self.camera_for(&geometry.bounds(), o)?;
-        let (environment, warnings) = self.environment_for(o, &mut inputs)?;
+        let (environment, warnings, spec) = self.environment_for(o, &mut inputs)?;
         Ok(RenderScene {
             geometry,
             objects,
@@ -273,6 +306,7 @@ impl Scene {
             environment,
             warnings,
             inputs,
+            lighting: LightingCell::new(spec, o.lighting),
         })
     }
 
@@ -316,7 +350,7 @@ impl Scene {
         &self,
         o: &Overrides,
         inputs: &mut Vec<PathBuf>,
-    ) -> Result<(Environment, Vec<String>), SceneError> {
+    ) -> Result<(Environment, Vec<String>, String), SceneError> {
         let (spec, from, rotate) = match (&o.env, &self.environment) {
             (Some(e), _) => (e.clone(), o.from, o.rotate),
             (None, Some(se)) => (
@@ -339,7 +373,7 @@ impl Scene {
                 None => record(inputs, std::path::Path::new(&spec)),
             }
         }
-        Ok((Environment::new(map, orientation), warnings))
+        Ok((Environment::new(map, orientation), warnings, spec))
     }
 }
 

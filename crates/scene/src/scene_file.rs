@@ -86,6 +86,9 @@ struct MaterialSpec {
     blend: Option<String>,
     fresnel: Option<bool>,
     mirror: Option<bool>,
+    metallic: Option<f32>,
+    roughness: Option<f32>,
+    metallic_roughness: Option<Spanned<String>>,
 }
 
 /// The line (from 1) of byte `offset` of `text`.
@@ -468,6 +471,23 @@ fn apply_material(
     if let Some(mirror) = spec.mirror {
         m.mirror = mirror;
     }
+    if let Some(v) = spec.metallic {
+        m.metallic = v;
+    }
+    if let Some(v) = spec.roughness {
+        m.roughness = v;
+    }
+    m.check_factors().map_err(|e| invalid(context, &e))?;
+    if let Some(t) = &spec.metallic_roughness {
+        let p = base.join(t.get_ref());
+        let key = "metallic_roughness";
+        let tex = ctx
+            .texture(&p)
+            .map_err(|e| e.in_scene(at.key(line_of(text, t.span().start), key)))?;
+        record(inputs, &p);
+        let data = crate::texture::as_data(&tex, crate::texture::is_float_file(&p));
+        m.metallic_roughness_texture = Some(Arc::new(data));
+    }
     Ok(())
 }
 
@@ -505,6 +525,9 @@ scale = [4, 1, 4]
 [object.material]
 color = [0.5, 0.5, 0.5]
 mirror = false
+blend = "pbr"
+roughness = 0.6
+metallic = 0
 "#;
 
     #[test]
@@ -523,6 +546,10 @@ mirror = false
         let teapot = &s.objects[0];
         assert_eq!(teapot.name, "teapot");
         assert_eq!(teapot.material.blend, Blend::Mix(0.8));
+        assert_eq!(
+            (teapot.material.metallic, teapot.material.roughness),
+            (1.0, 1.0)
+        );
         assert_eq!(teapot.material.base_color, Vec4::new(0.8, 0.1, 0.1, 1.0));
         // rotate = [0, 30, 0]: 30 degrees about +Y takes +X towards -Z.
         let x = teapot.transform.transform_vector3(Vec3::X);
@@ -531,7 +558,11 @@ mirror = false
         let floor = &s.objects[1];
         assert_eq!(floor.name, "floor");
         assert!(!floor.material.mirror);
-        assert_eq!(floor.material.blend, Blend::Env);
+        assert_eq!(floor.material.blend, Blend::Pbr);
+        assert_eq!(
+            (floor.material.metallic, floor.material.roughness),
+            (0.0, 0.6)
+        );
         let b = floor.mesh.bounds().transformed(&floor.transform);
         assert_eq!(
             (b.min, b.max),
@@ -584,6 +615,28 @@ mirror = false
         assert!(
             e.starts_with("s.toml: line 2: [[object]] 1 (cube): unknown blend 'shiny'"),
             "{e}"
+        );
+        for (value, shown) in [("1.5", "1.5"), ("nan", "NaN"), ("-0.25", "-0.25")] {
+            let text =
+                format!("[[object]]\nmesh = \"cube\"\n[object.material]\nroughness = {value}\n");
+            let e = parse(&text, Path::new("s.toml")).unwrap_err().to_string();
+            assert_eq!(
+                e,
+                format!(
+                    "s.toml: line 2: [[object]] 1 (cube): roughness {shown} is not a number from \
+                     0 to 1"
+                )
+            );
+        }
+        let text =
+            "[[object]]\nmesh = \"cube\"\n[object.material]\nmetallic_roughness = \"mr.png\"\n";
+        let e = parse(text, Path::new("dir/s.toml"))
+            .unwrap_err()
+            .to_string();
+        assert_eq!(
+            e,
+            "dir/s.toml: line 4: [[object]] 1 (cube) metallic_roughness: texture dir/mr.png: the \
+             file does not exist"
         );
         let text = "[[object]]\nmesh = \"cube\"\n[object.material]\ntexture = \"wood.png\"\n";
         let e = parse(text, Path::new("dir/s.toml"))

@@ -73,6 +73,30 @@ pub(crate) fn decode_texture_within(
     mirrorball_io::decode_image(bytes, name, max_texels).map_err(SceneError::Image)
 }
 
+/// A texture that holds data, not colour (glTF's metallic-roughness): the stored values of an
+/// 8- or 16-bit image, which loading turned to linear light through the sRGB curve, put
+/// back; a floating-point image (`float`: HDR or EXR) as it is.
+pub fn as_data(image: &Image, float: bool) -> Image {
+    if float {
+        return image.clone();
+    }
+    let texels = image
+        .texels()
+        .iter()
+        .map(|t| mirrorball_core::srgb::linear_to_srgb(t.truncate()).extend(t.w))
+        .collect();
+    Image::from_texels(image.width(), image.height(), texels)
+        .unwrap_or_else(|| unreachable!("the same size"))
+}
+
+/// Whether a texture file holds floating-point values (HDR, EXR), by its extension.
+pub fn is_float_file(path: &Path) -> bool {
+    let ext = path.extension().and_then(|e| e.to_str()).unwrap_or("");
+    ["hdr", "exr", "pic"]
+        .iter()
+        .any(|x| ext.eq_ignore_ascii_case(x))
+}
+
 /// The bilinear, repeating sample of `image` at `uv` (`v = 0` the top row; see the module
 /// docs). An empty image samples as white; a non-finite `uv` as the first texel.
 #[inline]

@@ -8,16 +8,21 @@
 //! - [`sh`]: the nine spherical-harmonic coefficients of the radiance and of that irradiance.
 //! - [`dfg_lut`]: the split sum's scale and bias table for GGX with the height-correlated Smith
 //!   visibility.
+//! - [`Lighting`]: those maps together, as renderers read them; [`Exact`]: the same integrals
+//!   from the source itself; [`brdf`]: the material model they light.
 //!
 //! Every texel of every level is an integral over the whole sphere of the source map (no face
 //! of the output sees only its own face of the input, so there are no seams), taken
 //! deterministically: a hierarchy of the source's texels ([`tree`]) is walked per output texel
 //! and the kernel is expanded to second order over each node it takes whole.
 
+pub mod brdf;
+mod lighting;
 mod lut;
 mod sh;
 mod tree;
 
+pub use lighting::{Diffuse, Exact, Lighting, LightingOptions, MIN_FACE};
 pub use lut::{dfg_lut, dfg_texel, LutKind};
 pub use sh::{sh, Sh9, SH_BASIS, SH_CONSTANTS};
 
@@ -279,46 +284,88 @@ fn prefilter_from(
         schedule,
         orientation,
     } = *opts;
-    check_map_size("the prefiltered map", Projection::Cube, size, u64::MAX)?;
     let levels = levels.clamp(1, full_chain(size));
-    // the sharpest lobe: alpha of level 1, about 2 alpha wide
-    let sharpest = (1..levels)
-        .map(|k| schedule.alpha(k, levels))
+    let lobes: Vec<(u32, f64)> = (0..levels)
+        .map(|k| (level_face(size, k, 1), schedule.alpha(k, levels)))
+        .collect();
+    let (images, negative) = prefilter_levels(source, orientation, &lobes, progress)?;
+    let alphas = lobes.iter().map(|l| l.1).collect();
+    let map = EnvMap::with_levels(Projection::Cube, images)
+        .unwrap_or_else(|| unreachable!("each level halves the one before"));
+    Ok(Prefiltered {
+        map,
+        alphas,
+        negative,
+    })
+}
+
+/// The face edge of level `k` of a chain from `size` whose faces stop shrinking at
+/// `min_face`.
+pub(crate) fn level_face(size: u32, k: u32, min_face: u32) -> u32 {
+    (size >> k).max(min_face.min(size)).max(1)
+}
+
+/// The cube maps (each an image of six faces) of `lobes`, `(face edge, GGX alpha)` each, in
+/// world space turned by `orientation`, and the negative texels of the source. A lobe of
+/// alpha 0 is the source resampled (area averaged): the mirror.
+pub(crate) fn prefilter_levels(
+    source: std::borrow::Cow<'_, EnvMap>,
+    orientation: Orientation,
+    lobes: &[(u32, f64)],
+    progress: &(dyn Fn(u64) + Sync),
+) -> Result<(Vec<Image>, u64), SizeError> {
+    for &(n, _) in lobes {
+        check_map_size("the prefiltered map", Projection::Cube, n, u64::MAX)?;
+    }
+    // the sharpest lobe is about 2 alpha wide
+    let sharpest = lobes
+        .iter()
+        .map(|l| l.1)
+        .filter(|&a| a > 0.0)
         .fold(1.0, f64::min);
     let max_nodes = nodes_for(&source, 2.0 * sharpest);
     reserve_tree(&source, max_nodes)?;
     let tree = Tree::new(&source, max_nodes);
-    // level 0 resamples the source with the mip levels it reads (a third more), built on a
-    // copy when the source is borrowed
-    let (w, h) = source.face_size(0);
-    let faces = if source.projection() == Projection::Cube {
-        6
-    } else {
-        1
-    };
-    let texels = w as u64 * h as u64 * faces;
-    let copy = match &source {
-        std::borrow::Cow::Borrowed(_) => memory::texel_bytes(texels, 16),
-        std::borrow::Cow::Owned(_) => 0,
-    };
-    let what = "the source's mip levels for level 0";
-    memory::reserve(what, copy + memory::texel_bytes(texels, 16) / 3).map_err(SizeError::Memory)?;
-    let mut mirror = source.into_owned();
-    let needed = crate::mip_levels_needed(&mirror, Projection::Cube, size, crate::Filter::Bilinear);
-    mirror.build_mips_to(needed);
-    let ro = ResampleOptions {
-        orientation,
-        ..ResampleOptions::default()
-    };
-    let base = resample(&mirror, Projection::Cube, size, &ro, progress);
-    drop(mirror);
-    let mut images = vec![base.into_base()];
-    let mut alphas = vec![0.0];
-    for level in 1..levels {
-        let alpha = schedule.alpha(level, levels);
+    let mut images: Vec<Option<Image>> = vec![None; lobes.len()];
+    let mirror_face = lobes.iter().find(|l| l.1 <= 0.0).map(|l| l.0);
+    if let Some(size) = mirror_face {
+        // the mirror resamples the source with the mip levels it reads (a third more), built
+        // on a copy when the source is borrowed
+        let (w, h) = source.face_size(0);
+        let faces = if source.projection() == Projection::Cube {
+            6
+        } else {
+            1
+        };
+        let texels = w as u64 * h as u64 * faces;
+        let copy = match &source {
+            std::borrow::Cow::Borrowed(_) => memory::texel_bytes(texels, 16),
+            std::borrow::Cow::Owned(_) => 0,
+        };
+        let what = "the source's mip levels for level 0";
+        memory::reserve(what, copy + memory::texel_bytes(texels, 16) / 3)
+            .map_err(SizeError::Memory)?;
+        let mut mirror = source.into_owned();
+        let needed =
+            crate::mip_levels_needed(&mirror, Projection::Cube, size, crate::Filter::Bilinear);
+        mirror.build_mips_to(needed);
+        let ro = ResampleOptions {
+            orientation,
+            ..ResampleOptions::default()
+        };
+        let base = resample(&mirror, Projection::Cube, size, &ro, progress).into_base();
+        for (k, l) in lobes.iter().enumerate() {
+            if l.1 <= 0.0 {
+                images[k] = Some(base.clone());
+            }
+        }
+    }
+    for (k, &(n, alpha)) in lobes.iter().enumerate() {
+        if alpha <= 0.0 {
+            continue;
+        }
         let kernel = Ggx::new(alpha);
-        let n = (size >> level).max(1);
-        images.push(cube_level(n, progress, |r| {
+        images[k] = Some(cube_level(n, progress, |r| {
             let r = orientation.source_dir(r.as_dvec3()).as_vec3();
             let (sum, weight) = tree.integrate(r, &kernel);
             let v = if weight > 0.0 {
@@ -328,21 +375,25 @@ fn prefilter_from(
             };
             v.as_vec3().extend(1.0)
         }));
-        alphas.push(alpha);
     }
-    let map = EnvMap::with_levels(Projection::Cube, images)
-        .unwrap_or_else(|| unreachable!("each level halves the one before"));
-    Ok(Prefiltered {
-        map,
-        alphas,
-        negative: tree.negative,
-    })
+    let images = images
+        .into_iter()
+        .map(|i| i.unwrap_or_else(|| unreachable!("every lobe made")))
+        .collect();
+    Ok((images, tree.negative))
 }
 
 /// The output rows [`prefilter`] reports to its progress callback.
 pub fn prefilter_rows(size: u32, levels: u32) -> u64 {
+    prefilter_rows_to(size, levels, 1)
+}
+
+/// The rows of a chain whose faces stop shrinking at `min_face`.
+pub(crate) fn prefilter_rows_to(size: u32, levels: u32, min_face: u32) -> u64 {
     let levels = levels.clamp(1, full_chain(size));
-    (0..levels).map(|k| 6 * (size >> k).max(1) as u64).sum()
+    (0..levels)
+        .map(|k| 6 * level_face(size, k, min_face) as u64)
+        .sum()
 }
 
 /// The irradiance cube map of `source` at face edge `size`, turned by `orientation`:
