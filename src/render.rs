@@ -149,6 +149,7 @@ fn render_gpu(a: &Args, scene: &RenderScene, opts: &RenderOptions, quiet: bool) 
     let setup = std::time::Instant::now();
     let target = RenderTarget::new(&gpu, camera.width, camera.height, a.msaa)?;
     let mut renderer = SceneRenderer::for_scene(&gpu, scene, opts.cube_size, opts.max_texels)?;
+    renderer.set_lighting_options(&gpu, opts.diffuse, opts.multiscatter);
     let draw = |r: &mut SceneRenderer| -> Result<()> {
         let mut encoder =
             gpu.device

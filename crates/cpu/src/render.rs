@@ -556,8 +556,9 @@ impl<'a> Frame<'a> {
         let sp = surface(self.scene, ray, hit);
         let material = self.scene.material(hit.object);
         if material.blend == Blend::Pbr {
-            let r = self.reflection_at(ray, hit, &sp, sp.weights);
-            return self.shade_pbr(ray, &sp, r, material);
+            // the material model reads the world-space reflection per pixel, whatever the
+            // mapping
+            return self.shade_pbr(ray, &sp, reflect(ray.dir, sp.normal), material);
         }
         let env = if material.mirror {
             self.env_colour(ray, hit, &sp, diff)

@@ -77,6 +77,13 @@ impl Layouts {
                 sampler_entry(4),
                 sampler_entry(5),
                 sampler_entry(6),
+                // the lighting of the material model (crate::lighting)
+                tex_entry(7, wgpu::TextureViewDimension::CubeArray),
+                tex_entry(8, wgpu::TextureViewDimension::D2),
+                tex_entry(9, wgpu::TextureViewDimension::Cube),
+                tex_entry(10, wgpu::TextureViewDimension::Cube),
+                uniform(11, wgpu::ShaderStages::FRAGMENT),
+                tex_entry(12, wgpu::TextureViewDimension::D2),
             ],
         });
         let sky = dev.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
@@ -144,6 +151,10 @@ pub(crate) struct Fallbacks {
     pub(crate) white: wgpu::TextureView,
     /// White, a cube: the cube map of the mappings that read a 2D map.
     pub(crate) white_cube: wgpu::TextureView,
+    /// White, a cube array of one cube: the chain where no lighting is uploaded.
+    pub(crate) white_cube_array: wgpu::TextureView,
+    /// The lighting uniforms where no lighting is uploaded.
+    pub(crate) no_lighting: wgpu::Buffer,
 }
 
 impl Fallbacks {
@@ -159,6 +170,11 @@ impl Fallbacks {
             )?,
             true,
         );
-        Ok(Fallbacks { white, white_cube })
+        Ok(Fallbacks {
+            white,
+            white_cube,
+            white_cube_array: crate::lighting::white_cube_array(gpu),
+            no_lighting: crate::lighting::empty_uniforms(gpu),
+        })
     }
 }

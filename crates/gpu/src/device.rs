@@ -60,6 +60,9 @@ pub enum GpuError {
         /// The mapping asked for.
         mapping: Mapping,
     },
+    /// The scene's lighting for the material model could not be baked.
+    #[error(transparent)]
+    Lighting(mirrorball_scene::SceneError),
     /// A map the renderer would make on the CPU is empty or over the texel limit.
     #[error("{0}")]
     Size(#[from] mirrorball_core::SizeError),
@@ -103,6 +106,7 @@ impl GpuError {
                 | GpuError::WrongMapCount { .. }
                 | GpuError::Unsupported { .. }
                 | GpuError::Size(_)
+                | GpuError::Lighting(_)
         )
     }
 }

@@ -38,6 +38,7 @@ mod bindings;
 mod cube_sampler;
 mod device;
 mod frame;
+mod lighting;
 mod oneshot;
 mod passes;
 mod pipelines;

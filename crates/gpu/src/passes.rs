@@ -232,6 +232,10 @@ impl SceneRenderer {
         let own = if own { o.own.as_ref() } else { None };
         let (maps, white) = (&self.maps, &self.fallbacks);
         let missing = |user, map| GpuError::MissingMap { user, map };
+        if o.pbr.is_some() && maps.pbr.is_none() {
+            return Err(missing("the material model", "the lighting (set_lighting)"));
+        }
+        let pbr = maps.pbr.as_ref();
         let (sphere, cube) = match opts.mapping {
             Lookup::Sphere => {
                 let s = own
@@ -286,6 +290,38 @@ impl SceneRenderer {
             wgpu::BindGroupEntry {
                 binding: 6,
                 resource: wgpu::BindingResource::Sampler(&self.samplers.wrap_u),
+            },
+            wgpu::BindGroupEntry {
+                binding: 7,
+                resource: wgpu::BindingResource::TextureView(
+                    pbr.map_or(&white.white_cube_array, |p| &p.chain),
+                ),
+            },
+            wgpu::BindGroupEntry {
+                binding: 8,
+                resource: wgpu::BindingResource::TextureView(pbr.map_or(&white.white, |p| &p.dfg)),
+            },
+            wgpu::BindGroupEntry {
+                binding: 9,
+                resource: wgpu::BindingResource::TextureView(
+                    pbr.map_or(&white.white_cube, |p| &p.irradiance),
+                ),
+            },
+            wgpu::BindGroupEntry {
+                binding: 10,
+                resource: wgpu::BindingResource::TextureView(
+                    o.exact.as_ref().unwrap_or(&white.white_cube),
+                ),
+            },
+            wgpu::BindGroupEntry {
+                binding: 11,
+                resource: pbr
+                    .map_or(&white.no_lighting, |p| &p.uniforms)
+                    .as_entire_binding(),
+            },
+            wgpu::BindGroupEntry {
+                binding: 12,
+                resource: wgpu::BindingResource::TextureView(&o.metal_rough),
             },
         ];
         Ok(gpu.device.create_bind_group(&wgpu::BindGroupDescriptor {

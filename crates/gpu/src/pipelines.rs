@@ -11,29 +11,35 @@ use mirrorball_scene::{Blend, Material};
 /// How an object's colour is made, fixed per shader variant.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub(crate) struct Shading {
-    /// 0: its base colour alone (not a mirror); 1: env; 2: add; 3: mix; 4: multiply.
+    /// 0: its base colour alone (not a mirror); 1: env; 2: add; 3: mix; 4: multiply; 5: the
+    /// material model; 6: the material model without a specular layer (matte).
     blend: u8,
     fresnel: bool,
     /// A base colour texture is read.
     textured: bool,
+    /// A metallic-roughness texture is read (the material model).
+    textured_mr: bool,
 }
 
 impl Shading {
     /// The shading of `m`.
     pub(crate) fn of(m: &Material) -> Shading {
+        let pbr = m.blend == Blend::Pbr;
         Shading {
-            blend: if !m.mirror {
-                0
-            } else {
-                match m.blend {
+            blend: match (pbr, m.mirror) {
+                (true, true) => 5,
+                (true, false) => 6,
+                (false, false) => 0,
+                (false, true) => match m.blend {
                     Blend::Env | Blend::Pbr => 1,
                     Blend::Add(_) => 2,
                     Blend::Mix(_) => 3,
                     Blend::Multiply => 4,
-                }
+                },
             },
-            fresnel: m.fresnel && m.mirror,
+            fresnel: m.fresnel && m.mirror && !pbr,
             textured: m.base_texture.is_some(),
+            textured_mr: pbr && m.metallic_roughness_texture.is_some(),
         }
     }
 
@@ -43,8 +49,13 @@ impl Shading {
             1 => ("BLEND_ENV", "1"),
             2 => ("BLEND_ADD", "1"),
             3 => ("BLEND_MIX", "1"),
-            _ => ("BLEND_MULTIPLY", "1"),
+            4 => ("BLEND_MULTIPLY", "1"),
+            5 => ("PBR", "1"),
+            _ => ("PBR_MATTE", "1"),
         }];
+        if self.textured_mr {
+            d.push(("TEXTURED_MR", "1"));
+        }
         if self.fresnel {
             d.push(("FRESNEL", "1"));
         }

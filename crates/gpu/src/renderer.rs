@@ -171,14 +171,17 @@ pub(crate) struct PassOptions {
 /// What the reflect shaders read of a material.
 #[repr(C)]
 #[derive(Clone, Copy, bytemuck::Pod, bytemuck::Zeroable)]
-struct MaterialUniforms {
+pub(crate) struct MaterialUniforms {
     base_color: [f32; 4],
     weight: [f32; 4],
+    /// `pbr`: metallic, roughness, 1 where the object reads a level made for its roughness.
+    pbr: [f32; 4],
 }
 
 /// The blend itself and Fresnel are shader variants ([`Shading`]); the uniforms hold the base
-/// colour and the reflection's weight.
-fn material_uniforms(m: &Material) -> MaterialUniforms {
+/// colour, the reflection's weight and the material model's factors (`exact`: the object reads
+/// the lighting's level made for its roughness).
+pub(crate) fn material_uniforms(m: &Material, exact: bool) -> MaterialUniforms {
     let k = match m.blend {
         Blend::Add(k) | Blend::Mix(k) => k,
         Blend::Env | Blend::Multiply | Blend::Pbr => 1.0,
@@ -186,6 +189,7 @@ fn material_uniforms(m: &Material) -> MaterialUniforms {
     MaterialUniforms {
         base_color: m.base_color.to_array(),
         weight: [k, 0.0, 0.0, 0.0],
+        pbr: [m.metallic, m.roughness, exact as u32 as f32, 0.0],
     }
 }
 
@@ -213,6 +217,12 @@ pub(crate) struct Object {
     pub(crate) own: Option<wgpu::TextureView>,
     /// Its dynamic cube map: the texture, one view per face, and its size.
     pub(crate) dynamic: Option<(wgpu::Texture, Vec<wgpu::TextureView>, u32)>,
+    /// Its material, when it is shaded with the material model.
+    pub(crate) pbr: Option<Material>,
+    /// The lighting's level made for its roughness, when there is one.
+    pub(crate) exact: Option<wgpu::TextureView>,
+    /// Its metallic-roughness texture, or white.
+    pub(crate) metal_rough: wgpu::TextureView,
 }
 
 impl Object {
@@ -247,11 +257,28 @@ impl Object {
         });
         let material_buffer = dev.create_buffer_init(&wgpu::util::BufferInitDescriptor {
             label: Some("mirrorball material"),
-            contents: bytemuck::bytes_of(&material_uniforms(material)),
+            contents: bytemuck::bytes_of(&material_uniforms(material, false)),
             usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
         });
         let base = match &material.base_texture {
             Some(t) => view(&upload_base_texture(gpu, t)?, false),
+            None => white.clone(),
+        };
+        let metal_rough = match &material.metallic_roughness_texture {
+            Some(t) => view(
+                &upload_map(
+                    gpu,
+                    &EnvMap::new(Projection::Sphere, (**t).clone()).map_err(|_| {
+                        GpuError::TooLarge {
+                            what: "the metallic-roughness texture".into(),
+                            size: format!("{}x{} texels", t.width(), t.height()),
+                            limit: gpu.device.limits().max_texture_dimension_2d,
+                        }
+                    })?,
+                    "mirrorball metallic-roughness",
+                )?,
+                false,
+            ),
             None => white.clone(),
         };
         Ok(Some(Object {
@@ -266,6 +293,9 @@ impl Object {
             base,
             own: None,
             dynamic: None,
+            pbr: (material.blend == Blend::Pbr).then(|| material.clone()),
+            exact: None,
+            metal_rough,
         }))
     }
 }
@@ -294,6 +324,8 @@ pub(crate) struct Maps {
     /// The environment placed with [`SceneRenderer::place_environment`] and its cube size:
     /// what the lat-long map of direct mapping and the matcap are made from when first needed.
     pub(crate) placed: Option<(Environment, u32)>,
+    /// The lighting of `pbr` objects ([`SceneRenderer::set_lighting`]).
+    pub(crate) pbr: Option<crate::lighting::PbrMaps>,
 }
 
 /// A scene kept on the GPU, drawn frame after frame (see the module's documentation).
@@ -327,7 +359,9 @@ impl SceneRenderer {
     }
 
     /// The objects of `scene` and its environment, with a cube map of `cube_size` texels a
-    /// face: ready for [`Self::frame`].
+    /// face, and the scene's lighting when an object is shaded with the material model
+    /// (diffuse light from the irradiance cube, single scattering: see
+    /// [`Self::set_lighting_options`]): ready for [`Self::frame`].
     pub fn for_scene(
         gpu: &Gpu,
         scene: &RenderScene,
@@ -336,6 +370,10 @@ impl SceneRenderer {
     ) -> Result<SceneRenderer, GpuError> {
         let mut r = Self::new(gpu, scene)?;
         r.place_environment(gpu, &scene.environment, cube_size, max_texels)?;
+        if r.uses_pbr() {
+            let lighting = scene.lighting(&|_| {}).map_err(GpuError::Lighting)?;
+            r.set_lighting(gpu, &lighting, Default::default(), false)?;
+        }
         Ok(r)
     }
 
@@ -381,17 +419,25 @@ impl SceneRenderer {
         self.objects.is_empty()
     }
 
-    /// Changes object `k`'s blend, factor, colour or Fresnel (its base texture stays).
+    /// Changes object `k`'s blend, factor, colour, Fresnel, metalness or roughness (its
+    /// textures stay).
     pub fn set_material(&mut self, gpu: &Gpu, k: usize, material: &Material) {
         if let Some(o) = self.objects.get_mut(k) {
             o.mirror = material.mirror;
             o.shading = Shading::of(material);
+            o.pbr = (material.blend == Blend::Pbr).then(|| material.clone());
             gpu.queue.write_buffer(
                 &o.material,
                 0,
-                bytemuck::bytes_of(&material_uniforms(material)),
+                bytemuck::bytes_of(&material_uniforms(material, false)),
             );
+            self.refresh_exact(gpu, k);
         }
+    }
+
+    /// Whether any object is shaded with the material model (and reads the lighting).
+    pub fn uses_pbr(&self) -> bool {
+        self.objects.iter().any(|o| o.pbr.is_some())
     }
 
     /// The environment as a world-space cube map: the skybox, the map cube mapping reads, the

@@ -125,7 +125,6 @@ impl Lighting {
     /// The rows [`Lighting::bake`] reports to its progress callback.
     pub fn bake_rows(opts: &LightingOptions, exact: &[f32]) -> u64 {
         let levels = super::full_chain(opts.size);
-        let top = (levels - 1) as f32;
         let chain: u64 = (0..levels)
             .map(|k| 6 * level_face(opts.size, k, MIN_FACE) as u64)
             .sum();

@@ -4,15 +4,22 @@
 // one variant per blend: BLEND_ENV (env alone), BLEND_ADD (color + env * k), BLEND_MIX
 // (mix(base, env, k)), BLEND_MULTIPLY (env * base), or MATTE (the base colour, no reflection);
 // FRESNEL weighs the reflection by Schlick's term, TEXTURED multiplies the base colour by its
-// texture, HALF_TARGET keeps the output finite in a 16-bit float target.
+// texture, HALF_TARGET keeps the output finite in a 16-bit float target. PBR is the glTF
+// metallic-roughness model lit by the prefiltered lighting (the split sum, as the CPU
+// renderer's: crates/gpu/src/lighting.rs says what each map holds), PBR_MATTE its Lambertian
+// layer alone; both per pixel in world space whatever the mapping, TEXTURED_MR reads the
+// metallic-roughness texture.
 
 #if defined(SPHERE) || defined(CUBE_EYE) || defined(MATCAP)
 #define EYE_SPACE
 #endif
-#if defined(MATTE) || (defined(PER_VERTEX) && !defined(FRESNEL) && !defined(MATCAP))
+#if defined(PBR) || defined(PBR_MATTE)
+#define MATERIAL_MODEL
+#endif
+#if defined(MATTE) || (defined(PER_VERTEX) && !defined(FRESNEL) && !defined(MATCAP) && !defined(MATERIAL_MODEL))
 #define NO_FRAME
 #endif
-#if defined(PER_VERTEX) && !defined(MATCAP) && !defined(MATTE)
+#if defined(PER_VERTEX) && !defined(MATCAP) && !defined(MATTE) && !defined(MATERIAL_MODEL)
 #define REFLECT_PER_VERTEX
 #endif
 
@@ -41,6 +48,7 @@ layout(set = 0, binding = 0) uniform Camera {
 layout(set = 1, binding = 0) uniform Material {
     vec4 base_color;
     vec4 weight;            // x: k for add and mix, 1 for env and multiply
+    vec4 pbr;               // metallic, roughness, 1: read exactLevel instead of the chain
 };
 layout(set = 1, binding = 1) uniform texture2D envMap;
 layout(set = 1, binding = 2) uniform textureCube cubeMap;
@@ -48,8 +56,60 @@ layout(set = 1, binding = 3) uniform texture2D colorMap;
 layout(set = 1, binding = 4) uniform sampler linearSampler;
 layout(set = 1, binding = 5) uniform sampler repeatSampler;
 layout(set = 1, binding = 6) uniform sampler wrapUSampler;
+layout(set = 1, binding = 7) uniform textureCubeArray specChain;
+layout(set = 1, binding = 8) uniform texture2D dfgTable;
+layout(set = 1, binding = 9) uniform textureCube irradianceMap;
+layout(set = 1, binding = 10) uniform textureCube exactLevel;
+layout(set = 1, binding = 11) uniform LightingBlock {
+    vec4 sh[9];             // the irradiance form, each coefficient times its basis constant
+    vec4 chain;             // levels, mips of the array, 1: SH9 diffuse, 1: multiple scattering
+    vec4 dfg;               // x: the table's nodes a side
+};
+layout(set = 1, binding = 12) uniform texture2D metalRoughMap;
 
 const float PI = 3.14159265358979;
+
+#ifdef MATERIAL_MODEL
+// level k of the chain: layer k, at its mip
+vec3 chain_level(vec3 r, float k) {
+    return textureLod(samplerCubeArray(specChain, linearSampler), vec4(r, k), min(k, chain.y - 1.0)).rgb;
+}
+
+// the GGX-filtered radiance about r: the level made for this roughness, else the chain's two
+// levels about it blended
+vec3 prefiltered(vec3 r, float roughness) {
+    if (pbr.z > 0.5) {
+        return textureLod(samplerCube(exactLevel, linearSampler), r, 0.0).rgb;
+    }
+    float top = chain.x - 1.0;
+    float l = roughness * top;
+    float k = min(floor(l), top);
+    float t = l - k;
+    vec3 a = chain_level(r, k);
+    if (t <= 0.0 || k + 1.0 > top) {
+        return a;
+    }
+    return mix(a, chain_level(r, k + 1.0), t);
+}
+
+// (A, B) of the split sum, the table registered on its corners
+vec2 dfg_at(float nv, float roughness) {
+    vec2 uv = (vec2(nv, roughness) * (dfg.x - 1.0) + 0.5) / dfg.x;
+    return textureLod(sampler2D(dfgTable, linearSampler), uv, 0.0).rg;
+}
+
+// the cosine-weighted radiance over pi about n
+vec3 irradiance_at(vec3 n) {
+    if (chain.z > 0.5) {
+        float x = n.x, y = n.y, z = n.z;
+        vec3 e = sh[0].rgb + sh[1].rgb * y + sh[2].rgb * z + sh[3].rgb * x
+            + sh[4].rgb * (x * y) + sh[5].rgb * (y * z) + sh[6].rgb * (3.0 * z * z - 1.0)
+            + sh[7].rgb * (x * z) + sh[8].rgb * (x * x - y * y);
+        return max(e, vec3(0.0));
+    }
+    return textureLod(samplerCube(irradianceMap, linearSampler), n, 0.0).rgb;
+}
+#endif
 
 layout(location = 0) out vec4 frag_color;
 
@@ -61,6 +121,39 @@ void main() {
 #endif
 #ifdef MATTE
     vec3 outc = color;
+#elif defined(MATERIAL_MODEL)
+    vec3 e = normalize(frame_view);
+    vec3 n = normalize(frame_normal);
+    if (dot(n, e) > 0.0) n = -n;
+#ifdef EYE_SPACE
+    e = mat3(ViewInverse) * e;
+    n = mat3(ViewInverse) * n;
+#endif
+    vec3 irr = irradiance_at(n);
+#ifdef PBR
+    float metallic = pbr.x;
+    float roughness = pbr.y;
+#ifdef TEXTURED_MR
+    vec4 mr = textureLod(sampler2D(metalRoughMap, repeatSampler), tex_coord, 0.0);
+    roughness *= mr.g;
+    metallic *= mr.b;
+#endif
+    metallic = clamp(metallic, 0.0, 1.0);
+    roughness = clamp(roughness, 0.0, 1.0);
+    float nv = max(dot(n, -e), 1e-4);
+    vec2 ab = dfg_at(min(nv, 1.0), roughness);
+    vec3 f0 = mix(vec3(0.04), color, metallic);
+    float single = ab.x + ab.y;
+    bool ms = chain.w > 0.5 && single > 0.0;
+    vec3 comp = ms ? vec3(1.0) + f0 * (1.0 / single - 1.0) : vec3(1.0);
+    float comp_d = ms ? 1.0 + 0.04 * (1.0 / single - 1.0) : 1.0;
+    vec3 spec_albedo = (f0 * ab.x + vec3(ab.y)) * comp;
+    float wd = max(1.0 - (0.04 * ab.x + ab.y) * comp_d, 0.0);
+    vec3 outc = prefiltered(reflect(e, n), roughness) * spec_albedo
+        + irr * color * (1.0 - metallic) * wd;
+#else
+    vec3 outc = irr * color;
+#endif
 #else
 #ifndef NO_FRAME
     // the view direction and the normal facing the viewer (both sides of a surface reflect)

@@ -11,10 +11,13 @@
 #define EYE_SPACE
 #endif
 // neither the view direction nor the normal is needed per pixel
-#if defined(MATTE) || (defined(PER_VERTEX) && !defined(FRESNEL) && !defined(MATCAP))
+#if defined(PBR) || defined(PBR_MATTE)
+#define MATERIAL_MODEL
+#endif
+#if defined(MATTE) || (defined(PER_VERTEX) && !defined(FRESNEL) && !defined(MATCAP) && !defined(MATERIAL_MODEL))
 #define NO_FRAME
 #endif
-#if defined(PER_VERTEX) && !defined(MATCAP) && !defined(MATTE)
+#if defined(PER_VERTEX) && !defined(MATCAP) && !defined(MATTE) && !defined(MATERIAL_MODEL)
 #define REFLECT_PER_VERTEX
 #endif
 

@@ -1,0 +1,119 @@
+//! The material model (`--blend pbr`) on the GPU against the CPU: the same scene, camera and
+//! baked lighting give the same picture within 1/255 on the display-encoded output, at every
+//! roughness, metal and dielectric, with the irradiance cube and SH9, with and without the
+//! multiple-scattering compensation, and with a roughness of its own level or between two of
+//! the chain's.
+
+use glam::Vec3;
+use mirrorball_core::compare::diff_stats;
+use mirrorball_core::ibl::{Diffuse, LightingOptions};
+use mirrorball_core::srgb::linear_to_srgb;
+use mirrorball_core::Image;
+use mirrorball_cpu::{Background, RenderOptions};
+use mirrorball_gpu::{FrameOptions, Gpu, RenderTarget, SceneRenderer, SphereMap};
+use mirrorball_scene::{Blend, Mapping, Overrides, RenderScene, Scene};
+
+fn gpu() -> Option<Gpu> {
+    match Gpu::new() {
+        Ok(g) => Some(g),
+        Err(e) if std::env::var_os("CI").is_none() => {
+            eprintln!("skipping the GPU test: {e}");
+            None
+        }
+        Err(e) => panic!("CI needs a GPU adapter (lavapipe): {e}"),
+    }
+}
+
+fn srgb(img: &Image) -> Image {
+    Image::from_fn(img.width(), img.height(), |i, j| {
+        let c = linear_to_srgb(img.get(i, j).truncate());
+        (c * 255.0).round().extend(255.0) / 255.0
+    })
+}
+
+fn scene(metallic: f32, roughness: f32) -> RenderScene {
+    let o = Overrides {
+        blend: Some(Blend::Pbr),
+        metallic: Some(metallic),
+        roughness: Some(roughness),
+        color: Some(Vec3::new(0.9, 0.6, 0.3)),
+        size: Some((160, 120)),
+        env: Some("builtin:sky".into()),
+        lighting: LightingOptions {
+            size: 128,
+            ..LightingOptions::default()
+        },
+        ..Overrides::default()
+    };
+    Scene::open("sphere:64").unwrap().resolve(&o).unwrap()
+}
+
+fn gpu_render(gpu: &Gpu, scene: &RenderScene, diffuse: Diffuse, multiscatter: bool) -> Image {
+    let mut r = SceneRenderer::for_scene(gpu, scene, 256, u64::MAX).unwrap();
+    r.set_lighting_options(gpu, diffuse, multiscatter);
+    let cam = scene.camera;
+    let target = RenderTarget::new(gpu, cam.width, cam.height, 1).unwrap();
+    let frame = FrameOptions {
+        mapping: Mapping::Cube,
+        cube_eye_space: false,
+        per_vertex: false,
+        sphere: SphereMap::PerView { size: 256 },
+        dynamic_size: 64,
+        background: Some(Vec3::ZERO),
+    };
+    let mut encoder = gpu
+        .device
+        .create_command_encoder(&mirrorball_gpu::wgpu::CommandEncoderDescriptor { label: None });
+    r.frame(gpu, &mut encoder, &target, &cam, &frame).unwrap();
+    gpu.queue.submit([encoder.finish()]);
+    gpu.wait().unwrap();
+    target.read(gpu).unwrap()
+}
+
+#[test]
+fn gpu_material_model_matches_the_cpu_at_every_roughness() {
+    let Some(gpu) = gpu() else { return };
+    // 0, 3/7 and 1 are levels of the 128 chain's eight, 0.1 and 0.6 get levels of their own;
+    // a roughness from a texture (0.55, negative here) reads the chain's two levels about it
+    for (metallic, roughness) in [
+        (1.0f32, 0.0f32),
+        (1.0, 0.1),
+        (1.0, 3.0 / 7.0),
+        (0.0, 0.6),
+        (0.5, 1.0),
+        (1.0, -0.55),
+    ] {
+        let mut scene = scene(metallic, roughness.max(0.0));
+        if roughness < 0.0 {
+            let mut m = scene.material(0).clone();
+            m.roughness = 1.0;
+            let texel = glam::Vec4::new(1.0, -roughness, 1.0, 1.0);
+            m.metallic_roughness_texture = Some(std::sync::Arc::new(Image::new(4, 4, texel)));
+            scene.set_material(0, m);
+        }
+        for (diffuse, multiscatter) in [(Diffuse::Cube, false), (Diffuse::Sh, true)] {
+            let opts = RenderOptions {
+                mapping: Mapping::Cube,
+                background: Background::Color(Vec3::ZERO),
+                diffuse,
+                multiscatter,
+                ..RenderOptions::default()
+            };
+            let cpu = mirrorball_cpu::render(&scene, &opts, &|_| {})
+                .unwrap()
+                .image;
+            let gpu_img = gpu_render(&gpu, &scene, diffuse, multiscatter);
+            let s = diff_stats(&srgb(&cpu), &srgb(&gpu_img), 0.1, None).unwrap();
+            println!(
+                "metallic {metallic} roughness {roughness} {} multiscatter {multiscatter}: \
+                 mean {:.4}/255, max {:.3}, over 0.1 {:.3}%",
+                diffuse.name(),
+                s.mean_abs * 255.0,
+                s.max,
+                s.over_threshold * 100.0
+            );
+            assert!(s.mean_abs <= 1.0 / 255.0, "roughness {roughness}: {s:?}");
+            assert!(s.over_threshold < 0.02, "roughness {roughness}: {s:?}");
+        }
+    }
+}
