@@ -50,7 +50,9 @@ pub struct Args {
     /// Seed of the sample pattern.
     #[arg(long, default_value_t = 0)]
     pub seed: u64,
-    /// What misses see: env (the environment, a skybox) or a linear colour r,g,b.
+    /// What misses see: env (the environment, a skybox), blur:R (the environment blurred as
+    /// a surface of roughness R reflects it, from the prefiltered lighting) or a linear colour
+    /// r,g,b.
     #[arg(long, default_value = "env")]
     pub background: Background,
     /// Edge of the sphere map made for the camera (its texels within --max-texels).
@@ -139,7 +141,7 @@ fn render_gpu(a: &Args, scene: &RenderScene, opts: &RenderOptions, quiet: bool) 
         dynamic_size: opts.cube_size,
         background: match opts.background {
             Background::Color(c) => Some(c),
-            Background::Env => None,
+            Background::Env | Background::Blur(_) => None,
         },
     };
     // a mapping the GPU does not draw is refused before the GPU is opened
@@ -150,6 +152,9 @@ fn render_gpu(a: &Args, scene: &RenderScene, opts: &RenderOptions, quiet: bool) 
     let target = RenderTarget::new(&gpu, camera.width, camera.height, a.msaa)?;
     let mut renderer = SceneRenderer::for_scene(&gpu, scene, opts.cube_size, opts.max_texels)?;
     renderer.set_lighting_options(&gpu, opts.diffuse, opts.multiscatter);
+    if let Background::Blur(r) = opts.background {
+        renderer.set_background(&gpu, Some(&scene.lighting(&|_| {})?.background(r)))?;
+    }
     let draw = |r: &mut SceneRenderer| -> Result<()> {
         let mut encoder =
             gpu.device
@@ -246,7 +251,8 @@ pub fn run(a: Args, quiet: bool) -> Result<()> {
         multiscatter: a.multiscatter,
     };
     let baked = !matches!(a.mapping, Mapping::Direct | Mapping::Raytrace) || a.gpu;
-    if scene.uses_pbr() && baked {
+    let blurred = matches!(a.background, Background::Blur(_));
+    if (scene.uses_pbr() && baked) || blurred {
         let bar = Progress::new(scene.lighting_rows(), "prefiltering the lighting", quiet);
         scene.lighting(&|n| bar.inc(n))?;
         bar.finish();

@@ -143,6 +143,8 @@ fn viewer_screenshots_match_the_headless_render() {
          set mapping direct\nwait 2\nscreenshot direct.png\n\
          pan 0.05 0\nset mapping dynamic-cube\nset blend mix:0.8\nwait 2\n\
          screenshot dynamic.png\n\
+         set mapping cube\nset blend pbr\nset roughness 0.5\nset metallic 1\n\
+         set background-blur 0.25\nwait 3\nscreenshot pbr.png\nset background-blur off\n\
          set mapping cube\nset blend env\nset panel off\nset exposure 1.5\nset tonemap aces\n\
          wait 2\ngrab window.png\nscreenshot aces.png\nset panel on\nwait 2\ngrab panel.png\n\
          quit\n",
@@ -190,6 +192,21 @@ fn viewer_screenshots_match_the_headless_render() {
         (
             "dynamic.png",
             vec!["--mapping", "dynamic-cube", "--blend", "mix:0.8"],
+        ),
+        (
+            "pbr.png",
+            vec![
+                "--mapping",
+                "cube",
+                "--blend",
+                "pbr",
+                "--roughness",
+                "0.5",
+                "--metallic",
+                "1",
+                "--background",
+                "blur:0.25",
+            ],
         ),
     ] {
         let mut flags = flags;

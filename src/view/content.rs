@@ -17,6 +17,8 @@ pub(super) struct Content {
     pub(super) environment: Environment,
     pub(super) matcap_ready: bool,
     pub(super) matcap_note: Option<String>,
+    /// The renderer has the lighting of the material model.
+    pub(super) lighting_ready: bool,
 }
 
 /// The scene and the environment (turned by the viewer's yaw) on the GPU; the renderer makes
@@ -29,6 +31,7 @@ pub(super) fn make_renderer(
     let mut r = SceneRenderer::new(gpu, &content.loaded)?;
     r.place_environment(gpu, &content.environment, cube_size, max_texels)?;
     content.matcap_ready = false;
+    content.lighting_ready = false;
     Ok(r)
 }
 
@@ -78,10 +81,44 @@ impl App {
             if m.mirror && self.materials_set {
                 m.blend = self.settings.blend;
                 m.fresnel = self.settings.fresnel;
+                m.roughness = self.settings.roughness;
+                m.metallic = self.settings.metallic;
             }
             win.renderer.set_material(&win.gpu, k, &m);
         }
         self.dirty_materials = false;
+        if !self.content.lighting_ready {
+            self.dirty_lighting = true;
+        }
+    }
+
+    /// The lighting of the material model and the blurred background, when the objects or
+    /// the background need them and the renderer has not got them: baked for the environment
+    /// as the viewer turns it (once per environment and turn: the scene keeps it).
+    fn prepare_lighting(&mut self) -> Result<()> {
+        let Some(win) = self.win.as_mut() else {
+            return Ok(());
+        };
+        let blur = self.settings.background_blur;
+        if !self.dirty_lighting || (!win.renderer.uses_pbr() && blur.is_none()) {
+            if blur.is_none() {
+                win.renderer.set_background(&win.gpu, None)?;
+            }
+            self.dirty_lighting = false;
+            return Ok(());
+        }
+        let mut turned = self.content.loaded.clone();
+        turned.environment = self.content.environment.clone();
+        let lighting = turned.lighting(&|_| {})?;
+        if win.renderer.uses_pbr() && !self.content.lighting_ready {
+            win.renderer
+                .set_lighting(&win.gpu, &lighting, Default::default(), false)?;
+            self.content.lighting_ready = true;
+        }
+        let background = blur.map(|r| lighting.background(r));
+        win.renderer.set_background(&win.gpu, background.as_ref())?;
+        self.dirty_lighting = false;
+        Ok(())
     }
 
     /// Loads a mesh or an environment by name or path; on failure the old one stays.
@@ -159,6 +196,7 @@ impl App {
         if self.dirty_materials {
             self.apply_materials();
         }
+        self.prepare_lighting()?;
         Ok(())
     }
 }

@@ -27,14 +27,15 @@ pub(super) fn with_factor(b: Blend, k: f32) -> Blend {
     }
 }
 
-/// env, add:0.4 (`color + env*0.4`), mix:0.8 (`mix(base, cube, 0.8)`), multiply: the lecture's
-/// two shaders' factors.
+/// env, add:0.4 (`color + env*0.4`), mix:0.8 (`mix(base, cube, 0.8)`), multiply (the lecture's
+/// two shaders' factors), then the material model.
 fn next_blend(b: Blend) -> Blend {
     match b {
         Blend::Env => Blend::Add(0.4),
         Blend::Add(_) => Blend::Mix(0.8),
         Blend::Mix(_) => Blend::Multiply,
-        Blend::Multiply | Blend::Pbr => Blend::Env,
+        Blend::Multiply => Blend::Pbr,
+        Blend::Pbr => Blend::Env,
     }
 }
 
@@ -103,6 +104,25 @@ impl App {
                 s.fresnel = !s.fresnel;
                 self.user_materials();
             }
+            "j" | "k" => {
+                let d = if lower == "j" { -0.05 } else { 0.05 };
+                s.roughness = ((s.roughness + d) * 100.0).round().clamp(0.0, 100.0) / 100.0;
+                self.user_materials();
+            }
+            "u" | "i" => {
+                let d = if lower == "u" { -0.1 } else { 0.1 };
+                s.metallic = ((s.metallic + d) * 10.0).round().clamp(0.0, 10.0) / 10.0;
+                self.user_materials();
+            }
+            "l" => {
+                s.background_blur = match s.background_blur {
+                    None => Some(0.25),
+                    Some(b) if b < 0.5 => Some(0.5),
+                    Some(b) if b < 1.0 => Some(1.0),
+                    Some(_) => None,
+                };
+                self.dirty_lighting = true;
+            }
             "z" => s.freeze = !s.freeze,
             "left" | "right" => {
                 s.env_yaw += if name.eq_ignore_ascii_case("left") {
@@ -159,6 +179,28 @@ impl App {
             "fresnel" => {
                 s.fresnel = on(value)?;
                 self.user_materials();
+            }
+            "roughness" | "metallic" => {
+                let v: f32 = value
+                    .parse()
+                    .with_context(|| format!("{name}: not a number"))?;
+                anyhow::ensure!((0.0..=1.0).contains(&v), "{name} is from 0 to 1");
+                if name == "roughness" {
+                    s.roughness = v;
+                } else {
+                    s.metallic = v;
+                }
+                self.user_materials();
+            }
+            "background-blur" => {
+                s.background_blur = if value == "off" {
+                    None
+                } else {
+                    let v: f32 = value.parse().context("background-blur: off or 0 to 1")?;
+                    anyhow::ensure!((0.0..=1.0).contains(&v), "background-blur is from 0 to 1");
+                    Some(v)
+                };
+                self.dirty_lighting = true;
             }
             "freeze" => s.freeze = on(value)?,
             "exposure" => {

@@ -39,7 +39,9 @@ Mouse: drag to orbit, wheel to zoom, right button (or shift + drag) to pan.
 Keys:
   1 2 3 4 5   mapping: sphere, cube, direct, dynamic cube, matcap
   V           per vertex / per pixel
-  B           next blend (env, add, mix, multiply);  [ ]  blend factor -/+ 0.05
+  B           next blend (env, add, mix, multiply, pbr);  [ ]  blend factor -/+ 0.05
+  J K         pbr: roughness -/+ 0.05;  U I  metallic -/+ 0.1
+  L           background: the environment, or blurred (roughness 0.25, 0.5, 1)
   F           Fresnel on / off
   Z           sphere map: regenerate per view / frozen (turn the camera to see it go stale)
   M           next mesh (teapot, sphere, torus, cube)
@@ -59,8 +61,8 @@ Drop a mesh (.obj, .gltf, .glb) or an environment map on the window to load it."
 Scripts (--script FILE), one command a frame:
   orbit YAW PITCH | zoom F | pan RIGHT UP | key K | set NAME VALUE | drop PATH |
   resize W H | wait N | screenshot PATH | grab PATH | quit
-  (set: mapping, per-vertex, blend, fresnel, freeze, exposure, tonemap, env-yaw,
-   panel on|status|off)
+  (set: mapping, per-vertex, blend, fresnel, roughness, metallic, background-blur
+   (off or 0 to 1), freeze, exposure, tonemap, env-yaw, panel on|status|off)
 
 Examples:
   mirrorball view
@@ -116,6 +118,11 @@ struct Settings {
     per_vertex: bool,
     blend: Blend,
     fresnel: bool,
+    /// The material model's roughness and metalness (with `Blend::Pbr`).
+    roughness: f32,
+    metallic: f32,
+    /// The background blurred at this roughness, or the environment itself.
+    background_blur: Option<f32>,
     freeze: bool,
     exposure: f32,
     tonemap: Tonemap,
@@ -185,6 +192,8 @@ struct App {
     materials_set: bool,
     dirty_scene: bool,
     dirty_env: bool,
+    /// The renderer has the lighting of the material model and the background it needs.
+    dirty_lighting: bool,
 }
 
 /// Runs the viewer until its window closes.
@@ -238,6 +247,9 @@ pub fn run(args: Args, quiet: bool) -> Result<()> {
         per_vertex: args.per_vertex,
         blend,
         fresnel,
+        roughness: first_mirror.roughness,
+        metallic: first_mirror.metallic,
+        background_blur: None,
         freeze: false,
         exposure: args.exposure,
         tonemap: args.tonemap,
@@ -269,6 +281,7 @@ pub fn run(args: Args, quiet: bool) -> Result<()> {
             environment,
             matcap_ready: false,
             matcap_note: None,
+            lighting_ready: false,
         },
         args,
         settings,
@@ -293,6 +306,7 @@ pub fn run(args: Args, quiet: bool) -> Result<()> {
         materials_set: false,
         dirty_scene: false,
         dirty_env: false,
+        dirty_lighting: true,
     };
     event_loop.set_control_flow(ControlFlow::Poll);
     event_loop

@@ -32,6 +32,11 @@ pub(super) struct UiState {
 fn mode_line(s: &Settings, own_materials: bool) -> String {
     let blend = if own_materials {
         "each object's own blend".to_string()
+    } else if s.blend == Blend::Pbr {
+        format!(
+            "pbr, roughness {:.2}, metallic {:.1}",
+            s.roughness, s.metallic
+        )
     } else {
         format!("{}{}", s.blend, if s.fresnel { ", Fresnel" } else { "" })
     };
@@ -112,6 +117,7 @@ fn drawing(ui: &mut egui::Ui, s: &mut Settings) {
             Blend::Add(k),
             Blend::Mix(k.min(1.0)),
             Blend::Multiply,
+            Blend::Pbr,
         ] {
             let name = match b {
                 Blend::Env => "env",
@@ -136,6 +142,19 @@ fn drawing(ui: &mut egui::Ui, s: &mut Settings) {
         ui.add(egui::Slider::new(&mut v, 0.0..=max).text("factor ([ ])"));
         s.blend = with_factor(s.blend, v);
     }
+    if s.blend == Blend::Pbr {
+        ui.add(egui::Slider::new(&mut s.roughness, 0.0..=1.0).text("roughness (J K)"));
+        ui.add(egui::Slider::new(&mut s.metallic, 0.0..=1.0).text("metallic (U I)"));
+    }
+    ui.horizontal(|ui| {
+        let mut blurred = s.background_blur.is_some();
+        ui.checkbox(&mut blurred, "blurred background (L)");
+        let mut r = s.background_blur.unwrap_or(0.5);
+        if blurred {
+            ui.add(egui::Slider::new(&mut r, 0.0..=1.0).text("at roughness"));
+        }
+        s.background_blur = blurred.then_some(r);
+    });
     ui.add(egui::Slider::new(&mut s.exposure, -8.0..=8.0).text("exposure (+ -)"));
     ui.horizontal(|ui| {
         ui.label("tone curve (T)");
@@ -240,8 +259,16 @@ impl App {
     /// Takes what the panel changed and asked for; the changes take effect next frame.
     pub(super) fn take_panel(&mut self, u: UiState, event_loop: &ActiveEventLoop) {
         let changed = u.settings;
-        if changed.blend != self.settings.blend || changed.fresnel != self.settings.fresnel {
+        let before = &self.settings;
+        if changed.blend != before.blend
+            || changed.fresnel != before.fresnel
+            || changed.roughness != before.roughness
+            || changed.metallic != before.metallic
+        {
             self.user_materials();
+        }
+        if changed.background_blur != self.settings.background_blur {
+            self.dirty_lighting = true;
         }
         if changed.env_yaw != self.settings.env_yaw {
             self.dirty_env = true;

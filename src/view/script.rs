@@ -7,8 +7,8 @@
 //! zoom 0.8            # the distance to the target times 0.8
 //! pan 0.1 0           # move the target by a share of the distance, right and up
 //! key 2               # as if the key were pressed (see `mirrorball view --help`)
-//! set blend mix:0.8   # mapping, per-vertex, blend, fresnel, freeze, exposure, tonemap,
-//!                     # env-yaw, panel
+//! set blend mix:0.8   # mapping, per-vertex, blend, fresnel, roughness, metallic,
+//!                     # background-blur, freeze, exposure, tonemap, env-yaw, panel
 //! drop studio.hdr     # as if the file were dropped on the window
 //! resize 320 240      # ask for a new window size (0 0 is allowed)
 //! wait 3              # draw 3 frames doing nothing else
@@ -48,11 +48,14 @@ pub enum Command {
 }
 
 /// The settings `set` knows.
-pub const SETTINGS: [&str; 9] = [
+pub const SETTINGS: [&str; 12] = [
     "mapping",
     "per-vertex",
     "blend",
     "fresnel",
+    "roughness",
+    "metallic",
+    "background-blur",
     "freeze",
     "exposure",
     "tonemap",

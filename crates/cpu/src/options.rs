@@ -18,25 +18,37 @@ pub enum Background {
     Env,
     /// A constant linear colour.
     Color(Vec3),
+    /// The environment blurred as a surface of this perceptual roughness reflects it (the
+    /// scene's baked lighting, `Lighting::background`), as engines show a sky behind rough
+    /// objects.
+    Blur(f32),
 }
 
 impl FromStr for Background {
     type Err = String;
-    /// `env`, or a linear colour `r,g,b`.
+    /// `env`, `blur:R` (R from 0 to 1), or a linear colour `r,g,b`.
     fn from_str(s: &str) -> Result<Self, Self::Err> {
         if s == "env" {
             return Ok(Background::Env);
+        }
+        if let Some(r) = s.strip_prefix("blur:") {
+            return match r.trim().parse::<f32>() {
+                Ok(v) if (0.0..=1.0).contains(&v) => Ok(Background::Blur(v)),
+                _ => Err(format!(
+                    "background '{s}': the roughness of blur:R is from 0 to 1"
+                )),
+            };
         }
         let v: Vec<f32> = s
             .split(',')
             .map(|p| p.trim().parse::<f32>())
             .collect::<Result<_, _>>()
-            .map_err(|_| format!("background '{s}': expected env or r,g,b"))?;
+            .map_err(|_| format!("background '{s}': expected env, blur:R or r,g,b"))?;
         match v[..] {
             [r, g, b] if v.iter().all(|x| x.is_finite()) => {
                 Ok(Background::Color(Vec3::new(r, g, b)))
             }
-            _ => Err(format!("background '{s}': expected env or r,g,b")),
+            _ => Err(format!("background '{s}': expected env, blur:R or r,g,b")),
         }
     }
 }

@@ -51,6 +51,8 @@ struct Frame<'a> {
     probes: Vec<EnvMap>,
     /// What `pbr` objects are lit by.
     light: Light,
+    /// The blurred environment of [`Background::Blur`].
+    blurred: Option<EnvMap>,
     eps: f32,
 }
 
@@ -196,6 +198,7 @@ pub fn probe(
         vertex_data: Vec::new(),
         probes: Vec::new(),
         light: Light::Traced,
+        blurred: None,
         eps: epsilon(scene),
     };
     let spp = spp.max(1);
@@ -334,6 +337,10 @@ impl<'a> Frame<'a> {
             vertex_data: Vec::new(),
             probes,
             light: Light::for_render(scene, opts)?,
+            blurred: match opts.background {
+                Background::Blur(r) => Some(scene.lighting(&|_| {})?.background(r)),
+                _ => None,
+            },
             eps: epsilon(scene),
         };
         if opts.per_vertex {
@@ -380,9 +387,12 @@ impl<'a> Frame<'a> {
     }
 
     fn background(&self, dir: Vec3) -> Vec3 {
-        match self.opts.background {
-            Background::Env => self.env.lookup(dir).truncate(),
-            Background::Color(c) => c,
+        match (self.opts.background, &self.blurred) {
+            (Background::Color(c), _) => c,
+            (Background::Blur(_), Some(map)) => {
+                map.sample(dir.as_dvec3(), Filter::Bilinear).truncate()
+            }
+            _ => self.env.lookup(dir).truncate(),
         }
     }
 

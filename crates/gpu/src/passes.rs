@@ -400,10 +400,14 @@ impl SceneRenderer {
         let mut pass = begin(encoder, target, opts.background);
         pass.set_bind_group(0, &camera_bind, &[offset]);
         if let Some(sp) = sky_pipeline {
-            let sky = self.maps.sky_bind.as_ref().ok_or(GpuError::MissingMap {
-                user: "the skybox",
-                map: "the environment's cube map",
-            })?;
+            let background = self.maps.background_bind.as_ref();
+            let sky = match (cube_face_of, background) {
+                (None, Some(b)) => b,
+                _ => self.maps.sky_bind.as_ref().ok_or(GpuError::MissingMap {
+                    user: "the skybox",
+                    map: "the environment's cube map",
+                })?,
+            };
             pass.set_pipeline(self.pipelines.sky_at(sp));
             pass.set_bind_group(1, sky, &[]);
             pass.draw(0..3, 0..1);

@@ -309,6 +309,9 @@ pub(crate) struct Maps {
     pub(crate) env: Option<wgpu::TextureView>,
     /// The sky's bind group: the environment's cube map and its sampler.
     pub(crate) sky_bind: Option<wgpu::BindGroup>,
+    /// What the picture shows behind the objects instead of the sky, when set
+    /// ([`SceneRenderer::set_background`]); the maps drawn on the GPU still see the sky.
+    pub(crate) background_bind: Option<wgpu::BindGroup>,
     /// The sphere map sphere mapping reads (given, or made for the view).
     pub(crate) sphere: Option<wgpu::TextureView>,
     /// The lat-long map direct mapping reads.
@@ -445,22 +448,40 @@ impl SceneRenderer {
     pub fn set_environment(&mut self, gpu: &Gpu, cube: &EnvMap) -> Result<(), GpuError> {
         expect_projection(cube, Projection::Cube, "the environment")?;
         let v = view(&upload_map(gpu, cube, "mirrorball environment")?, true);
-        self.maps.sky_bind = Some(gpu.device.create_bind_group(&wgpu::BindGroupDescriptor {
+        self.maps.sky_bind = Some(self.sky_group(gpu, &v));
+        self.maps.env = Some(v);
+        Ok(())
+    }
+
+    /// What the picture shows behind the objects: a world-space cube map (the environment
+    /// blurred, `Lighting::background`), or `None` for the environment itself.
+    pub fn set_background(&mut self, gpu: &Gpu, cube: Option<&EnvMap>) -> Result<(), GpuError> {
+        self.maps.background_bind = match cube {
+            Some(c) => {
+                expect_projection(c, Projection::Cube, "the background")?;
+                let v = view(&upload_map(gpu, c, "mirrorball background")?, true);
+                Some(self.sky_group(gpu, &v))
+            }
+            None => None,
+        };
+        Ok(())
+    }
+
+    fn sky_group(&self, gpu: &Gpu, v: &wgpu::TextureView) -> wgpu::BindGroup {
+        gpu.device.create_bind_group(&wgpu::BindGroupDescriptor {
             label: Some("mirrorball sky"),
             layout: &self.layouts.sky,
             entries: &[
                 wgpu::BindGroupEntry {
                     binding: 0,
-                    resource: wgpu::BindingResource::TextureView(&v),
+                    resource: wgpu::BindingResource::TextureView(v),
                 },
                 wgpu::BindGroupEntry {
                     binding: 1,
                     resource: wgpu::BindingResource::Sampler(&self.samplers.clamp),
                 },
             ],
-        }));
-        self.maps.env = Some(v);
-        Ok(())
+        })
     }
 
     /// Places `env` in the scene: its world-space cube map of `cube_size` texels a face

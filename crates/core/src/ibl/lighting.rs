@@ -194,6 +194,19 @@ impl Lighting {
         }
     }
 
+    /// The environment blurred as a surface of perceptual `roughness` reflects it, for a
+    /// background: a cube map of the chain's face at that roughness (at least [`MIN_FACE`])
+    /// holding [`Lighting::specular`] at its texel centres.
+    pub fn background(&self, roughness: f32) -> EnvMap {
+        let k = self.level_of(roughness).floor() as usize;
+        let n = self.specular[k.min(self.specular.len() - 1)].face_size(0).0;
+        EnvMap::from_fn(Projection::Cube, n, &|_| {}, |face, i, j, w, h| {
+            let c = crate::TexCoord::centre(face, i, j, w, h);
+            let d = Projection::Cube.coord_to_dir(c).unwrap_or(DVec3::Z);
+            self.specular(d.as_vec3(), roughness).extend(1.0)
+        })
+    }
+
     /// The irradiance over pi about the world normal `n`.
     pub fn irradiance(&self, n: Vec3, diffuse: Diffuse) -> Vec3 {
         match diffuse {
