@@ -20,7 +20,9 @@ Renders a built-in scene (two spheres and a teapot on a checkered floor, in buil
 mapped, cube mapped, cube mapped with a probe from each object's centre, and ray traced; writes
 each environment-mapped picture's comparison with the ray-traced one and an index.html that
 shows them with their numbers. The scene is written too (scene.toml) for editing and re-use
-with --scene.")]
+with --scene. A second page, balls.html, shows metal and dielectric spheres from roughness 0 to
+1 with the prefiltered lighting (CPU and GPU) beside Monte Carlo, with heat maps and the error
+of each ball.")]
 pub struct Args {
     /// Output folder (created if missing).
     #[arg(short, long, default_value = "demo")]
@@ -34,6 +36,9 @@ pub struct Args {
     /// Environment (default builtin:sky).
     #[arg(long)]
     pub env: Option<String>,
+    /// Monte Carlo paths a pixel of the material-ball page (balls.html).
+    #[arg(long, default_value_t = 256, value_parser = clap::value_parser!(u32).range(2..))]
+    pub balls_spp: u32,
 }
 
 const SCENE: &str = r#"# The demo scene of `mirrorball demo`: two spheres and a teapot on a floor.
@@ -120,7 +125,11 @@ pub fn run(a: Args, quiet: bool) -> Result<()> {
     ];
     // each picture but the ray-traced one also gets its comparison, diff_NAME
     let diffs = pictures[1..].iter().map(|p| format!("diff_{p}"));
-    let outputs = files.iter().chain(&pictures).map(|f| f.to_string());
+    let outputs = files
+        .iter()
+        .chain(&pictures)
+        .chain(&crate::demo_balls::FILES)
+        .map(|f| f.to_string());
     for name in outputs.chain(diffs) {
         let out = dir.join(name).display().to_string();
         mirrorball_io::check_output_not_input(&out, &env)?;
@@ -220,7 +229,9 @@ pub fn run(a: Args, quiet: bool) -> Result<()> {
     for (s, diff, _, _) in &rows {
         let _ = writeln!(html, "<figure><img src=\"{diff}\" alt=\"{}\"><figcaption><b>{}</b>: {}</figcaption></figure>", s.title.to_lowercase(), s.title.to_lowercase(), s.what);
     }
+    html.push_str("<p>Rough and diffuse surfaces, prefiltered against Monte Carlo: <a href=\"balls.html\">the material balls</a>.</p>\n");
     html.push_str("<p>Made by <code>mirrorball demo</code>; the scene is <a href=\"scene.toml\">scene.toml</a>.</p></body></html>\n");
+    crate::demo_balls::run(&dir, a.size.0, a.env.as_deref(), a.balls_spp, quiet)?;
     write_text(&dir.join("index.html"), &html)?;
     if !quiet {
         eprintln!("wrote {}", dir.join("index.html").display());
@@ -229,7 +240,7 @@ pub fn run(a: Args, quiet: bool) -> Result<()> {
 }
 
 /// Writes a text file atomically.
-fn write_text(path: &Path, text: &str) -> Result<()> {
+pub(crate) fn write_text(path: &Path, text: &str) -> Result<()> {
     let tmp = path.with_extension("tmp-mirrorball");
     std::fs::write(&tmp, text).with_context(|| format!("{}: cannot write", tmp.display()))?;
     std::fs::rename(&tmp, path).with_context(|| format!("{}: cannot write", path.display()))?;

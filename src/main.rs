@@ -11,6 +11,7 @@ mod common;
 mod compare;
 mod convert;
 mod demo;
+mod demo_balls;
 mod figure;
 mod info;
 mod prefilter;

@@ -50,6 +50,10 @@ pub struct Args {
     /// Seed of the sample pattern.
     #[arg(long, default_value_t = 0)]
     pub seed: u64,
+    /// Every sample through the pixel's centre: with --mapping raytrace the samples average
+    /// paths alone, no antialiasing (to compare with a one-sample render of another mapping).
+    #[arg(long)]
+    pub centred: bool,
     /// What misses see: env (the environment, a skybox), blur:R (the environment blurred as
     /// a surface of roughness R reflects it, from the prefiltered lighting) or a linear colour
     /// r,g,b.
@@ -238,6 +242,7 @@ pub fn run(a: Args, quiet: bool) -> Result<()> {
         per_vertex: a.per_vertex,
         spp: a.spp,
         seed: a.seed,
+        centred: a.centred,
         background: a.background,
         sphere_size: a.sphere_size,
         cube_size: a.cube_size,

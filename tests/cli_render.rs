@@ -361,6 +361,33 @@ fn demo_shows_probes_beating_the_plain_cube_map() {
         err_of("probe.png") < err_of("cube.png"),
         "probes should beat the plain cube map"
     );
+    // the material balls: at roughness 0 the split sum is exact, so the metal mirror ball
+    // differs from Monte Carlo by no more than its noise; rough metal by the split sum's error
+    assert!(
+        html.contains("balls.html"),
+        "index.html links the material balls"
+    );
+    let page = std::fs::read_to_string(d.join("demo/balls.html")).unwrap();
+    assert!(page.contains("diff_balls_cube.png") && page.contains("metal 0.5"));
+    let balls: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(d.join("demo/balls.json")).unwrap()).unwrap();
+    let rows = balls["balls"].as_array().unwrap();
+    assert_eq!(rows.len(), 10);
+    let mirror = &rows[0];
+    assert_eq!(mirror["ball"], "metal 0");
+    let split = mirror["split_sum"].as_f64().unwrap();
+    assert!(
+        split <= mirror["monte_carlo_noise"].as_f64().unwrap() + 1e-4,
+        "{mirror}"
+    );
+    for f in [
+        "balls_cube.png",
+        "balls_direct.png",
+        "balls_raytraced.png",
+        "diff_balls_baking.png",
+    ] {
+        assert!(d.join("demo").join(f).exists(), "{f} missing");
+    }
 }
 
 #[test]

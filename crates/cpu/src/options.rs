@@ -68,6 +68,9 @@ pub struct RenderOptions {
     pub spp: u32,
     /// Seed of the sample pattern (default 0).
     pub seed: u64,
+    /// Every sample through the pixel's centre (default off): more samples then average
+    /// Monte Carlo paths alone, with no antialiasing, to compare with a render of one sample.
+    pub centred: bool,
     /// What misses see (default the environment).
     pub background: Background,
     /// Edge of the sphere map made when the environment is not one (default 512).
@@ -107,6 +110,7 @@ impl Default for RenderOptions {
             per_vertex: false,
             spp: 1,
             seed: 0,
+            centred: false,
             background: Background::Env,
             sphere_size: 512,
             cube_size: 512,

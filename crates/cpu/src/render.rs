@@ -119,7 +119,11 @@ pub fn render(
                 let i = i as u32;
                 let mut sum = Vec3::ZERO;
                 for s in 0..opts.spp {
-                    let (ox, oy) = pixel_offset(i, j, s, opts.spp, opts.seed);
+                    let (ox, oy) = if opts.centred {
+                        (0.5, 0.5)
+                    } else {
+                        pixel_offset(i, j, s, opts.spp, opts.seed)
+                    };
                     let (px, py) = (i as f32 + ox, j as f32 + oy);
                     let ray = rays.ray(px, py);
                     // the neighbours' rays, for the footprint of trilinear lookups only

@@ -179,6 +179,11 @@ impl RenderScene {
         &self.geometry.meshes[k as usize]
     }
 
+    /// Object `k`'s name.
+    pub fn name(&self, k: u32) -> &str {
+        &self.objects[k as usize].name
+    }
+
     /// Object `k`'s material.
     #[inline]
     pub fn material(&self, k: u32) -> &Material {
@@ -214,8 +219,17 @@ impl RenderScene {
 
     /// Every object but `k`, in the same camera and environment.
     pub fn without(&self, k: u32) -> RenderScene {
+        self.subset(|i| i != k)
+    }
+
+    /// Object `k` alone, in the same camera and environment.
+    pub fn only(&self, k: u32) -> RenderScene {
+        self.subset(|i| i == k)
+    }
+
+    fn subset(&self, keep: impl Fn(u32) -> bool) -> RenderScene {
         let (meshes, objects) = (0..self.len() as u32)
-            .filter(|&i| i != k)
+            .filter(|&i| keep(i))
             .map(|i| (self.mesh(i).clone(), self.objects[i as usize].clone()))
             .unzip();
         RenderScene {
