@@ -93,6 +93,11 @@ pub struct SceneArgs {
     /// the irradiance cube is 32).
     #[arg(long, default_value_t = 256, value_parser = parse_lighting_size)]
     pub lighting_size: u32,
+    /// Bake the lighting of pbr objects every time instead of keeping it in the cache
+    /// ($XDG_CACHE_HOME/mirrorball, else ~/.cache/mirrorball; files named by a hash of the
+    /// environment's texels, its rotation and the sizes).
+    #[arg(long)]
+    pub no_cache: bool,
     /// Base colour of every object, linear r,g,b.
     #[arg(long, value_parser = parse_vec3)]
     pub color: Option<Vec3>,
@@ -155,8 +160,23 @@ impl SceneArgs {
                 size: self.lighting_size,
                 ..Default::default()
             },
+            lighting_cache: if self.no_cache { None } else { cache_dir() },
         }
     }
+}
+
+/// The user's cache folder for mirrorball: `$XDG_CACHE_HOME/mirrorball`, else
+/// `$HOME/.cache/mirrorball` (none when neither is set to an absolute path).
+pub fn cache_dir() -> Option<PathBuf> {
+    let abs = |v: std::ffi::OsString| Some(PathBuf::from(v)).filter(|p| p.is_absolute());
+    let base = std::env::var_os("XDG_CACHE_HOME")
+        .and_then(abs)
+        .or_else(|| {
+            std::env::var_os("HOME")
+                .and_then(abs)
+                .map(|h| h.join(".cache"))
+        })?;
+    Some(base.join("mirrorball"))
 }
 
 /// A number from 0 to 1.

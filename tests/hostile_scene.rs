@@ -171,6 +171,18 @@ fn gltf_cases() -> Vec<(&'static str, String, &'static str)> {
             gltf("", "", "", "../outside.bin", ""),
             "is outside the model's folder",
         ),
+        // material factors out of range
+        (
+            "rough.gltf",
+            gltf(
+                "",
+                textured,
+                "",
+                "tri.bin",
+                r#", "materials": [{"pbrMetallicRoughness": {"roughnessFactor": 2}}]"#,
+            ),
+            "materials[0].pbrMetallicRoughness: roughness 2 is not a number from 0 to 1",
+        ),
     ]
 }
 
@@ -230,6 +242,22 @@ fn hostile_files(root: &Path) -> (PathBuf, Vec<(String, String)>) {
             "the file holds 107374182400 bytes, more than the 536870912 bytes a model may hold",
         ),
         ("pipe.toml", "pipe.obj: not a regular file (a named pipe)"),
+        (
+            "pr.obj",
+            "pr.obj: material 'm': roughness 1.5 is not a number from 0 to 1",
+        ),
+        (
+            "pm.obj",
+            "pm.obj: material 'm': metallic NaN is not a number from 0 to 1",
+        ),
+        (
+            "nan.toml",
+            "line 2: [[object]] 1 (cube): metallic NaN is not a number from 0 to 1",
+        ),
+        (
+            "no_mr.toml",
+            "line 4: [[object]] 1 (cube) metallic_roughness: texture ",
+        ),
     ] {
         cases.push((name.into(), what.into()));
     }
@@ -277,6 +305,20 @@ fn other_files(d: &Path) {
         .unwrap()
         .success());
     write(d, "pipe.toml", "[[object]]\nmesh = \"pipe.obj\"\n");
+    write(d, "pr.mtl", "newmtl m\nKd 1 1 1\nPr 1.5\n");
+    write(d, "pr.obj", format!("mtllib pr.mtl\n{TRI_OBJ}"));
+    write(d, "pm.mtl", "newmtl m\nKd 1 1 1\nPm shiny\n");
+    write(d, "pm.obj", format!("mtllib pm.mtl\n{TRI_OBJ}"));
+    write(
+        d,
+        "nan.toml",
+        "[[object]]\nmesh = \"cube\"\n[object.material]\nblend = \"pbr\"\nmetallic = nan\n",
+    );
+    write(
+        d,
+        "no_mr.toml",
+        "[[object]]\nmesh = \"cube\"\n[object.material]\nmetallic_roughness = \"mr.png\"\n",
+    );
 }
 
 #[test]

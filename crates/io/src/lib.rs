@@ -50,6 +50,7 @@ pub mod ktx1;
 pub mod ktx2;
 mod layout;
 mod ldr;
+mod lighting_file;
 mod openexr;
 mod output_set;
 mod read;
@@ -60,6 +61,7 @@ mod write;
 pub use error::{IoError, LayoutError, UnknownName};
 pub use gpu_format::GpuFormat;
 pub use layout::{detect_layout, env_to_image, image_to_env, Layout};
+pub use lighting_file::{decode_lighting, encode_lighting};
 pub use openexr::ExrCompression;
 pub use output_set::OutputSet;
 pub use read::{

@@ -2,10 +2,13 @@
 //! chain, the irradiance cube, SH9), made when a renderer first asks for it and shared by
 //! every copy of the scene. It is kept with the key of what it was made from (the
 //! environment's texels, its orientation, the sizes), so a copy given another environment
-//! bakes its own.
+//! bakes its own. With a cache folder the lighting is also kept on disk under that key
+//! (`mirrorball_io::encode_lighting`) and read back by the next run instead of baked again; a
+//! cache file that cannot be read, is damaged or of another key is baked over.
 
 use crate::{RenderScene, SceneError};
 use mirrorball_core::ibl::{Lighting, LightingOptions};
+use std::path::{Path, PathBuf};
 use std::sync::{Arc, Mutex};
 
 /// Where a scene's lighting comes from, and the lighting once made.
@@ -15,17 +18,53 @@ pub(crate) struct LightingCell {
     pub spec: String,
     /// The sizes of the maps baked.
     pub opts: LightingOptions,
+    /// The folder of the lighting cache, if any.
+    pub cache: Option<PathBuf>,
     baked: Mutex<Option<(u64, Arc<Lighting>)>>,
 }
 
 impl LightingCell {
-    pub(crate) fn new(spec: String, opts: LightingOptions) -> Arc<LightingCell> {
+    pub(crate) fn new(
+        spec: String,
+        opts: LightingOptions,
+        cache: Option<PathBuf>,
+    ) -> Arc<LightingCell> {
         Arc::new(LightingCell {
             spec,
             opts,
+            cache,
             baked: Mutex::new(None),
         })
     }
+}
+
+/// The largest cache file read: 4 GiB.
+const MAX_CACHE_BYTES: u64 = 1 << 32;
+
+/// The lighting of `key` in the cache file `path`, if it is there and sound.
+fn read_cached(path: &Path, key: u64) -> Option<Lighting> {
+    let meta = std::fs::metadata(path).ok()?;
+    if !meta.is_file() || meta.len() > MAX_CACHE_BYTES {
+        return None;
+    }
+    mirrorball_core::memory::reserve("the cached lighting", meta.len()).ok()?;
+    let bytes = std::fs::read(path).ok()?;
+    mirrorball_io::decode_lighting(&bytes, key, path).ok()
+}
+
+/// Keeps `lighting` in the cache file `path` (a temporary file renamed into place; a cache that
+/// cannot be written is left as it is).
+fn write_cached(path: &Path, lighting: &Lighting, key: u64) {
+    let Some(dir) = path.parent() else { return };
+    if std::fs::create_dir_all(dir).is_err() {
+        return;
+    }
+    let tmp = path.with_extension(format!("tmp-{}", std::process::id()));
+    let bytes = mirrorball_io::encode_lighting(lighting, key);
+    if std::fs::write(&tmp, bytes).is_ok() && std::fs::rename(&tmp, path).is_ok() {
+        return;
+    }
+    let _ = std::fs::remove_file(&tmp);
 }
 
 impl std::fmt::Debug for LightingCell {
@@ -57,12 +96,24 @@ impl RenderScene {
             }
         }
         let env = &self.environment;
+        let file = cell
+            .cache
+            .as_ref()
+            .map(|dir| dir.join(format!("lighting-{key:016x}.bin")));
+        if let Some(l) = file.as_deref().and_then(|f| read_cached(f, key)) {
+            let l = Arc::new(l);
+            *baked = Some((key, l.clone()));
+            return Ok(l);
+        }
         let exact = self.exact_roughness();
         let made = Lighting::bake(env.map(), env.orientation(), &cell.opts, &exact, progress)
             .map_err(|source| SceneError::Lighting {
                 spec: cell.spec.clone(),
                 source,
             })?;
+        if let Some(f) = &file {
+            write_cached(f, &made, key);
+        }
         let made = Arc::new(made);
         *baked = Some((key, made.clone()));
         Ok(made)

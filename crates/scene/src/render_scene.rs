@@ -74,6 +74,9 @@ pub struct Overrides {
     pub roughness: Option<f32>,
     /// The sizes of the lighting baked for `pbr` ([`RenderScene::lighting`]).
     pub lighting: LightingOptions,
+    /// A folder where baked lighting is kept between runs, by the key of what it is made
+    /// from (default none).
+    pub lighting_cache: Option<PathBuf>,
 }
 
 impl Overrides {
@@ -109,6 +112,7 @@ impl Default for Overrides {
             metallic: None,
             roughness: None,
             lighting: LightingOptions::default(),
+            lighting_cache: None,
         }
     }
 }
@@ -159,7 +163,7 @@ impl RenderScene {
             environment,
             warnings: Vec::new(),
             inputs: Vec::new(),
-            lighting: LightingCell::new("the environment".into(), LightingOptions::default()),
+            lighting: LightingCell::new("the environment".into(), LightingOptions::default(), None),
         })
     }
 
@@ -320,7 +324,7 @@ impl Scene {
             environment,
             warnings,
             inputs,
-            lighting: LightingCell::new(spec, o.lighting),
+            lighting: LightingCell::new(spec, o.lighting, o.lighting_cache.clone()),
         })
     }
 

@@ -146,6 +146,12 @@ impl Lighting {
         }
     }
 
+    /// The same lighting with `exact` as its levels made for one roughness each.
+    pub fn with_exact(mut self, exact: Vec<(f32, EnvMap)>) -> Lighting {
+        self.exact = exact;
+        self
+    }
+
     /// The levels made for one roughness each, `(roughness, map)`.
     pub fn exact_levels(&self) -> &[(f32, EnvMap)] {
         &self.exact

@@ -1,0 +1,141 @@
+//! `render --blend pbr` through the real binary: the options' checks, the lighting cache, and
+//! the same picture whatever the thread count.
+
+mod common;
+
+use common::{bad, bin, files_in};
+use std::path::Path;
+
+/// Runs `mirrorball ARGS` in `dir` with `cache` as XDG_CACHE_HOME and `threads` threads.
+fn render(args: &[&str], dir: &Path, cache: &Path, threads: &str) {
+    let out = bin()
+        .args(args)
+        .env("XDG_CACHE_HOME", cache)
+        .env("RAYON_NUM_THREADS", threads)
+        .current_dir(dir)
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{args:?}: {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+}
+
+#[test]
+fn bad_material_options_are_refused() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    bad(&["render", "--roughness", "1.5"], d, "1.5", "from 0 to 1");
+    bad(&["render", "--metallic", "nan"], d, "nan", "from 0 to 1");
+    bad(
+        &["render", "--background", "blur:2"],
+        d,
+        "blur:2",
+        "from 0 to 1",
+    );
+    bad(&["render", "--diffuse", "fur"], d, "fur", "cube or sh");
+    bad(
+        &["render", "--lighting-size", "100"],
+        d,
+        "100",
+        "power of two",
+    );
+    assert!(files_in(d).is_empty());
+}
+
+#[test]
+fn baked_lighting_is_cached_and_a_damaged_cache_is_baked_over() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let cache = d.join("cache");
+    let args = |out: &'static str| {
+        [
+            "render",
+            "-q",
+            "--blend",
+            "pbr",
+            "--roughness",
+            "0.3",
+            "--mesh",
+            "sphere:24",
+            "--size",
+            "48x36",
+            "--spp",
+            "1",
+            "--lighting-size",
+            "32",
+            "-o",
+            out,
+        ]
+    };
+    render(&args("a.exr"), d, &cache, "2");
+    let kept = files_in(&cache.join("mirrorball"));
+    assert_eq!(kept.len(), 1, "{kept:?}");
+    assert!(kept[0]
+        .file_name()
+        .unwrap()
+        .to_str()
+        .unwrap()
+        .starts_with("lighting-"));
+    // read back: the same picture, bit for bit
+    render(&args("b.exr"), d, &cache, "2");
+    assert_eq!(
+        std::fs::read(d.join("a.exr")).unwrap(),
+        std::fs::read(d.join("b.exr")).unwrap()
+    );
+    // damaged: baked again, the same picture, the file made sound again
+    let mut bytes = std::fs::read(&kept[0]).unwrap();
+    let n = bytes.len();
+    bytes[n / 2] ^= 0x55;
+    std::fs::write(&kept[0], &bytes[..n - 3]).unwrap();
+    render(&args("c.exr"), d, &cache, "2");
+    assert_eq!(
+        std::fs::read(d.join("a.exr")).unwrap(),
+        std::fs::read(d.join("c.exr")).unwrap()
+    );
+    assert_eq!(std::fs::metadata(&kept[0]).unwrap().len() as usize, n);
+    // --no-cache writes none
+    let other = d.join("other");
+    let mut no = args("d.exr").to_vec();
+    no.push("--no-cache");
+    render(&no, d, &other, "2");
+    assert!(!other.exists());
+}
+
+#[test]
+fn pbr_pictures_do_not_depend_on_the_thread_count() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let cache = d.join("cache");
+    for mapping in ["cube", "direct", "raytrace"] {
+        let mut outs = Vec::new();
+        for threads in ["1", "2"] {
+            let out = format!("{mapping}-{threads}.exr");
+            let args = [
+                "render",
+                "-q",
+                "--blend",
+                "pbr",
+                "--roughness",
+                "0.4",
+                "--metallic",
+                "0.5",
+                "--size",
+                "40x30",
+                "--spp",
+                "4",
+                "--mapping",
+                mapping,
+                "--lighting-size",
+                "32",
+                "--no-cache",
+                "-o",
+                &out,
+            ];
+            render(&args, d, &cache, threads);
+            outs.push(std::fs::read(d.join(&out)).unwrap());
+        }
+        assert_eq!(outs[0], outs[1], "{mapping}");
+    }
+}
