@@ -271,6 +271,9 @@ impl SceneRenderer {
             gpu.queue
                 .write_buffer(&p.uniforms, 0, bytemuck::bytes_of(&p.values));
         }
+        for k in 0..self.objects.len() {
+            self.refresh_exact(gpu, k);
+        }
     }
 
     /// Points object `k` at the level made for its roughness, if the lighting has one, and
@@ -284,6 +287,12 @@ impl SceneRenderer {
             _ => None,
         };
         o.exact = exact;
+        o.shading.exact = o.exact.is_some();
+        o.shading.sh = self
+            .maps
+            .pbr
+            .as_ref()
+            .is_some_and(|p| p.values.chain[2] > 0.5);
         if let Some(m) = &o.pbr {
             let u = crate::renderer::material_uniforms(m, o.exact.is_some());
             gpu.queue

@@ -19,6 +19,12 @@ pub(crate) struct Shading {
     textured: bool,
     /// A metallic-roughness texture is read (the material model).
     textured_mr: bool,
+    /// The material model reads the level made for the object's roughness, not the chain.
+    pub(crate) exact: bool,
+    /// The material model reads diffuse light from SH9, not the irradiance cube.
+    pub(crate) sh: bool,
+    /// The material model has no diffuse layer (metallic 1, no texture).
+    metal: bool,
 }
 
 impl Shading {
@@ -40,6 +46,9 @@ impl Shading {
             fresnel: m.fresnel && m.mirror && !pbr,
             textured: m.base_texture.is_some(),
             textured_mr: pbr && m.metallic_roughness_texture.is_some(),
+            exact: false,
+            sh: false,
+            metal: pbr && m.metallic >= 1.0 && m.metallic_roughness_texture.is_none(),
         }
     }
 
@@ -55,6 +64,19 @@ impl Shading {
         }];
         if self.textured_mr {
             d.push(("TEXTURED_MR", "1"));
+        }
+        if self.blend >= 5 {
+            // the lighting's choices, fixed per variant: a software rasterizer runs both
+            // sides of a branch on a uniform
+            if self.exact {
+                d.push(("EXACT_LEVEL", "1"));
+            }
+            if self.sh {
+                d.push(("DIFFUSE_SH", "1"));
+            }
+            if self.metal {
+                d.push(("METAL", "1"));
+            }
         }
         if self.fresnel {
             d.push(("FRESNEL", "1"));

@@ -8,7 +8,9 @@
 // metallic-roughness model lit by the prefiltered lighting (the split sum, as the CPU
 // renderer's: crates/gpu/src/lighting.rs says what each map holds), PBR_MATTE its Lambertian
 // layer alone; both per pixel in world space whatever the mapping, TEXTURED_MR reads the
-// metallic-roughness texture.
+// metallic-roughness texture; EXACT_LEVEL reads the level made for the object's roughness
+// instead of the chain, DIFFUSE_SH the SH9 instead of the irradiance cube, METAL leaves the
+// diffuse layer out (metallic 1).
 
 #if defined(SPHERE) || defined(CUBE_EYE) || defined(MATCAP)
 #define EYE_SPACE
@@ -78,9 +80,9 @@ vec3 chain_level(vec3 r, float k) {
 // the GGX-filtered radiance about r: the level made for this roughness, else the chain's two
 // levels about it blended
 vec3 prefiltered(vec3 r, float roughness) {
-    if (pbr.z > 0.5) {
-        return textureLod(samplerCube(exactLevel, linearSampler), r, 0.0).rgb;
-    }
+#ifdef EXACT_LEVEL
+    return textureLod(samplerCube(exactLevel, linearSampler), r, 0.0).rgb;
+#else
     float top = chain.x - 1.0;
     float l = roughness * top;
     float k = min(floor(l), top);
@@ -90,6 +92,7 @@ vec3 prefiltered(vec3 r, float roughness) {
         return a;
     }
     return mix(a, chain_level(r, k + 1.0), t);
+#endif
 }
 
 // (A, B) of the split sum, the table registered on its corners
@@ -100,14 +103,15 @@ vec2 dfg_at(float nv, float roughness) {
 
 // the cosine-weighted radiance over pi about n
 vec3 irradiance_at(vec3 n) {
-    if (chain.z > 0.5) {
-        float x = n.x, y = n.y, z = n.z;
-        vec3 e = sh[0].rgb + sh[1].rgb * y + sh[2].rgb * z + sh[3].rgb * x
-            + sh[4].rgb * (x * y) + sh[5].rgb * (y * z) + sh[6].rgb * (3.0 * z * z - 1.0)
-            + sh[7].rgb * (x * z) + sh[8].rgb * (x * x - y * y);
-        return max(e, vec3(0.0));
-    }
+#ifdef DIFFUSE_SH
+    float x = n.x, y = n.y, z = n.z;
+    vec3 e = sh[0].rgb + sh[1].rgb * y + sh[2].rgb * z + sh[3].rgb * x
+        + sh[4].rgb * (x * y) + sh[5].rgb * (y * z) + sh[6].rgb * (3.0 * z * z - 1.0)
+        + sh[7].rgb * (x * z) + sh[8].rgb * (x * x - y * y);
+    return max(e, vec3(0.0));
+#else
     return textureLod(samplerCube(irradianceMap, linearSampler), n, 0.0).rgb;
+#endif
 }
 #endif
 
@@ -129,7 +133,6 @@ void main() {
     e = mat3(ViewInverse) * e;
     n = mat3(ViewInverse) * n;
 #endif
-    vec3 irr = irradiance_at(n);
 #ifdef PBR
     float metallic = pbr.x;
     float roughness = pbr.y;
@@ -149,10 +152,12 @@ void main() {
     float comp_d = ms ? 1.0 + 0.04 * (1.0 / single - 1.0) : 1.0;
     vec3 spec_albedo = (f0 * ab.x + vec3(ab.y)) * comp;
     float wd = max(1.0 - (0.04 * ab.x + ab.y) * comp_d, 0.0);
-    vec3 outc = prefiltered(reflect(e, n), roughness) * spec_albedo
-        + irr * color * (1.0 - metallic) * wd;
+    vec3 outc = prefiltered(reflect(e, n), roughness) * spec_albedo;
+#ifndef METAL
+    outc += irradiance_at(n) * color * (1.0 - metallic) * wd;
+#endif
 #else
-    vec3 outc = irr * color;
+    vec3 outc = irradiance_at(n) * color;
 #endif
 #else
 #ifndef NO_FRAME
