@@ -98,6 +98,11 @@ pub struct SceneArgs {
     /// environment's texels, its rotation and the sizes).
     #[arg(long)]
     pub no_cache: bool,
+    /// Read the specular lighting of pbr objects from this prefiltered chain (a KTX2 cube map
+    /// made by `mirrorball prefilter` on the linear schedule, without --preset or --rotate)
+    /// instead of baking it; the irradiance and SH9 are made from the environment.
+    #[arg(long)]
+    pub lighting: Option<String>,
     /// Base colour of every object, linear r,g,b.
     #[arg(long, value_parser = parse_vec3)]
     pub color: Option<Vec3>,
@@ -160,6 +165,7 @@ impl SceneArgs {
                 size: self.lighting_size,
                 ..Default::default()
             },
+            lighting_file: self.lighting.as_ref().map(PathBuf::from),
             lighting_cache: if self.no_cache { None } else { cache_dir() },
         }
     }
@@ -217,6 +223,7 @@ impl SceneArgs {
         v.extend(self.mesh.as_deref());
         v.extend(self.env.as_deref().filter(|e| !e.starts_with("builtin:")));
         v.extend(self.texture.as_deref());
+        v.extend(self.lighting.as_deref());
         v
     }
 }

@@ -139,3 +139,93 @@ fn pbr_pictures_do_not_depend_on_the_thread_count() {
         assert_eq!(outs[0], outs[1], "{mapping}");
     }
 }
+
+#[test]
+fn a_chain_from_prefilter_lights_pbr_objects() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let cache = d.join("cache");
+    let run = |args: &[&str]| render(args, d, &cache, "2");
+    run(&[
+        "prefilter",
+        "-q",
+        "builtin:sky",
+        "-o",
+        "chain.ktx2",
+        "--size",
+        "64",
+    ]);
+    run(&[
+        "prefilter",
+        "-q",
+        "builtin:sky",
+        "-o",
+        "filament.ktx2",
+        "--size",
+        "64",
+        "--schedule",
+        "filament",
+    ]);
+    run(&[
+        "convert",
+        "-q",
+        "builtin:sky",
+        "plain.ktx2",
+        "--to",
+        "cube",
+        "--size",
+        "16",
+    ]);
+    // 0.5 is a level of both seven-level chains: the file's (8 texels a face) and the baked
+    // one's (16)
+    let common = [
+        "render",
+        "-q",
+        "--blend",
+        "pbr",
+        "--roughness",
+        "0.5",
+        "--mesh",
+        "sphere:32",
+        "--size",
+        "64x48",
+        "--spp",
+        "1",
+        "--lighting-size",
+        "64",
+        "--no-cache",
+    ];
+    run(&[&common[..], &["--lighting", "chain.ktx2", "-o", "file.exr"]].concat());
+    run(&[&common[..], &["-o", "baked.exr"]].concat());
+    let out = bin()
+        .args(["compare", "baked.exr", "file.exr", "--json"])
+        .current_dir(d)
+        .output()
+        .unwrap();
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let mean = v["stats"]["mean_abs"].as_f64().unwrap();
+    assert!(mean > 0.0 && mean < 0.01, "{mean}");
+    for (file, what) in [
+        ("filament.ktx2", "another schedule"),
+        ("plain.ktx2", "no mirrorball.prefilter key"),
+        ("missing.ktx2", "missing.ktx2"),
+    ] {
+        bad(
+            &[&common[..], &["--lighting", file, "-o", "x.png"]].concat(),
+            d,
+            file,
+            what,
+        );
+    }
+    bad(
+        &[
+            &common[..],
+            &["--lighting", "chain.ktx2", "-o", "chain.ktx2"],
+        ]
+        .concat(),
+        d,
+        "chain.ktx2",
+        "",
+    );
+    assert!(!d.join("x.png").exists());
+}

@@ -20,6 +20,8 @@ pub(crate) struct LightingCell {
     pub opts: LightingOptions,
     /// The folder of the lighting cache, if any.
     pub cache: Option<PathBuf>,
+    /// A prefiltered chain to read instead of baking one.
+    pub file: Option<PathBuf>,
     baked: Mutex<Option<(u64, Arc<Lighting>)>>,
 }
 
@@ -28,11 +30,13 @@ impl LightingCell {
         spec: String,
         opts: LightingOptions,
         cache: Option<PathBuf>,
+        file: Option<PathBuf>,
     ) -> Arc<LightingCell> {
         Arc::new(LightingCell {
             spec,
             opts,
             cache,
+            file,
             baked: Mutex::new(None),
         })
     }
@@ -96,6 +100,11 @@ impl RenderScene {
             }
         }
         let env = &self.environment;
+        if let Some(chain) = &cell.file {
+            let l = Arc::new(self.lighting_from_file(chain)?);
+            *baked = Some((key, l.clone()));
+            return Ok(l);
+        }
         let file = cell
             .cache
             .as_ref()
@@ -117,6 +126,54 @@ impl RenderScene {
         let made = Arc::new(made);
         *baked = Some((key, made.clone()));
         Ok(made)
+    }
+
+    /// The chain of `path` (made by `mirrorball prefilter` on the linear schedule), with the
+    /// irradiance cube and SH9 made from the environment.
+    fn lighting_from_file(&self, path: &Path) -> Result<Lighting, SceneError> {
+        let tex = mirrorball_io::read_ktx2(path, mirrorball_core::DEFAULT_MAX_TEXELS)?;
+        let invalid = |message: String| SceneError::Invalid {
+            context: path.display().to_string(),
+            message,
+        };
+        let Some(chain) = tex.to_cube() else {
+            return Err(invalid("not a cube map".into()));
+        };
+        match tex.text("mirrorball.prefilter") {
+            None => {
+                return Err(invalid(
+                    "has no mirrorball.prefilter key: the roughness of its levels is not known \
+                     (make it with mirrorball prefilter)"
+                        .into(),
+                ))
+            }
+            Some(t) if !t.contains("\"schedule\":\"linear\"") => {
+                return Err(invalid(
+                    "was prefiltered on another schedule than the linear one the renderers read \
+                     (mirrorball prefilter --schedule linear)"
+                        .into(),
+                ))
+            }
+            Some(_) => {}
+        }
+        let levels = chain
+            .levels()
+            .iter()
+            .map(|l| mirrorball_core::EnvMap::new(mirrorball_core::Projection::Cube, l.clone()))
+            .collect::<Result<Vec<_>, _>>()
+            .map_err(|e| invalid(e.to_string()))?;
+        let env = &self.environment;
+        let o = env.orientation();
+        let size = self.lighting.opts.irradiance_size;
+        let irradiance =
+            mirrorball_core::ibl::irradiance(env.map(), size, &o, &|_| {}).map_err(|source| {
+                SceneError::Lighting {
+                    spec: self.lighting.spec.clone(),
+                    source,
+                }
+            })?;
+        let sh = mirrorball_core::ibl::sh(env.map(), &o);
+        Ok(Lighting::from_parts(levels, irradiance, sh))
     }
 
     /// What the lighting is made from: the environment's texels and orientation, the sizes.

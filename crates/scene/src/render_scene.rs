@@ -77,6 +77,10 @@ pub struct Overrides {
     /// A folder where baked lighting is kept between runs, by the key of what it is made
     /// from (default none).
     pub lighting_cache: Option<PathBuf>,
+    /// A prefiltered chain made by `mirrorball prefilter` (a KTX2 cube map on the linear
+    /// schedule, in world orientation) read instead of baking the specular lighting; the
+    /// irradiance and SH9 are still made from the environment.
+    pub lighting_file: Option<PathBuf>,
 }
 
 impl Overrides {
@@ -113,6 +117,7 @@ impl Default for Overrides {
             roughness: None,
             lighting: LightingOptions::default(),
             lighting_cache: None,
+            lighting_file: None,
         }
     }
 }
@@ -163,7 +168,12 @@ impl RenderScene {
             environment,
             warnings: Vec::new(),
             inputs: Vec::new(),
-            lighting: LightingCell::new("the environment".into(), LightingOptions::default(), None),
+            lighting: LightingCell::new(
+                "the environment".into(),
+                LightingOptions::default(),
+                None,
+                None,
+            ),
         })
     }
 
@@ -317,6 +327,9 @@ impl Scene {
         let (geometry, objects) = assemble(objects)?;
         let camera = self.camera_for(&geometry.bounds(), o)?;
         let (environment, warnings, spec) = self.environment_for(o, &mut inputs)?;
+        if let Some(f) = &o.lighting_file {
+            record(&mut inputs, f);
+        }
         Ok(RenderScene {
             geometry,
             objects,
@@ -324,7 +337,12 @@ impl Scene {
             environment,
             warnings,
             inputs,
-            lighting: LightingCell::new(spec, o.lighting, o.lighting_cache.clone()),
+            lighting: LightingCell::new(
+                spec,
+                o.lighting,
+                o.lighting_cache.clone(),
+                o.lighting_file.clone(),
+            ),
         })
     }
 
