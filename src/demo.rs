@@ -113,27 +113,7 @@ pub fn run(a: Args, quiet: bool) -> Result<()> {
     std::fs::create_dir_all(&dir)
         .with_context(|| format!("{}: cannot create the folder", dir.display()))?;
     let wopts = WriteOptions::default();
-    // nothing the demo writes may be the environment it is given
-    let env: Vec<&str> = a.env.iter().map(String::as_str).collect();
-    let files = ["checker.png", "scene.toml", "results.json", "index.html"];
-    let pictures = [
-        "raytraced.png",
-        "cube.png",
-        "sphere.png",
-        "probe.png",
-        "sphere_stale.png",
-    ];
-    // each picture but the ray-traced one also gets its comparison, diff_NAME
-    let diffs = pictures[1..].iter().map(|p| format!("diff_{p}"));
-    let outputs = files
-        .iter()
-        .chain(&pictures)
-        .chain(&crate::demo_balls::FILES)
-        .map(|f| f.to_string());
-    for name in outputs.chain(diffs) {
-        let out = dir.join(name).display().to_string();
-        mirrorball_io::check_output_not_input(&out, &env)?;
-    }
+    check_outputs(&dir, a.env.as_deref())?;
     mirrorball_io::write_image(&checker(), &dir.join("checker.png"), &wopts)?;
     let scene_path = dir.join("scene.toml");
     write_text(&scene_path, SCENE)?;
@@ -235,6 +215,32 @@ pub fn run(a: Args, quiet: bool) -> Result<()> {
     write_text(&dir.join("index.html"), &html)?;
     if !quiet {
         eprintln!("wrote {}", dir.join("index.html").display());
+    }
+    Ok(())
+}
+
+/// Refuses to run when anything the demo writes in `dir` is the environment it is given.
+fn check_outputs(dir: &Path, env: Option<&str>) -> Result<()> {
+    // nothing the demo writes may be the environment it is given
+    let env: Vec<&str> = env.into_iter().collect();
+    let files = ["checker.png", "scene.toml", "results.json", "index.html"];
+    let pictures = [
+        "raytraced.png",
+        "cube.png",
+        "sphere.png",
+        "probe.png",
+        "sphere_stale.png",
+    ];
+    // each picture but the ray-traced one also gets its comparison, diff_NAME
+    let diffs = pictures[1..].iter().map(|p| format!("diff_{p}"));
+    let outputs = files
+        .iter()
+        .chain(&pictures)
+        .chain(&crate::demo_balls::FILES)
+        .map(|f| f.to_string());
+    for name in outputs.chain(diffs) {
+        let out = dir.join(name).display().to_string();
+        mirrorball_io::check_output_not_input(&out, &env)?;
     }
     Ok(())
 }

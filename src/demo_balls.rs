@@ -108,14 +108,94 @@ fn gpu_render(scene: &RenderScene) -> std::result::Result<Image, String> {
 }
 
 /// Writes the page's pictures, balls.json and balls.html into `dir`.
-pub fn run(dir: &Path, width: u32, env: Option<&str>, spp: u32, quiet: bool) -> Result<()> {
+/// A render in which every sample goes through the pixel's centre, as the one-sample split
+/// sums: the pictures differ by the method alone, not by antialiasing.
+fn centred(scene: &RenderScene, mapping: Mapping, spp: u32, seed: u64) -> Result<Image> {
+    let o = RenderOptions {
+        mapping,
+        spp,
+        seed,
+        centred: true,
+        background: Background::Env,
+        ..RenderOptions::default()
+    };
+    Ok(mirrorball_cpu::render(scene, &o, &|_| {})?.image)
+}
+
+/// Monte Carlo with each ball traced alone (the split sums see no other ball either), the
+/// pictures put together by the object each pixel's centre sees.
+fn traced_alone(scene: &RenderScene, spp: u32, seed: u64) -> Result<Image> {
+    let cam = &scene.camera;
+    let rays = cam.primary_rays();
+    let owner: Vec<Option<u32>> = (0..cam.width * cam.height)
+        .map(|p| {
+            let ray = rays.ray((p % cam.width) as f32 + 0.5, (p / cam.width) as f32 + 0.5);
+            scene.intersect(&ray, 0.0).map(|h| h.object)
+        })
+        .collect();
+    let mut out = centred(&scene.only(0), Mapping::Raytrace, spp, seed)?;
+    for k in 1..scene.len() as u32 {
+        let alone = centred(&scene.only(k), Mapping::Raytrace, spp, seed)?;
+        for (p, o) in owner.iter().enumerate() {
+            if *o == Some(k) {
+                out.texels_mut()[p] = alone.texels()[p];
+            }
+        }
+    }
+    Ok(out)
+}
+
+/// The pictures of the page and their comparisons.
+fn write_pictures(
+    dir: &Path,
+    truth: &Image,
+    cube: &Image,
+    direct: &Image,
+    gpu: Option<&Image>,
+) -> Result<()> {
     let wopts = WriteOptions::default();
+    for (name, img) in [
+        ("balls_cube.png", Some(cube)),
+        ("balls_direct.png", Some(direct)),
+        ("balls_raytraced.png", Some(truth)),
+        ("balls_gpu.png", gpu),
+    ] {
+        if let Some(img) = img {
+            mirrorball_io::write_image(img, &dir.join(name), &wopts)?;
+        }
+    }
+    for (file, a, b, titles) in [
+        (
+            "diff_balls_cube.png",
+            truth,
+            cube,
+            ["MONTE CARLO", "SPLIT SUM, BAKED", "ERROR"],
+        ),
+        (
+            "diff_balls_direct.png",
+            truth,
+            direct,
+            ["MONTE CARLO", "SPLIT SUM, SOURCE", "ERROR"],
+        ),
+        (
+            "diff_balls_baking.png",
+            direct,
+            cube,
+            ["SOURCE", "BAKED", "ERROR"],
+        ),
+    ] {
+        let c = compare_images(a, b, Space::Srgb, 0.05, Some(0.25), titles);
+        mirrorball_io::write_image(&c.figure, &dir.join(file), &wopts)?;
+    }
+    Ok(())
+}
+
+/// Writes the page's pictures, balls.json and balls.html into `dir`.
+pub fn run(dir: &Path, width: u32, env: Option<&str>, spp: u32, quiet: bool) -> Result<()> {
     let height = (width * 2 / 5).max(2);
     let path = dir.join("balls.toml");
-    super::demo::write_text(
-        &path,
-        &scene_text(width, height, env.unwrap_or("builtin:sky")),
-    )?;
+    let text = scene_text(width, height, env.unwrap_or("builtin:sky"));
+    super::demo::write_text(&path, &text)?;
     let overrides = Overrides {
         env: env.map(String::from),
         ..Overrides::default()
@@ -128,55 +208,16 @@ pub fn run(dir: &Path, width: u32, env: Option<&str>, spp: u32, quiet: bool) -> 
     };
     say("baking the lighting");
     scene.lighting(&|_| {})?;
-    let base = RenderOptions {
-        background: Background::Env,
-        ..RenderOptions::default()
-    };
-    let render_in = |scene: &RenderScene, mapping, spp, seed| -> Result<Image> {
-        // every sample through the pixel's centre, as the one-sample split sums: the
-        // pictures differ by the method alone, not by antialiasing
-        let o = RenderOptions {
-            mapping,
-            spp,
-            seed,
-            centred: true,
-            ..base.clone()
-        };
-        Ok(mirrorball_cpu::render(scene, &o, &|_| {})?.image)
-    };
-    // Monte Carlo traces each ball alone (the split sums see no other ball either), the
-    // pictures put together by the object each pixel's centre sees
-    let owner: Vec<Option<u32>> = {
-        let rays = scene.camera.primary_rays();
-        (0..width * height)
-            .map(|p| {
-                let ray = rays.ray((p % width) as f32 + 0.5, (p / width) as f32 + 0.5);
-                scene.intersect(&ray, 0.0).map(|h| h.object)
-            })
-            .collect()
-    };
-    let alone = |mapping, spp, seed| -> Result<Image> {
-        let mut out = render_in(&scene.only(0), mapping, spp, seed)?;
-        for k in 1..scene.len() as u32 {
-            let alone = render_in(&scene.only(k), mapping, spp, seed)?;
-            for (p, o) in owner.iter().enumerate() {
-                if *o == Some(k) {
-                    out.texels_mut()[p] = alone.texels()[p];
-                }
-            }
-        }
-        Ok(out)
-    };
     say("split sum from the baked lighting");
-    let cube = render_in(&scene, Mapping::Cube, 1, 0)?;
+    let cube = centred(&scene, Mapping::Cube, 1, 0)?;
     say("split sum from the source");
-    let direct = render_in(&scene, Mapping::Direct, 1, 0)?;
+    let direct = centred(&scene, Mapping::Direct, 1, 0)?;
     say("Monte Carlo");
     // two half runs: their mean is the truth, their spread its noise
     let half = (spp / 2).max(1);
     let (mc1, mc2) = (
-        alone(Mapping::Raytrace, half, 1)?,
-        alone(Mapping::Raytrace, half, 2)?,
+        traced_alone(&scene, half, 1)?,
+        traced_alone(&scene, half, 2)?,
     );
     let truth = Image::from_fn(width, height, |i, j| (mc1.get(i, j) + mc2.get(i, j)) * 0.5);
     let noise: Vec<f64> = per_ball(&scene, &mc1, &mc2)
@@ -185,51 +226,20 @@ pub fn run(dir: &Path, width: u32, env: Option<&str>, spp: u32, quiet: bool) -> 
         .collect();
     say("split sum on the GPU");
     let gpu = gpu_render(&scene);
-    for (name, img) in [
-        ("balls_cube.png", &cube),
-        ("balls_direct.png", &direct),
-        ("balls_raytraced.png", &truth),
-    ] {
-        mirrorball_io::write_image(img, &dir.join(name), &wopts)?;
-    }
-    if let Ok(g) = &gpu {
-        mirrorball_io::write_image(g, &dir.join("balls_gpu.png"), &wopts)?;
-    }
-    for (file, a, b, titles) in [
-        (
-            "diff_balls_cube.png",
-            &truth,
-            &cube,
-            ["MONTE CARLO", "SPLIT SUM, BAKED", "ERROR"],
-        ),
-        (
-            "diff_balls_direct.png",
-            &truth,
-            &direct,
-            ["MONTE CARLO", "SPLIT SUM, SOURCE", "ERROR"],
-        ),
-        (
-            "diff_balls_baking.png",
-            &direct,
-            &cube,
-            ["SOURCE", "BAKED", "ERROR"],
-        ),
-    ] {
-        let c = compare_images(a, b, Space::Srgb, 0.05, Some(0.25), titles);
-        mirrorball_io::write_image(&c.figure, &dir.join(file), &wopts)?;
-    }
+    write_pictures(dir, &truth, &cube, &direct, gpu.as_ref().ok())?;
     let baking = per_ball(&scene, &cube, &direct);
     let split = per_ball(&scene, &direct, &truth);
     let total = per_ball(&scene, &cube, &truth);
     let gpu_err = gpu.as_ref().ok().map(|g| per_ball(&scene, g, &cube));
-    let mut rows = Vec::new();
-    for k in 0..scene.len() {
-        rows.push(json!({
-            "ball": scene.name(k as u32),
-            "baking": baking[k], "split_sum": split[k], "total": total[k],
-            "gpu_vs_cpu": gpu_err.as_ref().map(|g| g[k]), "monte_carlo_noise": noise[k],
-        }));
-    }
+    let rows: Vec<serde_json::Value> = (0..scene.len())
+        .map(|k| {
+            json!({
+                "ball": scene.name(k as u32),
+                "baking": baking[k], "split_sum": split[k], "total": total[k],
+                "gpu_vs_cpu": gpu_err.as_ref().map(|g| g[k]), "monte_carlo_noise": noise[k],
+            })
+        })
+        .collect();
     let summary = json!({
         "errors": "mean |a - b| over the ball's pixels (linear, all channels) over the mean of b",
         "baking": "split sum from the baked lighting against the same from the source",
@@ -239,10 +249,8 @@ pub fn run(dir: &Path, width: u32, env: Option<&str>, spp: u32, quiet: bool) -> 
         "spp": half * 2, "size": [width, height], "balls": rows,
         "gpu": match &gpu { Ok(_) => json!("drawn"), Err(e) => json!(format!("not drawn: {e}")) },
     });
-    super::demo::write_text(
-        &dir.join("balls.json"),
-        &serde_json::to_string_pretty(&summary)?,
-    )?;
+    let json_text = serde_json::to_string_pretty(&summary)?;
+    super::demo::write_text(&dir.join("balls.json"), &json_text)?;
     let html = page(&summary, &gpu, half * 2, (width, height));
     super::demo::write_text(&dir.join("balls.html"), &html)?;
     Ok(())
