@@ -79,12 +79,10 @@ fn per_ball(scene: &RenderScene, a: &Image, b: &Image) -> Vec<f64> {
 
 /// The split sum drawn on the GPU, or why it could not be.
 fn gpu_render(scene: &RenderScene) -> std::result::Result<Image, String> {
-    use mirrorball_gpu::{FrameOptions, Gpu, RenderTarget, SceneRenderer, SphereMap};
+    use mirrorball_gpu::{FrameOptions, Gpu, SceneRenderer, SphereMap};
     let gpu = Gpu::new().map_err(|e| e.to_string())?;
     let run = || -> std::result::Result<Image, mirrorball_gpu::GpuError> {
         let mut r = SceneRenderer::for_scene(&gpu, scene, 256, u64::MAX)?;
-        let cam = scene.camera;
-        let target = RenderTarget::new(&gpu, cam.width, cam.height, 1)?;
         let frame = FrameOptions {
             mapping: Mapping::Cube,
             cube_eye_space: false,
@@ -93,21 +91,12 @@ fn gpu_render(scene: &RenderScene) -> std::result::Result<Image, String> {
             dynamic_size: 64,
             background: None,
         };
-        let mut encoder =
-            gpu.device
-                .create_command_encoder(&mirrorball_gpu::wgpu::CommandEncoderDescriptor {
-                    label: Some("mirrorball demo balls"),
-                });
-        r.frame(&gpu, &mut encoder, &target, &cam, &frame)?;
-        gpu.queue.submit([encoder.finish()]);
-        gpu.wait()?;
-        target.read(&gpu)
+        r.render_image(&gpu, &scene.camera, &frame)
     };
     let name = gpu.info.name.clone();
     run().map_err(|e| format!("{name}: {e}"))
 }
 
-/// Writes the page's pictures, balls.json and balls.html into `dir`.
 /// A render in which every sample goes through the pixel's centre, as the one-sample split
 /// sums: the pictures differ by the method alone, not by antialiasing.
 fn centred(scene: &RenderScene, mapping: Mapping, spp: u32, seed: u64) -> Result<Image> {

@@ -10,19 +10,11 @@ use mirrorball_core::ibl::{Diffuse, LightingOptions};
 use mirrorball_core::srgb::linear_to_srgb;
 use mirrorball_core::Image;
 use mirrorball_cpu::{Background, RenderOptions};
-use mirrorball_gpu::{FrameOptions, Gpu, RenderTarget, SceneRenderer, SphereMap};
+use mirrorball_gpu::{FrameOptions, Gpu, SceneRenderer, SphereMap};
 use mirrorball_scene::{Blend, Mapping, Overrides, RenderScene, Scene};
 
-fn gpu() -> Option<Gpu> {
-    match Gpu::new() {
-        Ok(g) => Some(g),
-        Err(e) if std::env::var_os("CI").is_none() => {
-            eprintln!("skipping the GPU test: {e}");
-            None
-        }
-        Err(e) => panic!("CI needs a GPU adapter (lavapipe): {e}"),
-    }
-}
+mod common;
+use common::gpu;
 
 fn srgb(img: &Image) -> Image {
     Image::from_fn(img.width(), img.height(), |i, j| {
@@ -51,8 +43,6 @@ fn scene(metallic: f32, roughness: f32) -> RenderScene {
 fn gpu_render(gpu: &Gpu, scene: &RenderScene, diffuse: Diffuse, multiscatter: bool) -> Image {
     let mut r = SceneRenderer::for_scene(gpu, scene, 256, u64::MAX).unwrap();
     r.set_lighting_options(gpu, diffuse, multiscatter);
-    let cam = scene.camera;
-    let target = RenderTarget::new(gpu, cam.width, cam.height, 1).unwrap();
     let frame = FrameOptions {
         mapping: Mapping::Cube,
         cube_eye_space: false,
@@ -61,13 +51,7 @@ fn gpu_render(gpu: &Gpu, scene: &RenderScene, diffuse: Diffuse, multiscatter: bo
         dynamic_size: 64,
         background: Some(Vec3::ZERO),
     };
-    let mut encoder = gpu
-        .device
-        .create_command_encoder(&mirrorball_gpu::wgpu::CommandEncoderDescriptor { label: None });
-    r.frame(gpu, &mut encoder, &target, &cam, &frame).unwrap();
-    gpu.queue.submit([encoder.finish()]);
-    gpu.wait().unwrap();
-    target.read(gpu).unwrap()
+    r.render_image(gpu, &scene.camera, &frame).unwrap()
 }
 
 #[test]

@@ -8,20 +8,12 @@ use mirrorball_core::compare::diff_stats;
 use mirrorball_core::srgb::linear_to_srgb;
 use mirrorball_core::{Environment, Image, Orientation, Procedural, Projection};
 use mirrorball_cpu::{Background, RenderOptions};
-use mirrorball_gpu::{Gpu, GpuRenderOptions};
+use mirrorball_gpu::GpuRenderOptions;
 use mirrorball_scene::{primitives, Blend, Camera, Mapping, Material, RenderScene};
 use mirrorball_testkit::{posed, scene_of};
 
-fn gpu() -> Option<Gpu> {
-    match Gpu::new() {
-        Ok(g) => Some(g),
-        Err(e) if std::env::var_os("CI").is_none() => {
-            eprintln!("skipping the GPU test: {e}");
-            None
-        }
-        Err(e) => panic!("CI needs a GPU adapter (lavapipe): {e}"),
-    }
-}
+mod common;
+use common::gpu;
 
 /// The camera most tests look through: a 160x120 view of the origin from above and in front.
 fn view_camera() -> Camera {

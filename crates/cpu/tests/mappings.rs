@@ -1,10 +1,10 @@
 //! The renderer against analytic answers and the mappings against each other.
 
-use glam::{DVec3, Vec3, Vec4};
+use glam::{Vec3, Vec4};
 use mirrorball_core::{reflect::reflect, Environment, Image};
 use mirrorball_cpu::{Background, RenderOptions};
 use mirrorball_scene::{primitives::sphere, Camera, Mapping, Material, RenderScene};
-use mirrorball_testkit::{analytic, analytic_env, posed, scene_of};
+use mirrorball_testkit::{analytic, analytic_env, posed, scene_of, unit_sphere_pixels};
 
 /// The analytic environment point-sampled at the texel centres of a 2048 x 1024 lat-long.
 fn env() -> Environment {
@@ -37,29 +37,11 @@ fn opts(mapping: Mapping) -> RenderOptions {
 /// Pixels whose centre ray hits the exact unit sphere at least `margin` (in cos of the
 /// angle between the ray and the normal) inside the silhouette, with the analytic answer.
 fn analytic_pixels(cam: &Camera, margin: f32) -> Vec<(usize, Vec3)> {
-    let rays = cam.primary_rays();
-    let mut out = Vec::new();
-    for j in 0..cam.height {
-        for i in 0..cam.width {
-            let r = rays.ray(i as f32 + 0.5, j as f32 + 0.5);
-            let (o, d) = (r.origin.as_dvec3(), r.dir.as_dvec3());
-            let b = o.dot(d);
-            let c = o.dot(o) - 1.0;
-            let disc = b * b - c;
-            if disc <= 0.0 {
-                continue;
-            }
-            let t = -b - disc.sqrt();
-            let p = o + d * t;
-            let n: DVec3 = p.normalize();
-            if (-d.dot(n)) < margin as f64 {
-                continue;
-            }
-            let refl = reflect(d.as_vec3(), n.as_vec3());
-            out.push(((j * cam.width + i) as usize, analytic(refl)));
-        }
-    }
-    out
+    unit_sphere_pixels(cam)
+        .into_iter()
+        .filter(|(_, d, n)| -d.dot(*n) >= margin as f64)
+        .map(|(k, d, n)| (k, analytic(reflect(d.as_vec3(), n.as_vec3()))))
+        .collect()
 }
 
 fn mean_abs(img: &Image, pixels: &[(usize, Vec3)]) -> f64 {

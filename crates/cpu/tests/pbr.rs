@@ -7,7 +7,7 @@ use mirrorball_core::ibl::dfg_texel;
 use mirrorball_core::{EnvMap, Environment, Image, Orientation, Projection};
 use mirrorball_cpu::{Background, RenderOptions};
 use mirrorball_scene::{primitives::sphere, Blend, Camera, Mapping, Material, RenderScene};
-use mirrorball_testkit::{analytic, point_map, posed, scene_of};
+use mirrorball_testkit::{analytic, point_map, posed, scene_of, unit_sphere_pixels};
 
 fn camera() -> Camera {
     Camera {
@@ -76,26 +76,11 @@ fn render(scene: &RenderScene, o: &RenderOptions) -> Image {
 /// Pixels whose centre ray meets the unit sphere with `n . v` at least `margin`, and that
 /// `n . v`.
 fn ball_pixels(margin: f64) -> Vec<(usize, f64)> {
-    let cam = camera();
-    let rays = cam.primary_rays();
-    let mut out = Vec::new();
-    for j in 0..cam.height {
-        for i in 0..cam.width {
-            let r = rays.ray(i as f32 + 0.5, j as f32 + 0.5);
-            let (o, d) = (r.origin.as_dvec3(), r.dir.as_dvec3());
-            let b = o.dot(d);
-            let disc = b * b - (o.dot(o) - 1.0);
-            if disc <= 0.0 {
-                continue;
-            }
-            let p = o + d * (-b - disc.sqrt());
-            let nv = -d.dot(p.normalize());
-            if nv >= margin {
-                out.push(((j * cam.width + i) as usize, nv));
-            }
-        }
-    }
-    out
+    unit_sphere_pixels(&camera())
+        .into_iter()
+        .map(|(k, d, n)| (k, -d.dot(n)))
+        .filter(|&(_, nv)| nv >= margin)
+        .collect()
 }
 
 /// Mean absolute difference over `pixels` (all channels) over the mean of `reference`.

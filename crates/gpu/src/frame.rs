@@ -10,6 +10,26 @@ use glam::Mat3;
 use mirrorball_scene::{Camera, Mapping};
 
 impl SceneRenderer {
+    /// One frame seen by `camera` drawn into a target of its size (one sample a pixel) and
+    /// read back: the picture `render --gpu` writes.
+    pub fn render_image(
+        &mut self,
+        gpu: &Gpu,
+        camera: &Camera,
+        opts: &FrameOptions,
+    ) -> Result<mirrorball_core::Image, GpuError> {
+        let target = RenderTarget::new(gpu, camera.width, camera.height, 1)?;
+        let mut encoder = gpu
+            .device
+            .create_command_encoder(&wgpu::CommandEncoderDescriptor {
+                label: Some("mirrorball frame"),
+            });
+        self.frame(gpu, &mut encoder, &target, camera, opts)?;
+        gpu.queue.submit([encoder.finish()]);
+        gpu.wait()?;
+        target.read(gpu)
+    }
+
     /// Records one frame seen by `camera` into `target`: with sphere mapping the sphere map
     /// `opts.sphere` asks for (drawn on the GPU from the environment's cube map when there is
     /// none yet, or when the view it is made for turned), with dynamic-cube mapping every

@@ -10,7 +10,7 @@
 //! - The irradiance cube, the SH9 in the irradiance form (each coefficient times its basis
 //!   constant) and the DFG table of `brdf::Dfg` (registered on its corners).
 
-use crate::upload::{map_format, texel_bytes};
+use crate::upload::{map_format, texel_bytes, view_as};
 use crate::{Gpu, GpuError, SceneRenderer};
 use mirrorball_core::ibl::brdf::{Dfg, DFG_SIZE};
 use mirrorball_core::ibl::{Diffuse, Lighting, MIN_FACE, SH_CONSTANTS};
@@ -95,14 +95,11 @@ fn write_faces(gpu: &Gpu, tex: &wgpu::Texture, image: &Image, layer: u32, mip: u
 }
 
 fn cube_view(tex: &wgpu::Texture, array: bool) -> wgpu::TextureView {
-    tex.create_view(&wgpu::TextureViewDescriptor {
-        dimension: Some(if array {
-            wgpu::TextureViewDimension::CubeArray
-        } else {
-            wgpu::TextureViewDimension::Cube
-        }),
-        ..wgpu::TextureViewDescriptor::default()
-    })
+    if array {
+        view_as(tex, wgpu::TextureViewDimension::CubeArray)
+    } else {
+        view_as(tex, wgpu::TextureViewDimension::Cube)
+    }
 }
 
 /// Uploads one cube map level (a single-level cube texture).

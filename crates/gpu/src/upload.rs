@@ -175,12 +175,20 @@ pub(crate) fn upload_base_texture(gpu: &Gpu, img: &Image) -> Result<wgpu::Textur
 
 /// The view of every level and layer of `tex`: a cube, or 2D.
 pub(crate) fn view(tex: &wgpu::Texture, cube: bool) -> wgpu::TextureView {
-    tex.create_view(&wgpu::TextureViewDescriptor {
-        dimension: Some(if cube {
+    view_as(
+        tex,
+        if cube {
             wgpu::TextureViewDimension::Cube
         } else {
             wgpu::TextureViewDimension::D2
-        }),
+        },
+    )
+}
+
+/// A view of `tex` of dimension `dim`.
+pub(crate) fn view_as(tex: &wgpu::Texture, dim: wgpu::TextureViewDimension) -> wgpu::TextureView {
+    tex.create_view(&wgpu::TextureViewDescriptor {
+        dimension: Some(dim),
         ..wgpu::TextureViewDescriptor::default()
     })
 }

@@ -105,3 +105,24 @@ pub fn posed(scene: &RenderScene, camera: &Camera, environment: &Environment) ->
     s.environment = environment.clone();
     s
 }
+
+/// Per pixel of `camera` whose centre ray meets the exact unit sphere at the origin: the pixel's
+/// index, the ray's direction and the unit normal where it meets the sphere first.
+pub fn unit_sphere_pixels(camera: &Camera) -> Vec<(usize, DVec3, DVec3)> {
+    let rays = camera.primary_rays();
+    let mut out = Vec::new();
+    for j in 0..camera.height {
+        for i in 0..camera.width {
+            let r = rays.ray(i as f32 + 0.5, j as f32 + 0.5);
+            let (o, d) = (r.origin.as_dvec3(), r.dir.as_dvec3());
+            let b = o.dot(d);
+            let disc = b * b - (o.dot(o) - 1.0);
+            if disc <= 0.0 {
+                continue;
+            }
+            let p = o + d * (-b - disc.sqrt());
+            out.push(((j * camera.width + i) as usize, d, p.normalize()));
+        }
+    }
+    out
+}
