@@ -101,3 +101,64 @@ fn gpu_material_model_matches_the_cpu_at_every_roughness() {
         }
     }
 }
+
+#[test]
+fn textured_materials_of_different_sizes_match_the_cpu() {
+    let Some(gpu) = gpu() else { return };
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let wopts = mirrorball_io::WriteOptions::default();
+    // an 8 x 4 base colour and a 2 x 2 metallic-roughness texture (stored values: green
+    // roughness, blue metalness; the PNG holds them through the sRGB curve)
+    let base = Image::from_fn(8, 4, |i, j| {
+        glam::Vec4::new(0.2 + 0.1 * i as f32, 0.3, 0.1 + 0.2 * j as f32, 1.0)
+    });
+    let stored = |v: f32| mirrorball_core::srgb::decode(v as f64) as f32;
+    let mr = Image::from_fn(2, 2, |i, j| {
+        glam::Vec4::new(0.0, stored(0.2 + 0.6 * i as f32), stored(j as f32), 1.0)
+    });
+    mirrorball_io::write_image(&base, &d.join("base.png"), &wopts).unwrap();
+    mirrorball_io::write_image(&mr, &d.join("mr.png"), &wopts).unwrap();
+    let toml = |mr: &str| {
+        format!(
+            "[camera]\neye = [0, 0.5, 3.4]\nwidth = 160\nheight = 120\n[[object]]\n\
+             mesh = \"sphere:48\"\n[object.material]\ntexture = \"base.png\"\nblend = \"pbr\"\n{mr}"
+        )
+    };
+    std::fs::write(d.join("mr.toml"), toml("metallic_roughness = \"mr.png\"\n")).unwrap();
+    std::fs::write(d.join("plain.toml"), toml("")).unwrap();
+    let o = Overrides {
+        lighting: LightingOptions {
+            size: 64,
+            ..LightingOptions::default()
+        },
+        ..Overrides::default()
+    };
+    let load = |name: &str| Scene::load(&d.join(name)).unwrap().resolve(&o).unwrap();
+    let (textured, plain) = (load("mr.toml"), load("plain.toml"));
+    let m = textured.material(0);
+    let p = m.pbr_at(glam::Vec2::new(0.75, 0.75));
+    assert!(
+        (p.roughness - 0.8).abs() < 0.01 && (p.metallic - 1.0).abs() < 0.01,
+        "{p:?}"
+    );
+    let opts = RenderOptions {
+        mapping: Mapping::Cube,
+        background: Background::Color(Vec3::ZERO),
+        ..RenderOptions::default()
+    };
+    let cpu = mirrorball_cpu::render(&textured, &opts, &|_| {})
+        .unwrap()
+        .image;
+    let gpu_img = gpu_render(&gpu, &textured, Diffuse::Cube, false);
+    let s = diff_stats(&srgb(&cpu), &srgb(&gpu_img), 0.1, None).unwrap();
+    assert!(s.mean_abs <= 1.0 / 255.0, "{s:?}");
+    let untextured = mirrorball_cpu::render(&plain, &opts, &|_| {})
+        .unwrap()
+        .image;
+    let apart = diff_stats(&srgb(&cpu), &srgb(&untextured), 0.1, None).unwrap();
+    assert!(
+        apart.mean_abs > 0.01,
+        "the texture should change the picture: {apart:?}"
+    );
+}
