@@ -9,7 +9,9 @@
 //!   points and lines are skipped): `POSITION`, `NORMAL` (smooth normals are computed when
 //!   absent), `TEXCOORD_0` and the indices (sequential when absent), as one [`Part`] per
 //!   primitive and node; a mesh used by several nodes is shared;
-//! - the material's `baseColorFactor` (linear) and `baseColorTexture`: an external image is
+//! - the material's `baseColorFactor` (linear), `baseColorTexture`, `metallicFactor`,
+//!   `roughnessFactor` (each from 0 to 1, else an error) and `metallicRoughnessTexture` (its
+//!   stored values: the sRGB curve the image is read through is undone): an external image is
 //!   read by [`crate::texture::load_texture`] (PNG, JPEG, HDR, EXR), an embedded one (a
 //!   buffer view or a base64 `data:` URI, PNG or JPEG) decoded by
 //!   [`crate::texture::decode_texture`]; the texture is sampled with `TEXCOORD_0` and

@@ -170,7 +170,7 @@ fn quad_gltf(buffer_uri: &str, len: usize, image: &str) -> String {
   ],
   "cameras": [{{"type": "perspective", "perspective": {{"yfov": 0.5, "aspectRatio": 2.0, "znear": 0.1}}}}],
   "meshes": [{{"name": "Quad", "primitives": [{{"attributes": {{"POSITION": 0, "NORMAL": 1, "TEXCOORD_0": 2}}, "indices": 3, "material": 0}}]}}],
-  "materials": [{{"pbrMetallicRoughness": {{"baseColorFactor": [0.5, 0.25, 1.0, 1.0], "baseColorTexture": {{"index": 0}}}}}}],
+  "materials": [{{"pbrMetallicRoughness": {{"baseColorFactor": [0.5, 0.25, 1.0, 1.0], "baseColorTexture": {{"index": 0}}, "metallicFactor": 0.5, "roughnessFactor": 0.25, "metallicRoughnessTexture": {{"index": 0}}}}}}],
   "textures": [{{"source": 0}}],
   "images": [{image}],
   "buffers": [{{"byteLength": {len}, "uri": "{buffer_uri}"}}],
@@ -233,6 +233,15 @@ fn gltf_with_embedded_buffer_and_image_loads() {
     assert_eq!(mat.base_color, Vec4::new(0.5, 0.25, 1.0, 1.0));
     let tex = mat.base_texture.as_ref().unwrap();
     assert_eq!(tex.get(1, 0), Vec4::new(0.0, 0.0, 1.0, 1.0));
+    // the material model's factors and texture (the same image read as data: its stored values)
+    assert_eq!((mat.metallic, mat.roughness), (0.5, 0.25));
+    let mr = mat.metallic_roughness_texture.as_ref().unwrap();
+    assert!(
+        (mr.get(1, 0) - Vec4::new(0.0, 0.0, 1.0, 1.0))
+            .abs()
+            .max_element()
+            < 1e-6
+    );
     // The camera: at (0, 0, 5) looking down -Z, 0.5 rad, 2:1.
     let cam = model.camera.unwrap();
     assert!((cam.eye - Vec3::new(0.0, 0.0, 5.0)).length() < 1e-6);
