@@ -40,6 +40,59 @@ pub struct Args {
     /// Refuse images with more texels than this.
     #[arg(long, default_value_t = mirrorball_core::DEFAULT_MAX_TEXELS)]
     pub max_texels: u64,
+    /// Exit with status 1 when a number is above its limit, for scripts and CI: METRIC=X with
+    /// METRIC one of mae, rmse, max, flip, over (the share of pixels over --threshold, 0 to
+    /// 1); may be given more than once. The numbers and the figure are still written.
+    #[arg(long, value_parser = parse_limit, value_name = "METRIC=X")]
+    pub fail_above: Vec<(Metric, f64)>,
+}
+
+/// A number `--fail-above` can bound.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Metric {
+    /// Mean absolute difference.
+    Mae,
+    /// Root mean square difference.
+    Rmse,
+    /// The largest per-pixel error.
+    Max,
+    /// FLIP's mean.
+    Flip,
+    /// The share of pixels over the threshold.
+    Over,
+}
+
+impl Metric {
+    fn name(self) -> &'static str {
+        match self {
+            Metric::Mae => "mae",
+            Metric::Rmse => "rmse",
+            Metric::Max => "max",
+            Metric::Flip => "flip",
+            Metric::Over => "over",
+        }
+    }
+}
+
+fn parse_limit(s: &str) -> Result<(Metric, f64), String> {
+    let expected = "expected METRIC=X, METRIC one of mae, rmse, max, flip, over";
+    let (name, value) = s
+        .split_once('=')
+        .ok_or_else(|| format!("'{s}': {expected}"))?;
+    let metric = [
+        Metric::Mae,
+        Metric::Rmse,
+        Metric::Max,
+        Metric::Flip,
+        Metric::Over,
+    ]
+    .into_iter()
+    .find(|m| m.name() == name.trim().to_ascii_lowercase())
+    .ok_or_else(|| format!("'{s}': unknown metric '{name}' ({expected})"))?;
+    match value.trim().parse::<f64>() {
+        Ok(v) if v.is_finite() && v >= 0.0 => Ok((metric, v)),
+        _ => Err(format!("'{s}': the limit must be a number of at least 0")),
+    }
 }
 
 /// Where differences are measured.
@@ -284,6 +337,23 @@ pub fn run(a: Args, quiet: bool) -> Result<()> {
         if !quiet {
             eprintln!("wrote {out}");
         }
+    }
+    let over: Vec<String> = a
+        .fail_above
+        .iter()
+        .filter_map(|&(m, limit)| {
+            let v = match m {
+                Metric::Mae => stats.mean_abs,
+                Metric::Rmse => stats.rmse,
+                Metric::Max => stats.max,
+                Metric::Flip => flip as f64,
+                Metric::Over => stats.over_threshold,
+            };
+            (v > limit).then(|| format!("{} {v:.6} is above {limit}", m.name()))
+        })
+        .collect();
+    if !over.is_empty() {
+        anyhow::bail!("{} against {}: {}", a.b, a.a, over.join(", "));
     }
     Ok(())
 }

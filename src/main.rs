@@ -66,7 +66,23 @@ enum Command {
     View(Box<view::Args>),
 }
 
+/// On a machine with no Wayland session (no `WAYLAND_DISPLAY`, no `XDG_RUNTIME_DIR`), the
+/// Wayland client library that the Vulkan driver's window-system support probes prints
+/// "error: XDG_RUNTIME_DIR is invalid or not set" for every GPU opened, though nothing is
+/// wrong: a headless run has no Wayland to connect to. Naming a runtime folder that does not
+/// exist lets the probe fail quietly; X11, headless GPU use and a real Wayland session are
+/// untouched. Called first, before any thread starts.
+fn quiet_headless_wayland() {
+    if cfg!(unix)
+        && std::env::var_os("WAYLAND_DISPLAY").is_none()
+        && std::env::var_os("XDG_RUNTIME_DIR").is_none()
+    {
+        std::env::set_var("XDG_RUNTIME_DIR", "/nonexistent/mirrorball-no-wayland");
+    }
+}
+
 fn main() -> ExitCode {
+    quiet_headless_wayland();
     let cli = Cli::parse();
     mirrorball_core::memory::set_max_memory(cli.max_memory);
     let result = match cli.command {

@@ -224,6 +224,7 @@ pub fn run(a: Args, quiet: bool) -> Result<()> {
     }
     mirrorball_io::check_output_not_input(&a.output, &a.scene.named_inputs())?;
     mirrorball_io::format_from_path(Path::new(&a.output))?;
+    mirrorball_io::make_output_folders(&a.output)?;
     let started = std::time::Instant::now();
     let scene = scene_input::load(&a.scene, a.size, quiet)?;
     // every file the scene read, its models' materials and textures included

@@ -489,3 +489,143 @@ fn gpu_render_matches_the_cpu_render() {
         "dynamic cube {dynamic} vs cube {cube}"
     );
 }
+
+#[test]
+fn output_folders_are_made_before_the_work() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    ok(
+        &[
+            "convert",
+            "-q",
+            "builtin:sky",
+            "faces/{face}.hdr",
+            "--to",
+            "cube",
+            "--size",
+            "8",
+        ],
+        d,
+    );
+    assert!(d.join("faces/negz.hdr").exists());
+    ok(
+        &[
+            "render",
+            "-q",
+            "--size",
+            "16x12",
+            "--spp",
+            "1",
+            "-o",
+            "out/a/r.png",
+        ],
+        d,
+    );
+    assert!(d.join("out/a/r.png").exists());
+    // a folder that cannot be made stops the command before it renders
+    std::fs::write(d.join("file"), b"x").unwrap();
+    let out = run(&["render", "--size", "16x12", "-o", "file/r.png"], d);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(1), "{err}");
+    assert!(err.contains("file/r.png: cannot write"), "{err}");
+    assert!(
+        !err.contains("rendering"),
+        "it stopped before rendering: {err}"
+    );
+}
+
+#[test]
+fn compare_fails_above_the_limits_it_is_given() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    ok(
+        &[
+            "render", "-q", "--size", "24x18", "--spp", "1", "-o", "a.exr",
+        ],
+        d,
+    );
+    ok(
+        &[
+            "render", "-q", "--size", "24x18", "--spp", "1", "--blend", "mix:0.5", "-o", "b.exr",
+        ],
+        d,
+    );
+    ok(
+        &[
+            "compare",
+            "a.exr",
+            "a.exr",
+            "--fail-above",
+            "mae=0",
+            "--fail-above",
+            "max=0",
+        ],
+        d,
+    );
+    let out = run(
+        &[
+            "compare",
+            "a.exr",
+            "b.exr",
+            "--fail-above",
+            "mae=0.001",
+            "-o",
+            "f.png",
+        ],
+        d,
+    );
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(1), "{err}");
+    assert!(
+        err.contains("b.exr against a.exr: mae") && err.contains("is above 0.001"),
+        "{err}"
+    );
+    assert!(
+        d.join("f.png").exists(),
+        "the figure is written all the same"
+    );
+    ok(
+        &[
+            "compare",
+            "a.exr",
+            "b.exr",
+            "--fail-above",
+            "flip=1",
+            "--fail-above",
+            "over=1",
+        ],
+        d,
+    );
+    bad(
+        &["compare", "a.exr", "b.exr", "--fail-above", "psnr=3"],
+        d,
+        "psnr",
+        "unknown metric",
+    );
+    bad(
+        &["compare", "a.exr", "b.exr", "--fail-above", "mae=-1"],
+        d,
+        "mae=-1",
+        "at least 0",
+    );
+}
+
+#[test]
+fn a_headless_gpu_run_prints_no_stray_errors() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = bin()
+        .args(["render", "--gpu", "--size", "32x24", "-o", "g.png"])
+        .env_remove("XDG_RUNTIME_DIR")
+        .env_remove("WAYLAND_DISPLAY")
+        .current_dir(dir.path())
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&out.stderr).to_string();
+    if !out.status.success() && std::env::var_os("CI").is_none() {
+        eprintln!("skipping: no GPU here ({err})");
+        return;
+    }
+    assert!(out.status.success(), "{err}");
+    assert!(!err.contains("error"), "{err}");
+    assert!(!err.contains("XDG_RUNTIME_DIR"), "{err}");
+}

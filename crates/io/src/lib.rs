@@ -69,6 +69,6 @@ pub use read::{
 };
 pub use tonemap::Tonemap;
 pub use write::{
-    check_output_not_files, check_output_not_input, format_from_path, write_env, write_image,
-    Format, WriteOptions,
+    check_output_not_files, check_output_not_input, format_from_path, make_output_folders,
+    write_env, write_image, Format, WriteOptions,
 };

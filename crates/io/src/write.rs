@@ -580,6 +580,17 @@ fn expand(pattern: &str) -> Vec<PathBuf> {
     }
 }
 
+/// Makes the folders `output` (a file, or every face of a `{face}` pattern) is written into,
+/// so that a command stops before its work, not after, when a folder cannot be made.
+pub fn make_output_folders(output: &str) -> Result<(), IoError> {
+    for out in expand(output) {
+        if let Some(dir) = out.parent().filter(|d| !d.as_os_str().is_empty()) {
+            std::fs::create_dir_all(dir).map_err(|e| IoError::write(&out, e))?;
+        }
+    }
+    Ok(())
+}
+
 /// Refuses when `output` (every face of a `{face}` pattern) is the same file as one of
 /// `inputs` (patterns expanded too), so a conversion never overwrites what it reads.
 pub fn check_output_not_input(output: &str, inputs: &[&str]) -> Result<(), IoError> {
