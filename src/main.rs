@@ -1,6 +1,6 @@
 //! mirrorball: environment mapping from the command line.
 
-use clap::{Parser, Subcommand};
+use clap::{CommandFactory, Parser, Subcommand};
 use std::process::ExitCode;
 
 #[global_allocator]
@@ -20,6 +20,7 @@ mod probe;
 mod progress;
 mod render;
 mod scene_input;
+mod shell;
 mod view;
 
 /// Environment mapping: convert, inspect and render environment maps.
@@ -64,6 +65,10 @@ enum Command {
     Compare(compare::Args),
     /// Open a window: turn the object, switch the mapping, watch the reflection (GPU).
     View(Box<view::Args>),
+    /// Print a shell's completion script (bash, zsh, fish, elvish, powershell).
+    Completions(shell::CompletionsArgs),
+    /// Print the manual page, or write one for each command into a folder.
+    Man(shell::ManArgs),
 }
 
 /// On a machine with no Wayland session (no `WAYLAND_DISPLAY`, no `XDG_RUNTIME_DIR`), the
@@ -94,6 +99,8 @@ fn main() -> ExitCode {
         Command::Demo(a) => demo::run(a, cli.quiet),
         Command::Compare(a) => compare::run(a, cli.quiet),
         Command::View(a) => view::run(*a, cli.quiet),
+        Command::Completions(a) => shell::completions(a, Cli::command()),
+        Command::Man(a) => shell::man(a, Cli::command(), cli.quiet),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -3,7 +3,7 @@
 
 mod common;
 
-use common::{bad, bin, ok, run};
+use common::{bad, bin, files_in, ok, run};
 
 #[test]
 fn default_render_needs_no_arguments() {
@@ -628,4 +628,29 @@ fn a_headless_gpu_run_prints_no_stray_errors() {
     assert!(out.status.success(), "{err}");
     assert!(!err.contains("error"), "{err}");
     assert!(!err.contains("XDG_RUNTIME_DIR"), "{err}");
+}
+
+#[test]
+fn completions_and_manual_pages_cover_every_command() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    for shell in ["bash", "zsh", "fish", "elvish", "powershell"] {
+        let out = ok(&["completions", shell], d);
+        let text = String::from_utf8_lossy(&out.stdout);
+        for word in ["prefilter", "render", "roughness", "fail-above"] {
+            assert!(text.contains(word), "{shell} completions lack {word}");
+        }
+    }
+    bad(&["completions", "tcsh"], d, "tcsh", "invalid value");
+    let page = ok(&["man"], d);
+    let page = String::from_utf8_lossy(&page.stdout);
+    assert!(
+        page.contains(".TH mirrorball 1") && page.contains("prefilter"),
+        "{page}"
+    );
+    ok(&["man", "-q", "-o", "man"], d);
+    let pages = files_in(&d.join("man"));
+    assert_eq!(pages.len(), 11, "{pages:?}");
+    let render = std::fs::read_to_string(d.join("man/mirrorball-render.1")).unwrap();
+    assert!(render.contains(".TH mirrorball-render 1") && render.contains("blend"));
 }
