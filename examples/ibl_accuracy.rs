@@ -47,6 +47,7 @@ fn main() {
     let opts = ReadOptions {
         layout: None,
         max_texels: u64::MAX,
+        disc: None,
     };
     let src = mirrorball_io::read_env(&args[0], &opts).expect("source");
     let alphas: Vec<f64> = arg(&args, "--alphas")

@@ -78,6 +78,14 @@ fn hint(c: &(dyn std::error::Error + 'static)) -> Option<&'static str> {
                 Some("lower --exposure, or leave out --half")
             }
             IoError::Unrepresentable { .. } => Some("lower --exposure"),
+            IoError::Layout {
+                source:
+                    mirrorball_io::LayoutError::Shape {
+                        layout: Layout::Sphere | Layout::Angular,
+                        ..
+                    },
+                ..
+            } => Some("give the ball's place in the photograph with --disc CX,CY,R"),
             _ => None,
         };
     }
@@ -169,7 +177,7 @@ pub fn is_builtin(input: &str) -> bool {
 /// how many unless `quiet`).
 pub fn load_env(
     input: &str,
-    layout: Option<Layout>,
+    (layout, disc): (Option<Layout>, Option<mirrorball_io::Disc>),
     max_texels: u64,
     replace_non_finite: bool,
     quiet: bool,
@@ -178,7 +186,11 @@ pub fn load_env(
         let p: Procedural = input.parse().map_err(UsageError)?;
         return Ok(EnvSource::Builtin(p));
     }
-    let opts = ReadOptions { layout, max_texels };
+    let opts = ReadOptions {
+        layout,
+        max_texels,
+        disc,
+    };
     let map = mirrorball_io::read_env(input, &opts)?;
     let (map, replaced) = mirrorball_io::check_finite(map, input, replace_non_finite)?;
     if replaced > 0 && !quiet {

@@ -31,6 +31,10 @@ pub struct Args {
     /// Input projection or layout (default: detected from the aspect ratio).
     #[arg(long, value_parser = common::parse_layout)]
     pub from: Option<Layout>,
+    /// Where the mirror ball lies in a photograph, CX,CY,R in pixels (from the top-left
+    /// corner): the disc is cut out and resampled to a square (with --from sphere or angular).
+    #[arg(long)]
+    pub disc: Option<mirrorball_io::Disc>,
     /// Output size: face edge for cube layouts, height for lat-long (width = 2 x height), edge
     /// for square maps. Default: the power of two closest to the input's resolution.
     #[arg(long)]
@@ -111,7 +115,8 @@ pub fn run(a: Args, quiet: bool) -> Result<()> {
             eprintln!("{what:>10}: {:.1} ms", since.elapsed().as_secs_f64() * 1e3);
         }
     };
-    let source = common::load_env(&a.input, a.from, a.max_texels, a.replace_non_finite, quiet)?;
+    let read = (a.from, a.disc);
+    let source = common::load_env(&a.input, read, a.max_texels, a.replace_non_finite, quiet)?;
     lap("read", t0);
     let t1 = std::time::Instant::now();
     let to = a.to.projection();

@@ -80,6 +80,7 @@ pub fn run(a: Args) -> Result<()> {
         let opts = mirrorball_io::ReadOptions {
             layout: Some(Layout::Faces),
             max_texels: a.max_texels,
+            disc: None,
         };
         mirrorball_io::read_env(&a.file, &opts)?.into_base()
     } else if common::is_builtin(&a.file) {

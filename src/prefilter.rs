@@ -42,6 +42,10 @@ pub struct Args {
     /// Input projection or layout (default: detected from the aspect ratio).
     #[arg(long, value_parser = common::parse_layout)]
     pub from: Option<Layout>,
+    /// Where the mirror ball lies in a photograph, CX,CY,R in pixels (from the top-left
+    /// corner): the disc is cut out and resampled to a square (with --from sphere or angular).
+    #[arg(long)]
+    pub disc: Option<mirrorball_io::Disc>,
     /// Face edge of the specular level 0, a power of two.
     #[arg(long, default_value_t = 256)]
     pub size: u32,
@@ -209,7 +213,8 @@ fn check(a: &Args) -> Result<u32> {
 
 /// The environment to filter: a file, or a built-in rendered as a 2048 x 1024 lat-long map.
 fn source(a: &Args, quiet: bool) -> Result<EnvMap> {
-    let loaded = common::load_env(&a.input, a.from, a.max_texels, a.replace_non_finite, quiet)?;
+    let read = (a.from, a.disc);
+    let loaded = common::load_env(&a.input, read, a.max_texels, a.replace_non_finite, quiet)?;
     Ok(match loaded {
         EnvSource::Builtin(p) => p.render(Projection::LatLong, 1024, 2, &Orientation::default()),
         EnvSource::Map(map) => map,

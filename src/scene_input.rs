@@ -59,6 +59,11 @@ pub struct SceneArgs {
     /// Layout of the environment file when its aspect ratio does not tell (square images).
     #[arg(long, value_parser = common::parse_layout)]
     pub from: Option<Layout>,
+    /// Where the mirror ball lies in the environment photograph, CX,CY,R in pixels (from the
+    /// top-left corner): the disc is cut out and resampled to a square (with --from sphere or
+    /// angular).
+    #[arg(long)]
+    pub disc: Option<mirrorball_io::Disc>,
     /// Turn the environment: yaw,pitch,roll in degrees.
     #[arg(long, value_parser = common::parse_rotation, allow_hyphen_values = true)]
     pub rotate_env: Option<[f64; 3]>,
@@ -153,6 +158,7 @@ impl SceneArgs {
             fov: self.fov,
             env: self.env.clone(),
             from: self.from,
+            disc: self.disc,
             rotate: self.rotate_env,
             mirror_x: self.mirror_x,
             max_texels: self.max_texels,

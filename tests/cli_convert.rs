@@ -447,3 +447,76 @@ fn a_closed_pipe_ends_quietly() {
         assert_eq!(out.status.code(), Some(0), "{args:?}: {err}");
     }
 }
+
+#[test]
+fn a_mirror_ball_is_cut_out_of_a_photograph_with_disc() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    ok(
+        &[
+            "convert",
+            "-q",
+            "builtin:sky",
+            "ball.png",
+            "--to",
+            "sphere",
+            "--size",
+            "64",
+        ],
+        d,
+    );
+    // the ball placed in a larger picture, at (20, 10), on a grey background
+    let ball = mirrorball_io::read_image(&d.join("ball.png"), 1 << 20).unwrap();
+    let photo = mirrorball_core::Image::from_fn(100, 80, |i, j| {
+        if (20..84).contains(&i) && (10..74).contains(&j) {
+            ball.get(i - 20, j - 10)
+        } else {
+            glam::Vec4::new(0.5, 0.5, 0.5, 1.0)
+        }
+    });
+    let wopts = mirrorball_io::WriteOptions::default();
+    mirrorball_io::write_image(&photo, &d.join("photo.png"), &wopts).unwrap();
+    let to = ["--to", "latlong", "--size", "32", "-q"];
+    ok(
+        &[
+            &["convert", "ball.png", "a.exr", "--from", "sphere"][..],
+            &to,
+        ]
+        .concat(),
+        d,
+    );
+    let cut = [
+        "convert",
+        "photo.png",
+        "b.exr",
+        "--from",
+        "sphere",
+        "--disc",
+        "52,42,32",
+    ];
+    ok(&[&cut[..], &to].concat(), d);
+    assert_eq!(
+        std::fs::read(d.join("a.exr")).unwrap(),
+        std::fs::read(d.join("b.exr")).unwrap()
+    );
+    // a photograph without --disc is told about it; a disc must fit and needs its layout
+    let c = ["convert", "photo.png", "c.exr", "--to", "latlong"];
+    let with = |extra: &[&'static str]| [&c[..], extra].concat();
+    let msg = bad(&with(&["--from", "sphere"]), d, "photo.png", "square");
+    assert!(msg.contains("--disc CX,CY,R"), "{msg}");
+    let outside = with(&["--from", "sphere", "--disc", "90,42,32"]);
+    bad(&outside, d, "photo.png", "reaches outside");
+    bad(
+        &with(&["--disc", "52,42,32"]),
+        d,
+        "photo.png",
+        "sphere or angular",
+    );
+    bad(
+        &with(&["--from", "sphere", "--disc", "1,2"]),
+        d,
+        "1,2",
+        "CX,CY,R",
+    );
+    assert!(!d.join("c.exr").exists());
+}

@@ -57,6 +57,7 @@ fn writes_every_map_and_the_ktx2_chain_equals_the_level_files() {
     let opts = ReadOptions {
         layout: None,
         max_texels: u64::MAX,
+        disc: None,
     };
     let irr = mirrorball_io::read_env(&d.join("irr/{face}.exr").to_string_lossy(), &opts).unwrap();
     assert_eq!(irr.face_size(0), (8, 8));

@@ -25,13 +25,17 @@ use std::path::{Path, PathBuf};
 pub const FACE_PLACEHOLDER: &str = "{face}";
 
 /// Options for [`read_env`].
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[derive(Clone, Copy, Debug, PartialEq)]
 pub struct ReadOptions {
     /// The layout of the file; `None` (the default) tells it from the image's shape.
     pub layout: Option<Layout>,
     /// The most texels a file may declare (per file); larger files are refused before anything
     /// is allocated. Default `1 << 28` (a 16384 x 16384 image, 4 GiB of texels).
     pub max_texels: u64,
+    /// Where a mirror ball (or an angular probe) lies in a photograph: the disc is cut out and
+    /// resampled to a square before the layout reads it (default none: the image is the
+    /// square).
+    pub disc: Option<Disc>,
 }
 
 impl Default for ReadOptions {
@@ -39,8 +43,69 @@ impl Default for ReadOptions {
         ReadOptions {
             layout: None,
             max_texels: 1 << 28,
+            disc: None,
         }
     }
+}
+
+/// A disc in an image, in pixels: centre `(cx, cy)` from the top-left corner (pixel `(i, j)`
+/// spans `i..i + 1`, `j..j + 1`) and radius `r`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Disc {
+    /// Centre, across.
+    pub cx: f64,
+    /// Centre, down.
+    pub cy: f64,
+    /// Radius.
+    pub r: f64,
+}
+
+impl std::str::FromStr for Disc {
+    type Err = String;
+    /// `CX,CY,R` in pixels.
+    fn from_str(s: &str) -> Result<Self, Self::Err> {
+        let v: Vec<f64> = s
+            .split(',')
+            .map(|p| p.trim().parse::<f64>())
+            .collect::<Result<_, _>>()
+            .map_err(|_| format!("disc '{s}': expected CX,CY,R in pixels"))?;
+        match v[..] {
+            [cx, cy, r] if v.iter().all(|x| x.is_finite()) && r > 0.0 => Ok(Disc { cx, cy, r }),
+            _ => Err(format!("disc '{s}': expected CX,CY,R in pixels, R above 0")),
+        }
+    }
+}
+
+/// The square around `disc` of `img` (read from `path`), resampled bilinearly to `round(2 r)`
+/// texels a side, each texel's centre mapped to its place in the image. The disc must lie in
+/// the image.
+pub fn crop_disc(img: &Image, disc: Disc, path: &Path) -> Result<Image, IoError> {
+    let Disc { cx, cy, r } = disc;
+    let (w, h) = (img.width() as f64, img.height() as f64);
+    if cx - r < -0.5 || cy - r < -0.5 || cx + r > w + 0.5 || cy + r > h + 0.5 {
+        return Err(IoError::usage(
+            path,
+            format!("the disc at ({cx}, {cy}) of radius {r} reaches outside the {w}x{h} image"),
+        ));
+    }
+    let n = ((2.0 * r).round() as u32).max(1);
+    let scale = 2.0 * r / n as f64;
+    let at = |x: i64, y: i64| {
+        let x = x.clamp(0, img.width() as i64 - 1) as u32;
+        let y = y.clamp(0, img.height() as i64 - 1) as u32;
+        img.get(x, y)
+    };
+    Ok(Image::from_fn(n, n, |i, j| {
+        // the output texel's centre in image pixels, then bilinear between pixel centres
+        let x = cx - r + (i as f64 + 0.5) * scale - 0.5;
+        let y = cy - r + (j as f64 + 0.5) * scale - 0.5;
+        let (x0, y0) = (x.floor(), y.floor());
+        let (fx, fy) = ((x - x0) as f32, (y - y0) as f32);
+        let (x0, y0) = (x0 as i64, y0 as i64);
+        let top = at(x0, y0).lerp(at(x0 + 1, y0), fx);
+        let bottom = at(x0, y0 + 1).lerp(at(x0 + 1, y0 + 1), fx);
+        top.lerp(bottom, fy)
+    }))
 }
 
 /// The six paths of a `{face}` pattern, in face order (every `{face}` replaced by posx, negx,
@@ -250,6 +315,19 @@ pub fn read_env(path: &str, opts: &ReadOptions) -> Result<EnvMap, IoError> {
         tex.into_base()
     } else {
         read_image(p, opts.max_texels)?
+    };
+    let img = match opts.disc {
+        Some(disc) => {
+            if !matches!(opts.layout, Some(Layout::Sphere | Layout::Angular)) {
+                return Err(IoError::usage(
+                    p,
+                    "a disc is cut out of a mirror-ball photograph: name its layout, sphere or \
+                     angular",
+                ));
+            }
+            crop_disc(&img, disc, p)?
+        }
+        None => img,
     };
     let (w, h) = (img.width(), img.height());
     let layout = match opts.layout.or_else(|| detect_layout(w, h)) {

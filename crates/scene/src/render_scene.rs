@@ -54,6 +54,9 @@ pub struct Overrides {
     pub env: Option<String>,
     /// The environment file's layout when its shape does not tell.
     pub from: Option<Layout>,
+    /// Where the mirror ball lies in the environment photograph (with `from` sphere or
+    /// angular).
+    pub disc: Option<mirrorball_io::Disc>,
     /// The environment's rotation, yaw, pitch and roll in degrees (default: the scene's).
     pub rotate: Option<[f64; 3]>,
     /// The environment was made for the opposite handedness: negate world X.
@@ -107,6 +110,7 @@ impl Default for Overrides {
             fov: None,
             env: None,
             from: None,
+            disc: None,
             rotate: None,
             mirror_x: false,
             max_texels: ReadOptions::default().max_texels,
@@ -401,6 +405,7 @@ impl Scene {
         let opts = ReadOptions {
             layout: from,
             max_texels: o.max_texels,
+            disc: o.disc,
         };
         let (map, warnings) = load_environment(&spec, &opts, o.replace_non_finite)?;
         if !spec.starts_with("builtin:") {
