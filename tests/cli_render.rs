@@ -654,3 +654,43 @@ fn completions_and_manual_pages_cover_every_command() {
     let render = std::fs::read_to_string(d.join("man/mirrorball-render.1")).unwrap();
     assert!(render.contains(".TH mirrorball-render 1") && render.contains("blend"));
 }
+
+#[test]
+fn the_gpu_sky_is_the_cpu_sky() {
+    // the default picture at one sample per pixel: the sky drawn from the lat-long source on
+    // the GPU, looked up in it on the CPU
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    if mirrorball_gpu::Gpu::new().is_err() && std::env::var_os("CI").is_none() {
+        eprintln!("skipping: no GPU adapter");
+        return;
+    }
+    ok(&["render", "-q", "--spp", "1", "-o", "cpu.png"], d);
+    ok(
+        &["render", "-q", "--gpu", "--msaa", "1", "-o", "gpu.png"],
+        d,
+    );
+    let out = ok(
+        &[
+            "compare",
+            "cpu.png",
+            "gpu.png",
+            "--json",
+            "--threshold",
+            "0.004",
+        ],
+        d,
+    );
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let s = &v["stats"];
+    let (mean, max, over) = (
+        s["mean_abs"].as_f64().unwrap(),
+        s["max"].as_f64().unwrap(),
+        s["over_threshold"].as_f64().unwrap(),
+    );
+    println!(
+        "sky and teapot: mean {mean:.2e}, max {max:.3}, over 1/255 {:.2}%",
+        over * 100.0
+    );
+    assert!(mean < 3e-4 && max < 0.05 && over < 0.01, "{v}");
+}

@@ -91,6 +91,9 @@ impl Layouts {
             entries: &[
                 tex_entry(0, wgpu::TextureViewDimension::Cube),
                 sampler_entry(1),
+                // the lat-long source the sky is drawn from when it is one
+                tex_entry(2, wgpu::TextureViewDimension::D2),
+                sampler_entry(3),
             ],
         });
         let reflect = dev.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {

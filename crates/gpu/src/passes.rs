@@ -391,18 +391,21 @@ impl SceneRenderer {
         let offset = self
             .cameras
             .push(gpu, &CameraUniforms::of(camera, &bounds, flip_x))?;
+        // the main picture's sky from the lat-long source where there is one; a blurred
+        // background and the dynamic cube maps' faces from cube maps
+        let background = cube_face_of.is_none() && self.maps.background_bind.is_some();
+        let latlong = self.maps.sky_latlong && !background;
         let sky_pipeline = opts.sky.then(|| {
             self.pipelines
-                .sky(gpu, &self.layouts, target.format, target.samples)
+                .sky(gpu, &self.layouts, target.format, target.samples, latlong)
         });
         let camera_bind = self.cameras.bind(gpu, &self.layouts.camera);
         let draws = self.draws(gpu, target, camera, opts, cube_face_of)?;
         let mut pass = begin(encoder, target, opts.background);
         pass.set_bind_group(0, &camera_bind, &[offset]);
         if let Some(sp) = sky_pipeline {
-            let background = self.maps.background_bind.as_ref();
-            let sky = match (cube_face_of, background) {
-                (None, Some(b)) => b,
+            let sky = match (background, &self.maps.background_bind) {
+                (true, Some(b)) => b,
                 _ => self.maps.sky_bind.as_ref().ok_or(GpuError::MissingMap {
                     user: "the skybox",
                     map: "the environment's cube map",

@@ -150,6 +150,7 @@ pub(crate) struct PipelineKey {
 
 const MODULE_SKY_VS: usize = 0;
 const MODULE_SKY_FS: usize = 1;
+const MODULE_SKY_LATLONG_FS: usize = 3;
 const MODULE_SPHERE_FS: usize = 2;
 
 /// Compiles the GLSL `src` for `stage` with the preprocessor `defines`.
@@ -173,14 +174,16 @@ fn shader(
 
 /// The shader modules and pipelines a scene has needed so far.
 pub(crate) struct Pipelines {
-    /// The full-frame shaders: [`MODULE_SKY_VS`], [`MODULE_SKY_FS`], [`MODULE_SPHERE_FS`].
-    modules: [wgpu::ShaderModule; 3],
+    /// The full-frame shaders: [`MODULE_SKY_VS`], [`MODULE_SKY_FS`], [`MODULE_SPHERE_FS`],
+    /// [`MODULE_SKY_LATLONG_FS`].
+    modules: [wgpu::ShaderModule; 4],
     /// The reflect shader pairs compiled so far (vertex, fragment).
     reflect_modules: Vec<(ShaderVariant, wgpu::ShaderModule, wgpu::ShaderModule)>,
     /// The reflect pipelines made so far.
     reflect: Vec<(PipelineKey, wgpu::RenderPipeline)>,
-    /// The skybox pipelines made so far, per target format and samples.
-    sky: Vec<(wgpu::TextureFormat, u32, wgpu::RenderPipeline)>,
+    /// The skybox pipelines made so far, per target format, samples and source (lat-long or
+    /// cube).
+    sky: Vec<(wgpu::TextureFormat, u32, bool, wgpu::RenderPipeline)>,
     /// The pipeline making a sphere map from the cube map, for its format.
     sphere: Option<(wgpu::TextureFormat, wgpu::RenderPipeline)>,
 }
@@ -210,6 +213,13 @@ impl Pipelines {
                 Fragment,
                 "sphere_from_cube.frag",
                 &[],
+            ),
+            shader(
+                gpu,
+                include_str!("shaders/sky.frag"),
+                Fragment,
+                "sky.frag (lat-long)",
+                &[("SKY_LATLONG", "1")],
             ),
         ];
         Pipelines {
@@ -337,22 +347,28 @@ impl Pipelines {
         layouts: &Layouts,
         format: wgpu::TextureFormat,
         samples: u32,
+        latlong: bool,
     ) -> usize {
         if let Some(k) = self
             .sky
             .iter()
-            .position(|p| p.0 == format && p.1 == samples)
+            .position(|p| p.0 == format && p.1 == samples && p.2 == latlong)
         {
             return k;
         }
-        let p = self.fullscreen(gpu, layouts, MODULE_SKY_FS, format, samples, true);
-        self.sky.push((format, samples, p));
+        let module = if latlong {
+            MODULE_SKY_LATLONG_FS
+        } else {
+            MODULE_SKY_FS
+        };
+        let p = self.fullscreen(gpu, layouts, module, format, samples, true);
+        self.sky.push((format, samples, latlong, p));
         self.sky.len() - 1
     }
 
     /// The skybox pipeline at `k` (from [`Self::sky`]).
     pub(crate) fn sky_at(&self, k: usize) -> &wgpu::RenderPipeline {
-        &self.sky[k].2
+        &self.sky[k].3
     }
 
     /// The pipeline that makes a sphere map of `format` from the cube map (made on first use,

@@ -312,6 +312,8 @@ pub(crate) struct Maps {
     /// What the picture shows behind the objects instead of the sky, when set
     /// ([`SceneRenderer::set_background`]); the maps drawn on the GPU still see the sky.
     pub(crate) background_bind: Option<wgpu::BindGroup>,
+    /// The sky is drawn from the lat-long source (`sky_bind` holds it), not the cube map.
+    pub(crate) sky_latlong: bool,
     /// The sphere map sphere mapping reads (given, or made for the view).
     pub(crate) sphere: Option<wgpu::TextureView>,
     /// The lat-long map direct mapping reads.
@@ -448,7 +450,8 @@ impl SceneRenderer {
     pub fn set_environment(&mut self, gpu: &Gpu, cube: &EnvMap) -> Result<(), GpuError> {
         expect_projection(cube, Projection::Cube, "the environment")?;
         let v = view(&upload_map(gpu, cube, "mirrorball environment")?, true);
-        self.maps.sky_bind = Some(self.sky_group(gpu, &v));
+        self.maps.sky_bind = Some(self.sky_group(gpu, &v, None));
+        self.maps.sky_latlong = false;
         self.maps.env = Some(v);
         Ok(())
     }
@@ -460,14 +463,21 @@ impl SceneRenderer {
             Some(c) => {
                 expect_projection(c, Projection::Cube, "the background")?;
                 let v = view(&upload_map(gpu, c, "mirrorball background")?, true);
-                Some(self.sky_group(gpu, &v))
+                Some(self.sky_group(gpu, &v, None))
             }
             None => None,
         };
         Ok(())
     }
 
-    fn sky_group(&self, gpu: &Gpu, v: &wgpu::TextureView) -> wgpu::BindGroup {
+    /// The sky's bind group: the cube map `v`, and the lat-long map the sky is drawn from
+    /// instead where there is one.
+    fn sky_group(
+        &self,
+        gpu: &Gpu,
+        v: &wgpu::TextureView,
+        latlong: Option<&wgpu::TextureView>,
+    ) -> wgpu::BindGroup {
         gpu.device.create_bind_group(&wgpu::BindGroupDescriptor {
             label: Some("mirrorball sky"),
             layout: &self.layouts.sky,
@@ -480,14 +490,25 @@ impl SceneRenderer {
                     binding: 1,
                     resource: wgpu::BindingResource::Sampler(&self.samplers.clamp),
                 },
+                wgpu::BindGroupEntry {
+                    binding: 2,
+                    resource: wgpu::BindingResource::TextureView(
+                        latlong.unwrap_or(&self.fallbacks.white),
+                    ),
+                },
+                wgpu::BindGroupEntry {
+                    binding: 3,
+                    resource: wgpu::BindingResource::Sampler(&self.samplers.wrap_u),
+                },
             ],
         })
     }
 
     /// Places `env` in the scene: its world-space cube map of `cube_size` texels a face
     /// (within the device's limit and `max_texels` texels) becomes the environment
-    /// ([`Self::set_environment`]); the lat-long map of direct mapping and the matcap are made
-    /// from it when a frame first needs them.
+    /// ([`Self::set_environment`]); a lat-long source (within the device's limit) is the
+    /// skybox itself; the lat-long map of direct mapping and the matcap are made from it when
+    /// a frame first needs them.
     pub fn place_environment(
         &mut self,
         gpu: &Gpu,
@@ -509,6 +530,17 @@ impl SceneRenderer {
         self.maps.latlong = None;
         self.maps.matcap = None;
         self.maps.placed = Some((env.clone(), cube_size));
+        // a lat-long source is the sky itself, read as the CPU renderer reads it (a cube map
+        // made from it would soften its sharp edges)
+        let source = env.map();
+        let (w, h) = source.face_size(0);
+        if source.projection() == Projection::LatLong && w <= max && h <= max {
+            let latlong = env.latlong_map(source.size());
+            let v = view(&upload_map(gpu, &latlong, "mirrorball sky")?, false);
+            let cube = self.maps.env.as_ref().expect("set above");
+            self.maps.sky_bind = Some(self.sky_group(gpu, cube, Some(&v)));
+            self.maps.sky_latlong = true;
+        }
         Ok(())
     }
 
