@@ -108,7 +108,7 @@ pub fn run(a: Args, quiet: bool) -> Result<()> {
         ));
     }
     mirrorball_io::format_from_path(std::path::Path::new(&a.output.replace("{face}", "posx")))?;
-    mirrorball_io::make_output_folders(&a.output)?;
+    let folders = mirrorball_io::make_output_folders(&a.output)?;
     let timing = std::env::var_os("MIRRORBALL_TIMING").is_some();
     let lap = |what: &str, since: std::time::Instant| {
         if timing {
@@ -163,5 +163,6 @@ pub fn run(a: Args, quiet: bool) -> Result<()> {
             eprintln!("wrote {}", p.display());
         }
     }
+    folders.keep();
     Ok(())
 }

@@ -66,7 +66,7 @@ pub fn run(a: Args, quiet: bool) -> Result<()> {
         ));
     }
     mirrorball_io::format_from_path(Path::new(&a.output.replace("{face}", "posx")))?;
-    mirrorball_io::make_output_folders(&a.output)?;
+    let folders = mirrorball_io::make_output_folders(&a.output)?;
     let scene = scene_input::load(&a.scene, Some((16, 16)), quiet)?;
     scene_input::check_output(&a.output, &scene)?;
     let at = a.at.unwrap_or_else(|| scene.bounds().center());
@@ -95,5 +95,6 @@ pub fn run(a: Args, quiet: bool) -> Result<()> {
             eprintln!("wrote {}", p.display());
         }
     }
+    folders.keep();
     Ok(())
 }

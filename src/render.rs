@@ -224,7 +224,7 @@ pub fn run(a: Args, quiet: bool) -> Result<()> {
     }
     mirrorball_io::check_output_not_input(&a.output, &a.scene.named_inputs())?;
     mirrorball_io::format_from_path(Path::new(&a.output))?;
-    mirrorball_io::make_output_folders(&a.output)?;
+    let folders = mirrorball_io::make_output_folders(&a.output)?;
     let started = std::time::Instant::now();
     let scene = scene_input::load(&a.scene, a.size, quiet)?;
     // every file the scene read, its models' materials and textures included
@@ -265,7 +265,9 @@ pub fn run(a: Args, quiet: bool) -> Result<()> {
     }
     let load_seconds = started.elapsed().as_secs_f64();
     if a.gpu {
-        return render_gpu(&a, &scene, &opts, quiet);
+        render_gpu(&a, &scene, &opts, quiet)?;
+        folders.keep();
+        return Ok(());
     }
     let bar = Progress::new(camera.height as u64, "rendering", quiet);
     let done = mirrorball_cpu::render(&scene, &opts, &|n| bar.inc(n))?;
@@ -281,7 +283,9 @@ pub fn run(a: Args, quiet: bool) -> Result<()> {
             scene.triangle_count(),
         );
     }
-    write_output(&a, &done.image, quiet, &format!("{} spp", a.spp))
+    write_output(&a, &done.image, quiet, &format!("{} spp", a.spp))?;
+    folders.keep();
+    Ok(())
 }
 
 /// Writes the picture (PNG and JPEG tone-mapped, HDR and EXR linear) and says what it is.

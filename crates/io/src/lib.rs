@@ -71,5 +71,5 @@ pub use read::{
 pub use tonemap::Tonemap;
 pub use write::{
     check_output_not_files, check_output_not_input, format_from_path, make_output_folders,
-    write_env, write_image, Format, WriteOptions,
+    write_env, write_image, Format, MadeFolders, WriteOptions,
 };

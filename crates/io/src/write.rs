@@ -581,14 +581,46 @@ fn expand(pattern: &str) -> Vec<PathBuf> {
 }
 
 /// Makes the folders `output` (a file, or every face of a `{face}` pattern) is written into,
-/// so that a command stops before its work, not after, when a folder cannot be made.
-pub fn make_output_folders(output: &str) -> Result<(), IoError> {
+/// so that a command stops before its work, not after, when a folder cannot be made. The
+/// folders made are removed again, if still empty, when the guard is dropped without
+/// [`MadeFolders::keep`]: a command that fails leaves nothing behind.
+pub fn make_output_folders(output: &str) -> Result<MadeFolders, IoError> {
+    let mut made = MadeFolders(Vec::new());
     for out in expand(output) {
-        if let Some(dir) = out.parent().filter(|d| !d.as_os_str().is_empty()) {
-            std::fs::create_dir_all(dir).map_err(|e| IoError::write(&out, e))?;
+        let Some(dir) = out.parent().filter(|d| !d.as_os_str().is_empty()) else {
+            continue;
+        };
+        // the folders that do not exist yet, outermost first
+        let missing: Vec<PathBuf> = dir
+            .ancestors()
+            .filter(|a| !a.as_os_str().is_empty() && !a.exists())
+            .map(Path::to_path_buf)
+            .collect();
+        std::fs::create_dir_all(dir).map_err(|e| IoError::write(&out, e))?;
+        made.0.extend(missing.into_iter().rev());
+    }
+    Ok(made)
+}
+
+/// The folders [`make_output_folders`] made (see there).
+#[derive(Debug)]
+#[must_use = "the folders are removed when the guard is dropped without keep()"]
+pub struct MadeFolders(Vec<PathBuf>);
+
+impl MadeFolders {
+    /// Keeps the folders (the command wrote its outputs).
+    pub fn keep(mut self) {
+        self.0.clear();
+    }
+}
+
+impl Drop for MadeFolders {
+    fn drop(&mut self) {
+        // innermost first; a folder something was written into stays
+        for dir in self.0.iter().rev() {
+            let _ = std::fs::remove_dir(dir);
         }
     }
-    Ok(())
 }
 
 /// Refuses when `output` (every face of a `{face}` pattern) is the same file as one of
