@@ -532,6 +532,17 @@ fn output_folders_are_made_before_the_work() {
         !err.contains("rendering"),
         "it stopped before rendering: {err}"
     );
+    // a command refused after its folders were made leaves none behind
+    let refused = [
+        "convert",
+        "builtin:sky",
+        "gone/deeper/{face}.exr",
+        "--to",
+        "cube",
+    ];
+    let over = ["--size", "4096", "--max-memory", "1G"];
+    bad(&[&refused[..], &over].concat(), d, "", "memory limit");
+    assert!(!d.join("gone").exists());
 }
 
 #[test]
