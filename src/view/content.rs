@@ -99,17 +99,17 @@ impl App {
         let Some(win) = self.win.as_mut() else {
             return Ok(());
         };
-        let blur = self.settings.background_blur;
-        if !self.dirty_lighting || (!win.renderer.uses_pbr() && blur.is_none()) {
-            if blur.is_none() {
-                win.renderer.set_background(&win.gpu, None)?;
-            }
-            self.dirty_lighting = false;
+        if !self.dirty_lighting {
             return Ok(());
         }
-        let mut turned = self.content.loaded.clone();
-        turned.environment = self.content.environment.clone();
-        let lighting = turned.lighting(&|_| {})?;
+        self.dirty_lighting = false;
+        let blur = self.settings.background_blur;
+        if !win.renderer.uses_pbr() && blur.is_none() {
+            win.renderer.set_background(&win.gpu, None)?;
+            return Ok(());
+        }
+        let c = &self.content;
+        let lighting = c.loaded.lighting_in(&c.environment, &|_| {})?;
         if win.renderer.uses_pbr() && !self.content.lighting_ready {
             win.renderer
                 .set_lighting(&win.gpu, &lighting, Default::default(), false)?;
@@ -117,7 +117,6 @@ impl App {
         }
         let background = blur.map(|r| lighting.background(r));
         win.renderer.set_background(&win.gpu, background.as_ref())?;
-        self.dirty_lighting = false;
         Ok(())
     }
 

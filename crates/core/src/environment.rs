@@ -16,6 +16,8 @@ pub struct Environment {
     /// `source_from_world` in single precision (mirroring included), for lookups.
     source_from_world: Mat3,
     identity: bool,
+    /// The map's [`EnvMap::content_hash`], once asked for.
+    hash: std::sync::OnceLock<u64>,
 }
 
 impl Environment {
@@ -42,7 +44,13 @@ impl Environment {
             orientation,
             source_from_world: m,
             identity: orientation.is_identity(),
+            hash: std::sync::OnceLock::new(),
         }
+    }
+
+    /// The source map's [`EnvMap::content_hash`], computed once.
+    pub fn content_hash(&self) -> u64 {
+        *self.hash.get_or_init(|| self.map.content_hash())
     }
 
     /// The source map.

@@ -115,8 +115,9 @@ impl Frame<'_> {
         let v = -ray.dir;
         let nv = n.dot(v).max(1e-4);
         let ms = self.opts.multiscatter;
-        let spec = luminance(p.specular_albedo(nv, ms));
-        let diffuse_colour = p.diffuse() * p.diffuse_weight(nv, ms);
+        let al = p.albedos(nv, ms);
+        let spec = luminance(al.specular);
+        let diffuse_colour = p.diffuse() * al.diffuse_weight;
         let diff = luminance(diffuse_colour);
         if spec + diff <= 0.0 {
             return None;
@@ -126,7 +127,7 @@ impl Frame<'_> {
         let u = rng.next2();
         let (l, w) = if choose < ps {
             let f0 = p.f0();
-            let comp = p.compensation(nv, ms);
+            let comp = al.compensation;
             let alpha = p.alpha();
             if alpha < MIRROR_ALPHA {
                 // a mirror goes on wherever its reflection leads, as the mirror tracer does

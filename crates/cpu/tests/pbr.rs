@@ -280,7 +280,7 @@ fn brute_force(env: &Environment, p: &mirrorball_core::ibl::brdf::Pbr, n: Vec3, 
     let (w, h) = map.face_size(0);
     let a2 = p.alpha() * p.alpha();
     let nv = n.dot(v);
-    let diffuse = p.diffuse() * p.diffuse_weight(nv, false) / std::f32::consts::PI;
+    let diffuse = p.diffuse() * p.albedos(nv, false).diffuse_weight / std::f32::consts::PI;
     let mut sum = DVec3::ZERO;
     for j in 0..h {
         for i in 0..w {

@@ -23,8 +23,7 @@ use wgpu::util::DeviceExt;
 pub(crate) struct LightingUniforms {
     /// The irradiance form of the SH9, each coefficient times its basis constant.
     sh: [[f32; 4]; 9],
-    /// Levels of the chain, mips of the cube array, 1 for SH9 diffuse, 1 for multiple
-    /// scattering.
+    /// Levels of the chain, mips of the cube array, 1 for multiple scattering.
     chain: [f32; 4],
     /// The DFG table's nodes a side.
     dfg: [f32; 4],
@@ -41,6 +40,8 @@ pub(crate) struct PbrMaps {
     /// The [`LightingUniforms`], and what they hold.
     pub(crate) uniforms: wgpu::Buffer,
     values: LightingUniforms,
+    /// Where diffuse light is read (a shader define of each object's variant).
+    diffuse: Diffuse,
     /// The levels made for one roughness each.
     pub(crate) exact: Vec<(f32, wgpu::TextureView)>,
 }
@@ -186,8 +187,8 @@ impl PbrMaps {
             chain: [
                 levels.len() as f32,
                 mips as f32,
-                (diffuse == Diffuse::Sh) as u32 as f32,
                 multiscatter as u32 as f32,
+                0.0,
             ],
             dfg: [DFG_SIZE as f32, 0.0, 0.0, 0.0],
         };
@@ -204,6 +205,7 @@ impl PbrMaps {
             dfg,
             uniforms,
             values: u,
+            diffuse,
             exact,
         })
     }
@@ -254,7 +256,7 @@ impl SceneRenderer {
         let maps = PbrMaps::upload(gpu, lighting, diffuse, multiscatter)?;
         self.maps.pbr = Some(maps);
         for k in 0..self.objects.len() {
-            self.refresh_exact(gpu, k);
+            self.refresh_lighting(k);
         }
         Ok(())
     }
@@ -263,19 +265,19 @@ impl SceneRenderer {
     /// with or without the multiple-scattering compensation.
     pub fn set_lighting_options(&mut self, gpu: &Gpu, diffuse: Diffuse, multiscatter: bool) {
         if let Some(p) = &mut self.maps.pbr {
-            p.values.chain[2] = (diffuse == Diffuse::Sh) as u32 as f32;
-            p.values.chain[3] = multiscatter as u32 as f32;
+            p.diffuse = diffuse;
+            p.values.chain[2] = multiscatter as u32 as f32;
             gpu.queue
                 .write_buffer(&p.uniforms, 0, bytemuck::bytes_of(&p.values));
         }
         for k in 0..self.objects.len() {
-            self.refresh_exact(gpu, k);
+            self.refresh_lighting(k);
         }
     }
 
     /// Points object `k` at the level made for its roughness, if the lighting has one, and
-    /// rewrites its material uniforms to say so.
-    pub(crate) fn refresh_exact(&mut self, gpu: &Gpu, k: usize) {
+    /// sets its variant's lighting defines (that level or the chain, SH9 or the cube).
+    pub(crate) fn refresh_lighting(&mut self, k: usize) {
         let o = &mut self.objects[k];
         let exact = match (&self.maps.pbr, &o.pbr) {
             (Some(maps), Some(m)) if m.metallic_roughness_texture.is_none() && m.mirror => {
@@ -289,11 +291,6 @@ impl SceneRenderer {
             .maps
             .pbr
             .as_ref()
-            .is_some_and(|p| p.values.chain[2] > 0.5);
-        if let Some(m) = &o.pbr {
-            let u = crate::renderer::material_uniforms(m, o.exact.is_some());
-            gpu.queue
-                .write_buffer(&o.material, 0, bytemuck::bytes_of(&u));
-        }
+            .is_some_and(|p| p.diffuse == Diffuse::Sh);
     }
 }

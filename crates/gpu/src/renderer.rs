@@ -174,14 +174,13 @@ pub(crate) struct PassOptions {
 pub(crate) struct MaterialUniforms {
     base_color: [f32; 4],
     weight: [f32; 4],
-    /// `pbr`: metallic, roughness, 1 where the object reads a level made for its roughness.
+    /// `pbr`: metallic, roughness.
     pbr: [f32; 4],
 }
 
 /// The blend itself and Fresnel are shader variants ([`Shading`]); the uniforms hold the base
-/// colour, the reflection's weight and the material model's factors (`exact`: the object reads
-/// the lighting's level made for its roughness).
-pub(crate) fn material_uniforms(m: &Material, exact: bool) -> MaterialUniforms {
+/// colour, the reflection's weight and the material model's factors.
+fn material_uniforms(m: &Material) -> MaterialUniforms {
     let k = match m.blend {
         Blend::Add(k) | Blend::Mix(k) => k,
         Blend::Env | Blend::Multiply | Blend::Pbr => 1.0,
@@ -189,7 +188,7 @@ pub(crate) fn material_uniforms(m: &Material, exact: bool) -> MaterialUniforms {
     MaterialUniforms {
         base_color: m.base_color.to_array(),
         weight: [k, 0.0, 0.0, 0.0],
-        pbr: [m.metallic, m.roughness, exact as u32 as f32, 0.0],
+        pbr: [m.metallic, m.roughness, 0.0, 0.0],
     }
 }
 
@@ -257,7 +256,7 @@ impl Object {
         });
         let material_buffer = dev.create_buffer_init(&wgpu::util::BufferInitDescriptor {
             label: Some("mirrorball material"),
-            contents: bytemuck::bytes_of(&material_uniforms(material, false)),
+            contents: bytemuck::bytes_of(&material_uniforms(material)),
             usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
         });
         let base = match &material.base_texture {
@@ -434,9 +433,9 @@ impl SceneRenderer {
             gpu.queue.write_buffer(
                 &o.material,
                 0,
-                bytemuck::bytes_of(&material_uniforms(material, false)),
+                bytemuck::bytes_of(&material_uniforms(material)),
             );
-            self.refresh_exact(gpu, k);
+            self.refresh_lighting(k);
         }
     }
 

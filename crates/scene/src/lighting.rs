@@ -8,6 +8,7 @@
 
 use crate::{RenderScene, SceneError};
 use mirrorball_core::ibl::{Lighting, LightingOptions};
+use mirrorball_core::Environment;
 use std::path::{Path, PathBuf};
 use std::sync::{Arc, Mutex};
 
@@ -91,17 +92,26 @@ impl RenderScene {
     /// The environment's baked lighting in world space, made on the first call (`progress`
     /// receives its rows) and kept for the scene and its copies.
     pub fn lighting(&self, progress: &(dyn Fn(u64) + Sync)) -> Result<Arc<Lighting>, SceneError> {
+        self.lighting_in(&self.environment, progress)
+    }
+
+    /// [`RenderScene::lighting`] of the scene's materials in another placing of its
+    /// environment (a viewer turning it), kept under that placing's key.
+    pub fn lighting_in(
+        &self,
+        env: &Environment,
+        progress: &(dyn Fn(u64) + Sync),
+    ) -> Result<Arc<Lighting>, SceneError> {
         let cell = &self.lighting;
-        let key = self.lighting_key();
+        let key = self.lighting_key_in(env);
         let mut baked = cell.baked.lock().unwrap_or_else(|e| e.into_inner());
         if let Some((k, l)) = baked.as_ref() {
             if *k == key {
                 return Ok(l.clone());
             }
         }
-        let env = &self.environment;
         if let Some(chain) = &cell.file {
-            let l = Arc::new(self.lighting_from_file(chain)?);
+            let l = Arc::new(self.lighting_from_file(chain, env)?);
             *baked = Some((key, l.clone()));
             return Ok(l);
         }
@@ -130,7 +140,7 @@ impl RenderScene {
 
     /// The chain of `path` (made by `mirrorball prefilter` on the linear schedule), with the
     /// irradiance cube and SH9 made from the environment.
-    fn lighting_from_file(&self, path: &Path) -> Result<Lighting, SceneError> {
+    fn lighting_from_file(&self, path: &Path, env: &Environment) -> Result<Lighting, SceneError> {
         let tex = mirrorball_io::read_ktx2(path, mirrorball_core::DEFAULT_MAX_TEXELS)?;
         let invalid = |message: String| SceneError::Invalid {
             context: path.display().to_string(),
@@ -162,7 +172,6 @@ impl RenderScene {
             .map(|l| mirrorball_core::EnvMap::new(mirrorball_core::Projection::Cube, l.clone()))
             .collect::<Result<Vec<_>, _>>()
             .map_err(|e| invalid(e.to_string()))?;
-        let env = &self.environment;
         let o = env.orientation();
         let size = self.lighting.opts.irradiance_size;
         let irradiance =
@@ -178,8 +187,11 @@ impl RenderScene {
 
     /// What the lighting is made from: the environment's texels and orientation, the sizes.
     pub fn lighting_key(&self) -> u64 {
-        let env = &self.environment;
-        let mut h = mirrorball_core::Hasher64::new(env.map().content_hash());
+        self.lighting_key_in(&self.environment)
+    }
+
+    fn lighting_key_in(&self, env: &Environment) -> u64 {
+        let mut h = mirrorball_core::Hasher64::new(env.content_hash());
         let o = env.orientation();
         for v in o.rotation.to_cols_array() {
             h.word(v.to_bits());

@@ -65,26 +65,25 @@ impl Pbr {
         self.base * (1.0 - self.metallic)
     }
 
-    /// The directional albedo of the specular layer at `nv`, per channel.
-    pub fn specular_albedo(&self, nv: f32, multiscatter: bool) -> Vec3 {
+    /// The layers' albedos at `nv`, from one read of the table.
+    pub fn albedos(&self, nv: f32, multiscatter: bool) -> Albedos {
         if !self.specular {
-            return Vec3::ZERO;
+            return Albedos {
+                specular: Vec3::ZERO,
+                compensation: Vec3::ONE,
+                diffuse_weight: 1.0,
+            };
         }
         let (a, b) = Dfg::get().ab(nv, self.roughness);
         let f0 = self.f0();
-        (f0 * a + Vec3::splat(b)) * compensation(f0, a + b, multiscatter)
-    }
-
-    /// The diffuse layer's weight at `nv`: `1 - E_d`, the dielectric's specular albedo taken
-    /// away (1 without a specular layer).
-    pub fn diffuse_weight(&self, nv: f32, multiscatter: bool) -> f32 {
-        if !self.specular {
-            return 1.0;
+        let comp = compensation(f0, a + b, multiscatter);
+        let f0_d = Vec3::splat(DIELECTRIC_F0);
+        let e_d = (DIELECTRIC_F0 * a + b) * compensation(f0_d, a + b, multiscatter).x;
+        Albedos {
+            specular: (f0 * a + Vec3::splat(b)) * comp,
+            compensation: comp,
+            diffuse_weight: (1.0 - e_d).max(0.0),
         }
-        let (a, b) = Dfg::get().ab(nv, self.roughness);
-        let f0 = Vec3::splat(DIELECTRIC_F0);
-        let e = (DIELECTRIC_F0 * a + b) * compensation(f0, a + b, multiscatter).x;
-        (1.0 - e).max(0.0)
     }
 
     /// The split sum: `prefiltered` is the GGX-filtered radiance about the reflection vector
@@ -96,15 +95,21 @@ impl Pbr {
         irradiance: Vec3,
         multiscatter: bool,
     ) -> Vec3 {
-        prefiltered * self.specular_albedo(nv, multiscatter)
-            + irradiance * self.diffuse() * self.diffuse_weight(nv, multiscatter)
+        let al = self.albedos(nv, multiscatter);
+        prefiltered * al.specular + irradiance * self.diffuse() * al.diffuse_weight
     }
+}
 
-    /// The multiple-scattering factor of the specular layer at `nv` (1 without).
-    pub fn compensation(&self, nv: f32, multiscatter: bool) -> Vec3 {
-        let (a, b) = Dfg::get().ab(nv, self.roughness);
-        compensation(self.f0(), a + b, multiscatter)
-    }
+/// What a surface reflects of uniform light at one `n . v` ([`Pbr::albedos`]).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Albedos {
+    /// The directional albedo of the specular layer, per channel.
+    pub specular: Vec3,
+    /// The multiple-scattering factor of the specular layer (1 without).
+    pub compensation: Vec3,
+    /// The diffuse layer's weight: `1 - E_d`, the dielectric's specular albedo taken away (1
+    /// without a specular layer).
+    pub diffuse_weight: f32,
 }
 
 /// `1 + F0 (1 / E - 1)`, or 1.

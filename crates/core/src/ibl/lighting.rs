@@ -91,17 +91,7 @@ impl Lighting {
         progress: &(dyn Fn(u64) + Sync),
     ) -> Result<Lighting, SizeError> {
         let levels = super::full_chain(opts.size);
-        let top = (levels - 1) as f32;
-        let mut lobes: Vec<(u32, f64)> = (0..levels)
-            .map(|k| {
-                let r = k as f64 / top.max(1.0) as f64;
-                (level_face(opts.size, k, MIN_FACE), r * r)
-            })
-            .collect();
-        let extra = exact_levels(exact, levels);
-        for &r in &extra {
-            lobes.push((exact_face(opts.size, r), (r as f64).powi(2)));
-        }
+        let (lobes, extra) = lobes(opts, exact);
         let cow = std::borrow::Cow::Borrowed(source);
         let (images, _) = prefilter_levels(cow, orientation, &lobes, progress)?;
         let mut maps: Vec<EnvMap> = images
@@ -124,15 +114,8 @@ impl Lighting {
 
     /// The rows [`Lighting::bake`] reports to its progress callback.
     pub fn bake_rows(opts: &LightingOptions, exact: &[f32]) -> u64 {
-        let levels = super::full_chain(opts.size);
-        let chain: u64 = (0..levels)
-            .map(|k| 6 * level_face(opts.size, k, MIN_FACE) as u64)
-            .sum();
-        let extra: u64 = exact_levels(exact, levels)
-            .iter()
-            .map(|&r| 6 * exact_face(opts.size, r) as u64)
-            .sum();
-        chain + extra + 6 * opts.irradiance_size as u64
+        let specular: u64 = lobes(opts, exact).0.iter().map(|l| 6 * l.0 as u64).sum();
+        specular + 6 * opts.irradiance_size as u64
     }
 
     /// Lighting from maps made elsewhere: the levels of a chain on the linear schedule and an
@@ -227,6 +210,22 @@ impl Lighting {
                 .as_vec3(),
         }
     }
+}
+
+/// What [`Lighting::bake`] prefilters, `(face edge, alpha)` each: the chain's levels, then a
+/// level for each roughness of `exact` the chain has no level for (those roughnesses, in
+/// order, second).
+fn lobes(opts: &LightingOptions, exact: &[f32]) -> (Vec<(u32, f64)>, Vec<f32>) {
+    let levels = super::full_chain(opts.size);
+    let top = (levels - 1).max(1) as f64;
+    let mut lobes: Vec<(u32, f64)> = (0..levels)
+        .map(|k| (level_face(opts.size, k, MIN_FACE), (k as f64 / top).powi(2)))
+        .collect();
+    let extra = exact_levels(exact, levels);
+    for &r in &extra {
+        lobes.push((exact_face(opts.size, r), (r as f64).powi(2)));
+    }
+    (lobes, extra)
 }
 
 /// The face edge of a level made for perceptual roughness `r`: eight texels across the

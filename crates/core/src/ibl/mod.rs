@@ -385,15 +385,8 @@ pub(crate) fn prefilter_levels(
 
 /// The output rows [`prefilter`] reports to its progress callback.
 pub fn prefilter_rows(size: u32, levels: u32) -> u64 {
-    prefilter_rows_to(size, levels, 1)
-}
-
-/// The rows of a chain whose faces stop shrinking at `min_face`.
-pub(crate) fn prefilter_rows_to(size: u32, levels: u32, min_face: u32) -> u64 {
     let levels = levels.clamp(1, full_chain(size));
-    (0..levels)
-        .map(|k| 6 * level_face(size, k, min_face) as u64)
-        .sum()
+    (0..levels).map(|k| 6 * level_face(size, k, 1) as u64).sum()
 }
 
 /// The irradiance cube map of `source` at face edge `size`, turned by `orientation`:

@@ -50,7 +50,7 @@ layout(set = 0, binding = 0) uniform Camera {
 layout(set = 1, binding = 0) uniform Material {
     vec4 base_color;
     vec4 weight;            // x: k for add and mix, 1 for env and multiply
-    vec4 pbr;               // metallic, roughness, 1: read exactLevel instead of the chain
+    vec4 pbr;               // metallic, roughness
 };
 layout(set = 1, binding = 1) uniform texture2D envMap;
 layout(set = 1, binding = 2) uniform textureCube cubeMap;
@@ -64,7 +64,7 @@ layout(set = 1, binding = 9) uniform textureCube irradianceMap;
 layout(set = 1, binding = 10) uniform textureCube exactLevel;
 layout(set = 1, binding = 11) uniform LightingBlock {
     vec4 sh[9];             // the irradiance form, each coefficient times its basis constant
-    vec4 chain;             // levels, mips of the array, 1: SH9 diffuse, 1: multiple scattering
+    vec4 chain;             // levels, mips of the array, 1: multiple scattering
     vec4 dfg;               // x: the table's nodes a side
 };
 layout(set = 1, binding = 12) uniform texture2D metalRoughMap;
@@ -147,7 +147,7 @@ void main() {
     vec2 ab = dfg_at(min(nv, 1.0), roughness);
     vec3 f0 = mix(vec3(0.04), color, metallic);
     float single = ab.x + ab.y;
-    bool ms = chain.w > 0.5 && single > 0.0;
+    bool ms = chain.z > 0.5 && single > 0.0;
     vec3 comp = ms ? vec3(1.0) + f0 * (1.0 / single - 1.0) : vec3(1.0);
     float comp_d = ms ? 1.0 + 0.04 * (1.0 / single - 1.0) : 1.0;
     vec3 spec_albedo = (f0 * ab.x + vec3(ab.y)) * comp;
