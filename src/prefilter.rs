@@ -31,7 +31,9 @@ pub struct Args {
     pub input: String,
     /// Write what an engine loads into the folder -o DIR: bevy (specular.ktx2, diffuse.ktx2,
     /// z flipped), gltf (specular.ktx2, lambertian.ktx2, lut_ggx.png) or filament
-    /// (DIR_ibl.ktx with its sh key, DIR_skybox.ktx, sh.txt: cmgen --deploy's set).
+    /// (DIR_ibl.ktx with its sh key, DIR_skybox.ktx, sh.txt: cmgen --deploy's set) or three
+    /// (specular.ktx2 on three.js's own schedule, x mirrored, and mirrorball_pmrem.js, the
+    /// module that loads it as an environment three.js does not filter again).
     #[arg(long, value_parser = crate::preset::parse)]
     pub preset: Option<crate::preset::Preset>,
     /// Specular output: one .ktx2, .ktx or .dds file holding every level, or a pattern holding {level} and
@@ -250,7 +252,12 @@ pub fn run(mut a: Args, quiet: bool) -> Result<()> {
         None => crate::preset::Extras::default(),
     };
     let levels = check(&a)?;
-    for p in extras.skybox.iter().chain(&extras.filament_sh) {
+    for p in extras
+        .skybox
+        .iter()
+        .chain(&extras.filament_sh)
+        .chain(&extras.three_loader)
+    {
         if !common::is_builtin(&a.input) {
             mirrorball_io::check_output_not_input(&p.to_string_lossy(), &[a.input.as_str()])?;
         }
@@ -303,6 +310,9 @@ pub fn run(mut a: Args, quiet: bool) -> Result<()> {
         if let Some(pattern) = &a.output {
             job.specular(env, pattern, levels, &extras, &mut set)?;
         }
+    }
+    if let Some(path) = &extras.three_loader {
+        set.bytes(crate::preset::THREE_LOADER.as_bytes(), path)?;
     }
     if let Some(path) = &a.lut {
         let lut = ibl::dfg_lut(a.lut_size, a.lut_kind);

@@ -6,8 +6,14 @@
 //! | gltf | specular.ktx2, lambertian.ktx2 (RGBA16F), lut_ggx.png (16-bit) | linear, down to 1 x 1 | mirrorball's (the KTX face table) |
 //! | filament | DIR_ibl.ktx (with the `sh` key), DIR_skybox.ktx (R11F_G11F_B10F), sh.txt | filament, 256 to 16 | turned 180 degrees about +Y, as cmgen makes them |
 //!
-//! three.js has no preset: its KTX2Loader reads a six-face float KTX2 as a 2D texture and its
-//! renderer filters every cube map again (PMREM), so a prefiltered chain is not used.
+//! | three | specular.ktx2 (RGBA16F or RGBA32F), mirrorball_pmrem.js | filament, size to 8 | mirrored in x (three.js samples cube textures at (-x, y, z)) |
+//!
+//! three.js filters every environment again (PMREM) unless the texture says it is already
+//! prefiltered (`isPMREMTexture`); its KTX2Loader reads a six-face float KTX2 as a 2D texture.
+//! The three preset therefore writes the chain three.js's own PMREM would hold (faces from the
+//! size down to 8 x 8, roughness `1 - sqrt(1 - k / (n - 1))`, which three.js reads back with
+//! `mip = (n - 1) r (2 - r)`), and a small ES module that builds the cube texture from it. Its
+//! diffuse light is pi times the last level, as with three.js's own PMREM.
 
 use crate::common::usage;
 use crate::prefilter::Args;
@@ -26,7 +32,12 @@ pub enum Preset {
     Gltf,
     /// Filament's IndirectLight and Skybox (cmgen --deploy).
     Filament,
+    /// three.js's scene.environment, used without its PMREM pass.
+    Three,
 }
+
+/// The ES module that loads the three preset's chain.
+pub const THREE_LOADER: &str = include_str!("three_pmrem.js");
 
 /// Parses a preset name for clap.
 pub fn parse(s: &str) -> Result<Preset, String> {
@@ -34,14 +45,9 @@ pub fn parse(s: &str) -> Result<Preset, String> {
         "bevy" => Ok(Preset::Bevy),
         "gltf" => Ok(Preset::Gltf),
         "filament" => Ok(Preset::Filament),
-        "three" => Err(
-            "there is no three preset: three.js's KTX2Loader reads a six-face float \
-             KTX2 as a 2D texture and its renderer filters every cube map again (PMREM); give \
-             it an HDR or EXR lat-long map (mirrorball convert) instead"
-                .into(),
-        ),
+        "three" => Ok(Preset::Three),
         _ => Err(format!(
-            "unknown preset '{s}' (expected bevy, gltf or filament)"
+            "unknown preset '{s}' (expected bevy, gltf, filament or three)"
         )),
     }
 }
@@ -55,6 +61,8 @@ pub struct Extras {
     pub skybox: Option<PathBuf>,
     /// Filament: sh.txt, and the `sh` key in the specular file.
     pub filament_sh: Option<PathBuf>,
+    /// three.js: the loader module.
+    pub three_loader: Option<PathBuf>,
 }
 
 /// Sets `a`'s outputs and options for `preset` (into the folder `a.output`) and returns what
@@ -115,6 +123,25 @@ pub fn apply(preset: Preset, a: &mut Args) -> Result<Extras> {
             extras.filament_sh = Some(dir.join("sh.txt"));
             // cmgen's faces are mirrorball's of the map turned 180 degrees about +Y
             extras.orientation = Orientation::from_yaw_pitch_roll(180.0, 0.0, 0.0);
+        }
+        Preset::Three => {
+            if a.size < 16 {
+                return usage(
+                    "three.js's environment chain ends at 8 x 8 faces: --size must be 16 or more",
+                );
+            }
+            if !matches!(a.format, GpuFormat::Rgba16f | GpuFormat::Rgba32f) || a.zstd {
+                return usage(
+                    "the three preset writes rgba16f or rgba32f without --zstd (what its loader reads)",
+                );
+            }
+            a.output = Some(file("specular.ktx2"));
+            a.schedule = Schedule::Filament;
+            // three.js's PMREM: faces from the size down to 8 x 8
+            a.levels = Some(a.size.trailing_zeros() - 2);
+            extras.three_loader = Some(dir.join("mirrorball_pmrem.js"));
+            // three.js samples every cube texture it did not render at (-x, y, z)
+            extras.orientation = Orientation::default().with_mirror_x(true);
         }
     }
     Ok(extras)

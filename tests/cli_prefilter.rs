@@ -277,11 +277,48 @@ fn presets_write_each_engines_files_with_its_orientation() {
         .next()
         .unwrap()
         .ends_with("// L00, irradiance, pre-scaled base"));
+    // three.js: its own PMREM's chain (16 down to 8 here), x mirrored, and the loader
+    ok(
+        &[&base[..], &["--preset", "three", "-o", "three"]].concat(),
+        d,
+    );
+    assert_eq!(names("three"), ["mirrorball_pmrem.js", "specular.ktx2"]);
+    let three = read("three/specular.ktx2");
+    assert_eq!(three.levels.len(), 2);
+    // every face mirrored left-right, +X and -X swapped (three.js reads them at (-x, y, z))
+    for f in 0..6 {
+        let (a, b) = (&three.levels[0][f], &plain.levels[0][[1, 0, 2, 3, 4, 5][f]]);
+        let n = a.width();
+        for j in 0..n {
+            for i in 0..n {
+                let d = (a.get(i, j) - b.get(n - 1 - i, j)).abs().max_element();
+                assert!(
+                    d < 2e-3 * b.get(n - 1 - i, j).max_element().max(1.0),
+                    "face {f}"
+                );
+            }
+        }
+    }
     bad(
-        &[&base[..], &["--preset", "three", "-o", "t"]].concat(),
+        &[
+            "prefilter",
+            "builtin:sky",
+            "--size",
+            "8",
+            "--preset",
+            "three",
+            "-o",
+            "t",
+        ],
         d,
         "three",
-        "PMREM",
+        "16 or more",
+    );
+    bad(
+        &[&base[..], &["--preset", "three", "-o", "t", "--zstd"]].concat(),
+        d,
+        "three",
+        "--zstd",
     );
     bad(
         &[&base[..], &["--preset", "bevy"]].concat(),
