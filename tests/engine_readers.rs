@@ -1,10 +1,12 @@
-//! three.js, run in headless Chromium, against mirrorball: `prefilter --preset three` loaded
-//! by the module it writes and rendered by three.js's own MeshStandardMaterial, held against
-//! mirrorball's render of the same rough metal sphere; the KTX2 files read by npm's ktx-parse
-//! and three.js's KTX2Loader.
+//! The engines' own readers and renderers against mirrorball's files: three.js, run in
+//! headless Chromium, renders `prefilter --preset three` (loaded by the module it writes) with
+//! its MeshStandardMaterial, held against mirrorball's render of the same rough metal sphere;
+//! npm's ktx-parse and three.js's KTX2Loader read every KTX2; Filament's KtxBundle reads the
+//! filament preset's KTX1 as it reads cmgen's.
 //!
-//! Needs node, a Chromium and `npm install` in scripts/validate (what .ci/run does); outside
-//! CI the tests say what is missing and pass, under CI a missing tool fails them.
+//! Needs node, a Chromium and `npm install` in scripts/validate, and g++ with libfilament-dev
+//! (what .ci/run installs); outside CI the tests say what is missing and pass, under CI a
+//! missing tool fails them.
 
 mod common;
 
@@ -13,16 +15,30 @@ use mirrorball_core::Image;
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
+/// `Some(())` when `missing` is `None`; otherwise a note and `None`, or under CI a failure.
+fn needs(test: &str, missing: Option<&str>) -> Option<()> {
+    match missing {
+        None => Some(()),
+        Some(what) if std::env::var_os("CI").is_none() => {
+            eprintln!("skipping the {test} test: {what} is missing");
+            None
+        }
+        Some(what) => panic!("CI runs the {test} checks: {what} is missing"),
+    }
+}
+
+/// Whether `cmd --version` runs.
+fn has(cmd: &str) -> bool {
+    Command::new(cmd)
+        .arg("--version")
+        .output()
+        .is_ok_and(|o| o.status.success())
+}
+
 /// scripts/validate, when node, Chromium and the npm packages are all there.
 fn validate_dir() -> Option<PathBuf> {
     let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("scripts/validate");
     let chromium = std::env::var("CHROMIUM").unwrap_or_else(|_| "chromium".into());
-    let has = |cmd: &str| {
-        Command::new(cmd)
-            .arg("--version")
-            .output()
-            .is_ok_and(|o| o.status.success())
-    };
     let missing = if !has("node") {
         Some("node")
     } else if !has(&chromium) {
@@ -32,14 +48,7 @@ fn validate_dir() -> Option<PathBuf> {
     } else {
         None
     };
-    match missing {
-        None => Some(dir),
-        Some(what) if std::env::var_os("CI").is_none() => {
-            eprintln!("skipping the three.js test: {what} is missing");
-            None
-        }
-        Some(what) => panic!("CI runs the three.js checks: {what} is missing"),
-    }
+    needs("three.js", missing).map(|()| dir)
 }
 
 /// Runs a node script of scripts/validate; panics with its output when it fails.
@@ -321,4 +330,169 @@ fn ktx_parse_and_three_read_every_ktx2() {
         !loaded.contains("FAIL") && !loaded.contains("refused"),
         "{loaded}"
     );
+}
+
+/// Filament's KTX1 reader built from scripts/validate/filament_ktx.cpp, when g++ and
+/// libfilament-dev are there.
+fn filament_reader(build: &Path) -> Option<PathBuf> {
+    let include = Path::new("/usr/include/filament-1.9");
+    let missing = if !has("g++") {
+        Some("g++")
+    } else if !include.join("image/KtxBundle.h").exists() {
+        Some("libfilament-dev")
+    } else {
+        None
+    };
+    needs("Filament", missing)?;
+    let source = Path::new(env!("CARGO_MANIFEST_DIR")).join("scripts/validate/filament_ktx.cpp");
+    let exe = build.join("filament_ktx");
+    let out = Command::new("g++")
+        .args(["-std=c++17", "-O1", "-I"])
+        .arg(include)
+        .arg(&source)
+        .args(["-lfilament_image", "-lfilament_utils", "-o"])
+        .arg(&exe)
+        .output()
+        .expect("run g++");
+    assert!(
+        out.status.success(),
+        "g++: {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    Some(exe)
+}
+
+/// The first 32-bit word of each face of each level of a KTX2 file.
+fn ktx2_first_words(bytes: &[u8]) -> Vec<[u32; 6]> {
+    let u32_at = |at: usize| u32::from_le_bytes(bytes[at..at + 4].try_into().unwrap());
+    let (width, levels) = (u32_at(20) as usize, u32_at(40) as usize);
+    (0..levels)
+        .map(|k| {
+            let offset = u64::from_le_bytes(bytes[80 + 24 * k..88 + 24 * k].try_into().unwrap());
+            let face = (width >> k).max(1).pow(2) * 4;
+            std::array::from_fn(|f| u32_at(offset as usize + f * face))
+        })
+        .collect()
+}
+
+#[test]
+fn filament_reads_the_filament_preset_as_it_reads_cmgen() {
+    let tmp = tempfile::tempdir().unwrap();
+    let d = tmp.path();
+    let Some(reader) = filament_reader(d) else {
+        return;
+    };
+    ok(
+        &[
+            "prefilter",
+            "-q",
+            "builtin:sky",
+            "--preset",
+            "filament",
+            "-o",
+            "fil",
+        ],
+        d,
+    );
+    // the same chain as a KTX2, for the texels
+    ok(
+        &[
+            "prefilter",
+            "-q",
+            "builtin:sky",
+            "--schedule",
+            "filament",
+            "--levels",
+            "5",
+            "--rotate",
+            "180,0,0",
+            "--format",
+            "b10g11r11",
+            "-o",
+            "same.ktx2",
+        ],
+        d,
+    );
+    let out = Command::new(&reader)
+        .args(["fil/fil_ibl.ktx", "fil/fil_skybox.ktx"])
+        .current_dir(d)
+        .output()
+        .unwrap();
+    let text = String::from_utf8_lossy(&out.stdout).into_owned();
+    assert!(out.status.success(), "{text}");
+    let lines: Vec<&str> = text.lines().collect();
+    // a cube map of R11F_G11F_B10F (Filament's TextureFormat 29), UINT_10F_11F_11F_REV
+    // texels (9), RGB data (4): what cmgen --deploy writes
+    assert_eq!(
+        lines[0],
+        "fil/fil_ibl.ktx: cubemap, format 29, type 9, data format 4, 256x256, 5 levels"
+    );
+    let words = ktx2_first_words(&std::fs::read(d.join("same.ktx2")).unwrap());
+    for (k, w) in words.iter().enumerate() {
+        let expect: String = w.iter().map(|w| format!(" {w:08x}")).collect();
+        let line = lines[1 + k];
+        assert!(line.ends_with(", faces contiguous"), "{line}");
+        assert!(
+            line.contains(&format!("first texels{expect}")),
+            "level {k}: {line}"
+        );
+    }
+    // the sh key as Filament reads it: sh.txt's nine lines
+    let sh: Vec<f64> = lines[6]
+        .trim_start_matches("  sh ")
+        .split(' ')
+        .map(|v| v.parse().unwrap())
+        .collect();
+    let txt = std::fs::read_to_string(d.join("fil/sh.txt")).unwrap();
+    let want: Vec<f64> = txt
+        .lines()
+        .flat_map(|l| {
+            let inner = &l[l.find('(').unwrap() + 1..l.find(')').unwrap()];
+            inner
+                .split(',')
+                .map(|v| v.trim().parse::<f64>().unwrap())
+                .collect::<Vec<_>>()
+        })
+        .collect();
+    assert_eq!(sh.len(), 27);
+    for (a, b) in sh.iter().zip(&want) {
+        assert!((a - b).abs() <= 1e-5 * b.abs().max(1e-3), "{a} {b}");
+    }
+    assert!(lines[7].starts_with("fil/fil_skybox.ktx: cubemap, format 29, type 9, data format 4"));
+    // cmgen's own set reads the same way, where cmgen is installed
+    if Command::new("cmgen").arg("--help").output().is_ok() {
+        ok(
+            &[
+                "convert",
+                "-q",
+                "builtin:sky",
+                "sky.hdr",
+                "--to",
+                "latlong",
+                "--size",
+                "256",
+            ],
+            d,
+        );
+        let cm = Command::new("cmgen")
+            .args(["--deploy=cm", "--format=ktx", "--size=256", "sky.hdr"])
+            .current_dir(d)
+            .output()
+            .unwrap();
+        assert!(cm.status.success());
+        let out = Command::new(&reader)
+            .arg("cm/cm_ibl.ktx")
+            .current_dir(d)
+            .output()
+            .unwrap();
+        let first = String::from_utf8_lossy(&out.stdout)
+            .lines()
+            .next()
+            .unwrap()
+            .to_owned();
+        assert_eq!(
+            first,
+            "cm/cm_ibl.ktx: cubemap, format 29, type 9, data format 4, 256x256, 5 levels"
+        );
+    }
 }
