@@ -62,7 +62,8 @@ pub struct Args {
     /// Write half-float EXR (default: 32-bit float).
     #[arg(long)]
     pub half: bool,
-    /// EXR compression: none, rle, zips, zip, piz or pxr24.
+    /// EXR compression: none, rle, zips, zip, piz, pxr24, dwaa or dwab (lossy DCT of the
+    /// colour, OpenEXR level 45).
     #[arg(long, default_value = "zip")]
     pub compression: ExrCompression,
     /// Texel format of a .ktx2, .ktx or .dds output: rgba16f, rgba32f, b10g11r11 or rgb9e5.

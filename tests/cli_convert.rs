@@ -162,7 +162,8 @@ fn info_reports_statistics() {
 
 /// Writes the files `bad_inputs_fail_cleanly` feeds to `convert`: good HDR and EXR maps, both
 /// truncated, an EXR magic number followed by garbage, an HDR header declaring 100000 x
-/// 100000 texels, a DWAA EXR, and a 1000 x 700 image to pass as a cross.
+/// 100000 texels, a DWAA EXR with its blocks scrambled, and a 1000 x 700 image to pass as a
+/// cross.
 fn write_bad_inputs(d: &Path) {
     for out in ["good.hdr", "good.exr"] {
         ok(
@@ -192,7 +193,12 @@ fn write_bad_inputs(d: &Path) {
     )
     .unwrap();
     let dwaa = concat!(env!("CARGO_MANIFEST_DIR"), "/crates/io/tests/data/dwaa.exr");
-    std::fs::copy(dwaa, d.join("dwaa.exr")).unwrap();
+    let mut dwaa = std::fs::read(dwaa).unwrap();
+    let half = dwaa.len() / 2;
+    for (k, b) in dwaa[half..].iter_mut().enumerate() {
+        *b ^= (k as u8).wrapping_mul(151).wrapping_add(7);
+    }
+    std::fs::write(d.join("dwaa.exr"), &dwaa).unwrap();
     ok(
         &[
             "convert",
@@ -230,7 +236,7 @@ fn bad_inputs_fail_cleanly() {
         ("truncated.exr o2.exr --to hcross", "truncated.exr", ""),
         ("garbage.exr o3.exr --to hcross", "garbage.exr", ""),
         ("huge.hdr o4.exr --to hcross", "huge.hdr", "limit"),
-        ("dwaa.exr o5.exr --to hcross", "dwaa.exr", "DWAA"),
+        ("dwaa.exr o5.exr --to hcross", "dwaa.exr", ""),
         (
             "cross.png o6.exr --from hcross --to latlong",
             "cross.png",

@@ -17,7 +17,9 @@
 //!   PIZ's Huffman stage at most 255 repeated values in 9 bits, so 1/1032 bounds both;
 //!   PXR24 deflates floats cut to 3 bytes;
 //! - B44, B44A: a 4 x 4 block of half samples in at least 3 bytes (3/32 of their bytes); float
-//!   and uint samples are stored as they are.
+//!   and uint samples are stored as they are;
+//! - DWAA, DWAB: at least one 2-byte DC coefficient an 8 x 8 block (1/128 of float samples'
+//!   bytes), deflated: 1/(128 x 1032).
 //!
 //! [`check_length`] refuses headers that declare more blocks or texels than the file has bytes
 //! for, and [`check_blocks`] reads the size of every block the reader will load and refuses one
@@ -231,6 +233,8 @@ fn min_pixel_bytes(header: &Header) -> u64 {
         C::ZIP1 | C::ZIP16 | C::PIZ => all / DEFLATE_RATIO,
         C::PXR24 => half.saturating_add(float / 4 * 3).saturating_add(uint) / DEFLATE_RATIO,
         C::B44 | C::B44A => (half / 32 * 3).saturating_add(float).saturating_add(uint),
+        // one 2-byte DC coefficient an 8 x 8 block of any sample type, deflated
+        C::DWAA(_) | C::DWAB(_) => all / (128 * DEFLATE_RATIO),
         // refused before the pixels are read
         _ => 0,
     }

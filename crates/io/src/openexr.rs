@@ -9,7 +9,7 @@
 //! `Y`, read as grey) is read at its largest resolution level, from scanlines or tiles, with
 //! half, float or unsigned-integer samples converted to `f32`; `A` is alpha (1 when missing).
 //! Values are taken as linear, as OpenEXR stores them. Luminance-chroma files (`RY`, `BY`) and
-//! subsampled channels are refused, as are DWAA, DWAB and HTJ2K compression.
+//! subsampled channels are refused, as is HTJ2K compression.
 //! Malformed files give errors, never panics: the decoder runs under `catch_unwind` as a last
 //! resort, and a panic inside it is reported as corrupt data.
 //!
@@ -54,19 +54,26 @@ pub enum ExrCompression {
     Piz,
     /// zlib after rounding `f32` to 24 bits (lossy for float samples, lossless for half).
     Pxr24,
+    /// DreamWorks' lossy DCT coding of the colour channels, 32 scanlines per block, at
+    /// OpenEXR's default level 45 (alpha lossless).
+    Dwaa,
+    /// DWAA's coding in blocks of 256 scanlines.
+    Dwab,
 }
 
-const COMPRESSION_NAMES: [&str; 6] = ["none", "rle", "zips", "zip", "piz", "pxr24"];
+const COMPRESSION_NAMES: [&str; 8] = ["none", "rle", "zips", "zip", "piz", "pxr24", "dwaa", "dwab"];
 
 impl ExrCompression {
     /// Every compression, in a fixed order.
-    pub const ALL: [ExrCompression; 6] = [
+    pub const ALL: [ExrCompression; 8] = [
         ExrCompression::None,
         ExrCompression::Rle,
         ExrCompression::Zips,
         ExrCompression::Zip,
         ExrCompression::Piz,
         ExrCompression::Pxr24,
+        ExrCompression::Dwaa,
+        ExrCompression::Dwab,
     ];
 
     /// The name as the command line spells it.
@@ -76,7 +83,15 @@ impl ExrCompression {
 
     /// True when `f32` samples come back exactly.
     pub fn is_lossless(self) -> bool {
-        self != ExrCompression::Pxr24
+        !matches!(
+            self,
+            ExrCompression::Pxr24 | ExrCompression::Dwaa | ExrCompression::Dwab
+        )
+    }
+
+    /// True when half samples come back exactly.
+    pub fn is_lossless_for_half(self) -> bool {
+        !matches!(self, ExrCompression::Dwaa | ExrCompression::Dwab)
     }
 
     fn to_exr(self) -> x::Compression {
@@ -87,6 +102,8 @@ impl ExrCompression {
             ExrCompression::Zip => x::Compression::ZIP16,
             ExrCompression::Piz => x::Compression::PIZ,
             ExrCompression::Pxr24 => x::Compression::PXR24,
+            ExrCompression::Dwaa => x::Compression::DWAA(None),
+            ExrCompression::Dwab => x::Compression::DWAB(None),
         }
     }
 }
@@ -100,7 +117,8 @@ impl fmt::Display for ExrCompression {
 impl FromStr for ExrCompression {
     type Err = UnknownName;
 
-    /// Parses `none`, `rle`, `zips`, `zip`, `piz` or `pxr24` (ASCII case ignored).
+    /// Parses `none`, `rle`, `zips`, `zip`, `piz`, `pxr24`, `dwaa` or `dwab` (ASCII case
+    /// ignored).
     fn from_str(s: &str) -> Result<Self, Self::Err> {
         let lower = s.to_ascii_lowercase();
         COMPRESSION_NAMES
@@ -127,8 +145,8 @@ pub(crate) fn compression_name(c: x::Compression) -> (&'static str, bool) {
         C::PXR24 => ("PXR24", true),
         C::B44 => ("B44", true),
         C::B44A => ("B44A", true),
-        C::DWAA(_) => ("DWAA", false),
-        C::DWAB(_) => ("DWAB", false),
+        C::DWAA(_) => ("DWAA", true),
+        C::DWAB(_) => ("DWAB", true),
         C::HTJ2K32 => ("HTJ2K32", false),
         C::HTJ2K256 => ("HTJ2K256", false),
     }
@@ -221,7 +239,7 @@ fn check_header(
             path,
             format!(
                 "unsupported compression {name} (mirrorball reads EXR files with no, RLE, \
-                 ZIPS, ZIP, PIZ, PXR24, B44, B44A compression)"
+                 ZIPS, ZIP, PIZ, PXR24, B44, B44A, DWAA or DWAB compression)"
             ),
         ));
     }
@@ -413,10 +431,10 @@ mod tests {
             assert_eq!(c.name().parse::<ExrCompression>().unwrap(), c);
         }
         assert_eq!(ExrCompression::default(), ExrCompression::Zip);
-        let e = "dwaa".parse::<ExrCompression>().unwrap_err().to_string();
+        let e = "b44".parse::<ExrCompression>().unwrap_err().to_string();
         assert_eq!(
             e,
-            "unknown EXR compression \"dwaa\" (expected one of: none, rle, zips, zip, piz, pxr24)"
+            "unknown EXR compression \"b44\" (expected one of: none, rle, zips, zip, piz, pxr24, dwaa, dwab)"
         );
     }
 

@@ -74,7 +74,10 @@ fn pxr24_keeps_24_bits() {
 fn half_round_trip_within_half_precision() {
     let dir = tempfile::tempdir().unwrap();
     let img = exr_image(29, 17, 3);
-    for c in ExrCompression::ALL {
+    for c in ExrCompression::ALL
+        .into_iter()
+        .filter(|c| c.is_lossless_for_half())
+    {
         let path = dir.path().join(format!("h_{c}.exr"));
         write_image(&img, &path, &opts(c, true)).unwrap();
         let back = read_image(&path, LIMIT).unwrap();
@@ -136,20 +139,21 @@ fn reads_files_written_by_openimageio() {
 }
 
 #[test]
-fn dwa_compression_is_refused_with_the_supported_list() {
-    for (name, method) in [("dwaa.exr", "DWAA"), ("dwab.exr", "DWAB")] {
-        let path = data(name);
-        let e = common::fails(read_image(&path, LIMIT), &path.display().to_string());
-        assert!(matches!(e, IoError::Unsupported { .. }), "{e}");
-        assert_eq!(
-            e.to_string(),
-            format!(
-                "{}: unsupported compression {method} (mirrorball reads EXR files with no, \
-                 RLE, ZIPS, ZIP, PIZ, PXR24, B44, B44A compression)",
-                path.display()
-            )
-        );
-        assert!(e.is_bad_input());
+fn dwa_reads_as_openexr_decodes_it() {
+    // DWAA and DWAB are lossy: compare with OpenImageIO's (OpenEXR's) decoding of the same
+    // files; the decoders' arithmetic may differ in a sample's last bits
+    for name in ["dwaa", "dwab"] {
+        let ours = read_image(&data(&format!("{name}.exr")), LIMIT).unwrap();
+        let oiio = read_image(&data(&format!("{name}_decoded_by_oiio.exr")), LIMIT).unwrap();
+        assert_eq!((ours.width(), ours.height()), (oiio.width(), oiio.height()));
+        for (a, b) in ours.texels().iter().zip(oiio.texels()) {
+            for c in 0..4 {
+                assert!(
+                    (a[c] - b[c]).abs() <= 3e-3 * b[c].abs().max(1e-3),
+                    "{name}: {a} {b}"
+                );
+            }
+        }
     }
 }
 
