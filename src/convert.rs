@@ -3,6 +3,7 @@
 use crate::common::{self, usage, EnvSource};
 use crate::progress::Progress;
 use anyhow::Result;
+use mirrorball_core::convention::{turn, Convention};
 use mirrorball_core::{mip_levels_needed, resample, Filter, ResampleOptions};
 use mirrorball_io::{ExrCompression, GpuFormat, Layout, Tonemap, WriteOptions};
 
@@ -14,8 +15,11 @@ Examples:
   mirrorball convert studio.hdr 'faces/{face}.hdr' --to cube --size 512
   mirrorball convert probe.exr ball.png --from angular --to sphere --exposure -1 --tonemap aces
   mirrorball convert cross.exr pano.exr --to latlong --rotate 90,0,0
+  mirrorball convert studio.hdr 'three/{face:px}.hdr' --to cube --to-convention three
+  mirrorball convert 'cmgen/{face:px}.hdr' pano.exr --to latlong --from-convention cmgen
 
-Layouts: latlong (2:1), cube (six files, OUT contains {face} = posx negx posy negy posz negz),
+Layouts: latlong (2:1), cube (six files, OUT contains {face} = posx negx posy negy posz negz,
+{face:px} = px nx py ny pz nz, or {face:right} = right left top bottom front back),
 hcross (4:3), vcross (3:4, -Z turned 180 degrees), hstrip (6:1), vstrip (1:6), sphere
 (GL_SPHERE_MAP mirror ball), angular (Debevec light probe), octahedral (equal-area).
 Without --from the input's layout follows from its aspect ratio; square images need --from.")]
@@ -50,6 +54,14 @@ pub struct Args {
     /// Read a map authored for the opposite handedness (negate world X).
     #[arg(long)]
     pub mirror_x: bool,
+    /// The tool whose orientation the input file has: mirrorball, three, blender, cmgen,
+    /// bevy, unity or mitsuba (lat-long centre and cube faces; see the README's table).
+    #[arg(long, default_value = "mirrorball")]
+    pub from_convention: Convention,
+    /// Write the output in this tool's orientation, so that it shows there what mirrorball
+    /// shows: mirrorball, three, blender, cmgen, bevy, unity or mitsuba.
+    #[arg(long, default_value = "mirrorball")]
+    pub to_convention: Convention,
     /// Exposure in stops applied to the output (x 2^E).
     #[arg(long, default_value_t = 0.0, allow_hyphen_values = true)]
     pub exposure: f32,
@@ -102,13 +114,16 @@ pub fn run(a: Args, quiet: bool) -> Result<()> {
     if a.mips && !(ktx2 && a.to == Layout::Faces) {
         return usage("--mips is for a .ktx2, .ktx or .dds cube map (--to cube)");
     }
-    if a.to == Layout::Faces && !a.output.contains("{face}") && !ktx2 {
+    if a.to == Layout::Faces && !mirrorball_io::has_faces(&a.output) && !ktx2 {
         return usage(format!(
             "{}: --to cube writes six files; the output must contain {{face}}, e.g. 'out/{{face}}.hdr'",
             a.output
         ));
     }
-    mirrorball_io::format_from_path(std::path::Path::new(&a.output.replace("{face}", "posx")))?;
+    mirrorball_io::format_from_path(
+        &mirrorball_io::expand_faces(&a.output)
+            .map_or_else(|| std::path::PathBuf::from(&a.output), |p| p[0].clone()),
+    )?;
     let folders = mirrorball_io::make_output_folders(&a.output)?;
     let timing = std::env::var_os("MIRRORBALL_TIMING").is_some();
     let lap = |what: &str, since: std::time::Instant| {
@@ -125,10 +140,20 @@ pub fn run(a: Args, quiet: bool) -> Result<()> {
         .size
         .unwrap_or_else(|| common::default_size(&source, to, a.max_texels));
     mirrorball_core::check_map_size("the output", to, size, a.max_texels)?;
-    let orientation = common::orientation(a.rotate, a.mirror_x);
+    let user = common::orientation(a.rotate, a.mirror_x);
     let out = match source {
-        EnvSource::Builtin(p) => p.render(to, size, 2, &orientation),
+        EnvSource::Builtin(p) => {
+            if a.from_convention != Convention::Mirrorball {
+                return usage(
+                    "a built-in environment is mirrorball's: leave out --from-convention",
+                );
+            }
+            let orientation = turn((Convention::Mirrorball, to), &user, (a.to_convention, to));
+            p.render(to, size, 2, &orientation)
+        }
         EnvSource::Map(mut map) => {
+            let from = (a.from_convention, map.projection());
+            let orientation = turn(from, &user, (a.to_convention, to));
             // only the levels the resampling reads
             map.build_mips_to(mip_levels_needed(&map, to, size, a.filter));
             lap("mips", t1);

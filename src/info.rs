@@ -74,7 +74,7 @@ pub fn run(a: Args) -> Result<()> {
     use std::io::Write;
     // written with `?`: a closed pipe ends the command quietly instead of panicking
     let mut out = std::io::stdout().lock();
-    let pattern = a.file.contains("{face}");
+    let pattern = mirrorball_io::has_faces(&a.file);
     let mut ktx2 = None;
     let img = if pattern {
         let opts = mirrorball_io::ReadOptions {

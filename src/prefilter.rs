@@ -4,6 +4,7 @@
 use crate::common::{self, usage, EnvSource};
 use crate::progress::Progress;
 use anyhow::Result;
+use mirrorball_core::convention::{turn, Convention};
 use mirrorball_core::ibl::{self, LutKind, PrefilterOptions, Schedule};
 use mirrorball_core::{EnvMap, Orientation, Projection};
 use mirrorball_io::ktx2::Texture;
@@ -91,6 +92,14 @@ pub struct Args {
     /// Read a map authored for the opposite handedness (negate world X).
     #[arg(long)]
     pub mirror_x: bool,
+    /// The tool whose orientation the input file has: mirrorball, three, blender, cmgen,
+    /// bevy, unity or mitsuba (lat-long centre and cube faces; see the README's table).
+    #[arg(long, default_value = "mirrorball")]
+    pub from_convention: Convention,
+    /// Write the cube maps in this tool's orientation (a --preset sets its engine's own):
+    /// mirrorball, three, blender, cmgen, bevy, unity or mitsuba.
+    #[arg(long, default_value = "mirrorball")]
+    pub to_convention: Convention,
     /// Texel format of .ktx2, .ktx (Filament) and .dds outputs: rgba16f, rgba32f, b10g11r11 or
     /// rgb9e5 (not in .ktx: Filament does not load it).
     #[arg(long, default_value = "rgba16f")]
@@ -184,7 +193,7 @@ fn check(a: &Args) -> Result<u32> {
     if let Some(o) = a.output.as_deref().filter(|o| is_texture(o)) {
         outputs.push(PathBuf::from(o));
     } else if let Some(o) = &a.output {
-        if !o.contains("{level}") || !o.contains("{face}") {
+        if !o.contains("{level}") || !mirrorball_io::has_faces(&o) {
             return usage(format!(
                 "{o}: the specular output holds every level and face: it needs {{level}} and {{face}}, e.g. 'spec/{{level}}/{{face}}.exr'"
             ));
@@ -263,15 +272,25 @@ pub fn run(mut a: Args, quiet: bool) -> Result<()> {
             mirrorball_io::check_output_not_input(&p.to_string_lossy(), &[a.input.as_str()])?;
         }
     }
-    let orientation = extras
-        .orientation
-        .followed_by(&common::orientation(a.rotate, a.mirror_x));
+    if a.preset.is_some() && a.to_convention != Convention::Mirrorball {
+        return usage("--preset writes its engine's orientation: leave out --to-convention");
+    }
+    if common::is_builtin(&a.input) && a.from_convention != Convention::Mirrorball {
+        return usage("a built-in environment is mirrorball's: leave out --from-convention");
+    }
     let need_source = a.output.is_some() || a.diffuse.is_some() || a.sh.is_some();
     let mut env = if need_source {
         Some(source(&a, quiet)?)
     } else {
         None
     };
+    let from = env.as_ref().map_or(Projection::LatLong, |m| m.projection());
+    let user = common::orientation(a.rotate, a.mirror_x);
+    let orientation = extras.orientation.followed_by(&turn(
+        (a.from_convention, from),
+        &user,
+        (a.to_convention, Projection::Cube),
+    ));
     if let (Some(limit), Some(map)) = (a.clamp, env.as_mut()) {
         let c = ibl::clamp(map, limit);
         if !quiet {

@@ -5,7 +5,6 @@ use crate::scene_input::{self, SceneArgs};
 use anyhow::Result;
 use glam::Vec3;
 use mirrorball_io::{Layout, WriteOptions};
-use std::path::Path;
 
 /// Arguments of `mirrorball probe`.
 #[derive(clap::Args, Debug)]
@@ -52,20 +51,23 @@ pub fn run(a: Args, quiet: bool) -> Result<()> {
     if !a.exposure.is_finite() {
         return crate::common::usage("--exposure must be a finite number of stops");
     }
-    if a.to != Layout::Faces && a.output.contains("{face}") {
+    if a.to != Layout::Faces && mirrorball_io::has_faces(&a.output) {
         return crate::common::usage(format!(
             "{}: a {{face}} pattern names six cube faces; --to {} writes one file",
             a.output,
             a.to.name()
         ));
     }
-    if a.to == Layout::Faces && !a.output.contains("{face}") {
+    if a.to == Layout::Faces && !mirrorball_io::has_faces(&a.output) {
         return crate::common::usage(format!(
             "{}: --to cube writes six files; the output must contain {{face}}",
             a.output
         ));
     }
-    mirrorball_io::format_from_path(Path::new(&a.output.replace("{face}", "posx")))?;
+    mirrorball_io::format_from_path(
+        &mirrorball_io::expand_faces(&a.output)
+            .map_or_else(|| std::path::PathBuf::from(&a.output), |p| p[0].clone()),
+    )?;
     let folders = mirrorball_io::make_output_folders(&a.output)?;
     let scene = scene_input::load(&a.scene, Some((16, 16)), quiet)?;
     scene_input::check_output(&a.output, &scene)?;

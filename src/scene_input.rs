@@ -70,6 +70,10 @@ pub struct SceneArgs {
     /// The environment was made for the opposite handedness (negate world X).
     #[arg(long)]
     pub mirror_x: bool,
+    /// The tool whose orientation the environment file has: mirrorball, three, blender,
+    /// cmgen, bevy, unity or mitsuba (lat-long centre and cube faces; default: the scene's).
+    #[arg(long)]
+    pub from_convention: Option<mirrorball_core::Convention>,
     /// Camera position (default: framing the scene from the front, slightly above).
     #[arg(long, value_parser = parse_vec3, allow_hyphen_values = true)]
     pub eye: Option<Vec3>,
@@ -161,6 +165,7 @@ impl SceneArgs {
             disc: self.disc,
             rotate: self.rotate_env,
             mirror_x: self.mirror_x,
+            convention: self.from_convention,
             max_texels: self.max_texels,
             replace_non_finite: self.replace_non_finite,
             allow_outside_paths: self.allow_outside_paths,

@@ -8,7 +8,9 @@
 // --pmrem: DIR/specular.ktx2 and DIR/mirrorball_pmrem.js from `mirrorball prefilter --preset
 // three -o DIR`, used as scene.environment without three.js's PMREM pass.
 // --latlong: an equirectangular .hdr in DIR, filtered by three.js's own PMREM.
-// --cube 'faces/{face}.hdr': six faces (posx..negz) as a CubeTexture, mirror lookups only.
+// --cube 'faces/{face}.hdr': six faces ({face}, {face:px} or {face:right} names) as a
+// CubeTexture, a mirror (MeshBasicMaterial's envMap).
+// --mirror (with --latlong): the lat-long as a mirror's envMap, no PMREM.
 // Needs three (npm install in this folder) and a Chromium (CHROMIUM, else chromium on PATH).
 import { createServer } from 'node:http';
 import { readFileSync, writeFileSync, existsSync } from 'node:fs';
@@ -29,6 +31,7 @@ const settings = {
   pmrem: args.pmrem ?? null,
   latlong: args.latlong ?? null,
   cube: args.cube ?? null,
+  mirror: 'mirror' in args,
   roughness: Number(args.roughness ?? 0.5),
   metalness: Number(args.metalness ?? 1),
   size,
@@ -54,18 +57,24 @@ try {
     const { HDRLoader } = await import('three/addons/loaders/HDRLoader.js');
     const tex = await new HDRLoader().loadAsync('/dir/' + s.latlong);
     tex.mapping = THREE.EquirectangularReflectionMapping;
-    scene.environment = tex;
+    if (s.mirror) scene.userData.cube = tex;
+    else scene.environment = tex;
   } else if (s.cube) {
     const { HDRLoader } = await import('three/addons/loaders/HDRLoader.js');
-    const names = ['posx', 'negx', 'posy', 'negy', 'posz', 'negz'];
-    const faces = await Promise.all(names.map((f) => new HDRLoader().loadAsync('/dir/' + s.cube.replace('{face}', f))));
+    const schemes = {
+      '{face}': ['posx', 'negx', 'posy', 'negy', 'posz', 'negz'],
+      '{face:px}': ['px', 'nx', 'py', 'ny', 'pz', 'nz'],
+      '{face:right}': ['right', 'left', 'top', 'bottom', 'front', 'back'],
+    };
+    const name = (k) => Object.entries(schemes).reduce((p, [t, n]) => p.replaceAll(t, n[k]), s.cube);
+    const faces = await Promise.all([0, 1, 2, 3, 4, 5].map((k) => new HDRLoader().loadAsync('/dir/' + name(k))));
     const cube = new THREE.CubeTexture(faces);
     cube.format = THREE.RGBAFormat; cube.type = faces[0].type; cube.colorSpace = THREE.LinearSRGBColorSpace;
     cube.minFilter = THREE.LinearFilter; cube.magFilter = THREE.LinearFilter; cube.generateMipmaps = false;
     cube.needsUpdate = true;
     scene.userData.cube = cube;
   }
-  const material = s.cube
+  const material = s.cube || s.mirror
     ? new THREE.MeshBasicMaterial({ envMap: scene.userData.cube })
     : new THREE.MeshStandardMaterial({ color: 0xffffff, metalness: s.metalness, roughness: s.roughness });
   scene.add(new THREE.Mesh(new THREE.SphereGeometry(1, 512, 256), material));

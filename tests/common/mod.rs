@@ -2,6 +2,8 @@
 
 #![allow(dead_code)]
 
+pub mod engines;
+
 use std::fs::File;
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output, Stdio};

@@ -34,6 +34,7 @@
 
 pub mod angular;
 pub mod compare;
+pub mod convention;
 pub mod cube;
 mod environment;
 mod envmap;
@@ -53,6 +54,7 @@ pub mod sphere;
 pub mod srgb;
 mod stats;
 
+pub use convention::Convention;
 pub use environment::Environment;
 pub use envmap::{EnvMap, Hasher64, NotAMatcap, ShapeError};
 pub use image::Image;

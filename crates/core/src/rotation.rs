@@ -78,6 +78,20 @@ impl Orientation {
         }
     }
 
+    /// The orientation that undoes this one: its `world_dir` is this one's `source_dir`.
+    pub fn inverse(&self) -> Orientation {
+        // (R F)^-1 = F R^T = (F R^T F) F
+        let f = if self.mirror_x {
+            DMat3::from_diagonal(DVec3::new(-1.0, 1.0, 1.0))
+        } else {
+            DMat3::IDENTITY
+        };
+        Orientation {
+            rotation: f * self.rotation.transpose() * f,
+            mirror_x: self.mirror_x,
+        }
+    }
+
     /// The direction to look up in the source for world direction `d`.
     #[inline]
     pub fn source_dir(&self, d: DVec3) -> DVec3 {

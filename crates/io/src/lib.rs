@@ -65,8 +65,8 @@ pub use lighting_file::{decode_lighting, encode_lighting};
 pub use openexr::ExrCompression;
 pub use output_set::OutputSet;
 pub use read::{
-    check_finite, crop_disc, decode_image, expand_faces, read_env, read_image, read_ktx2, Disc,
-    ReadOptions,
+    check_finite, crop_disc, decode_image, expand_faces, has_faces, read_env, read_image,
+    read_ktx2, Disc, ReadOptions, FACE_SCHEMES,
 };
 pub use tonemap::Tonemap;
 pub use write::{

@@ -108,11 +108,39 @@ pub fn crop_disc(img: &Image, disc: Disc, path: &Path) -> Result<Image, IoError>
     }))
 }
 
-/// The six paths of a `{face}` pattern, in face order (every `{face}` replaced by posx, negx,
-/// posy, negy, posz, negz); `None` when the pattern has no `{face}`.
+/// The ways a path pattern names the six faces, each with its names in face order (+X, -X,
+/// +Y, -Y, +Z, -Z): `{face}` (mirrorball's, posx..negz), `{face:px}` (three.js's and cmgen's)
+/// and `{face:right}` (the skybox sets of right, left, top, bottom, front, back, in the
+/// OpenGL face order: front is +Z).
+pub const FACE_SCHEMES: [(&str, [&str; 6]); 3] = [
+    (FACE_PLACEHOLDER, FACE_TOKENS),
+    ("{face:px}", ["px", "nx", "py", "ny", "pz", "nz"]),
+    (
+        "{face:right}",
+        ["right", "left", "top", "bottom", "front", "back"],
+    ),
+];
+
+/// True when `pattern` names cube faces with any of the [`FACE_SCHEMES`].
+pub fn has_faces(pattern: &str) -> bool {
+    FACE_SCHEMES
+        .iter()
+        .any(|(token, _)| pattern.contains(token))
+}
+
+/// The six paths of a face pattern, in face order (every `{face}` replaced by posx, negx,
+/// posy, negy, posz, negz, every `{face:px}` by px..nz, every `{face:right}` by right..back);
+/// `None` when the pattern names no faces.
 pub fn expand_faces(pattern: &str) -> Option<[PathBuf; 6]> {
-    pattern.contains(FACE_PLACEHOLDER).then(|| {
-        std::array::from_fn(|k| PathBuf::from(pattern.replace(FACE_PLACEHOLDER, FACE_TOKENS[k])))
+    has_faces(pattern).then(|| {
+        std::array::from_fn(|k| {
+            let path = FACE_SCHEMES
+                .iter()
+                .fold(pattern.to_string(), |p, (token, names)| {
+                    p.replace(token, names[k])
+                });
+            PathBuf::from(path)
+        })
     })
 }
 

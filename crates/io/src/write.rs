@@ -512,7 +512,7 @@ pub fn write_env(
         commit_all(staged)?;
         return Ok(paths.to_vec());
     }
-    if path.contains(FACE_PLACEHOLDER) {
+    if crate::read::has_faces(path) {
         return Err(IoError::usage(
             p,
             format!(

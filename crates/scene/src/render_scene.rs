@@ -61,6 +61,9 @@ pub struct Overrides {
     pub rotate: Option<[f64; 3]>,
     /// The environment was made for the opposite handedness: negate world X.
     pub mirror_x: bool,
+    /// The tool whose orientation the environment file has (default: the scene's, else
+    /// mirrorball's).
+    pub convention: Option<mirrorball_core::Convention>,
     /// The most texels an image file may declare.
     pub max_texels: u64,
     /// Set NaN and infinite texels of the environment to 0 (with a warning) instead of
@@ -113,6 +116,7 @@ impl Default for Overrides {
             disc: None,
             rotate: None,
             mirror_x: false,
+            convention: None,
             max_texels: ReadOptions::default().max_texels,
             replace_non_finite: false,
             max_triangles: DEFAULT_MAX_TRIANGLES,
@@ -391,23 +395,39 @@ impl Scene {
         o: &Overrides,
         inputs: &mut Vec<PathBuf>,
     ) -> Result<(Environment, Vec<String>, String), SceneError> {
-        let (spec, from, rotate) = match (&o.env, &self.environment) {
-            (Some(e), _) => (e.clone(), o.from, o.rotate),
+        let (spec, from, rotate, convention) = match (&o.env, &self.environment) {
+            (Some(e), _) => (e.clone(), o.from, o.rotate, o.convention),
             (None, Some(se)) => (
                 se.path.clone(),
                 o.from.or(se.from),
                 o.rotate.or(Some(se.rotate.map(|v| v as f64))),
+                o.convention.or(Some(se.convention)),
             ),
-            (None, None) => (DEFAULT_ENVIRONMENT.to_string(), o.from, o.rotate),
+            (None, None) => (
+                DEFAULT_ENVIRONMENT.to_string(),
+                o.from,
+                o.rotate,
+                o.convention,
+            ),
         };
         let [y, p, r] = rotate.unwrap_or([0.0; 3]);
-        let orientation = Orientation::from_yaw_pitch_roll(y, p, r).with_mirror_x(o.mirror_x);
+        let user = Orientation::from_yaw_pitch_roll(y, p, r).with_mirror_x(o.mirror_x);
         let opts = ReadOptions {
             layout: from,
             max_texels: o.max_texels,
             disc: o.disc,
         };
         let (map, warnings) = load_environment(&spec, &opts, o.replace_non_finite)?;
+        let convention = convention.unwrap_or_default();
+        if spec.starts_with("builtin:") && convention != mirrorball_core::Convention::Mirrorball {
+            return Err(SceneError::Invalid {
+                context: spec.clone(),
+                message: format!(
+                    "a built-in environment is mirrorball's own: it has no {convention} convention"
+                ),
+            });
+        }
+        let orientation = user.followed_by(&convention.world_from_file(map.projection()));
         if !spec.starts_with("builtin:") {
             match mirrorball_io::expand_faces(&spec) {
                 Some(faces) => faces.iter().for_each(|f| record(inputs, f)),

@@ -41,6 +41,8 @@ pub struct SceneEnvironment {
     /// Rotation of the environment in degrees: yaw (about +Y), pitch (about +X), roll (about
     /// +Z).
     pub rotate: [f32; 3],
+    /// The tool whose orientation the file has (lat-long centre, cube faces).
+    pub convention: mirrorball_core::Convention,
 }
 
 /// A scene: what to draw, from where, in what environment.

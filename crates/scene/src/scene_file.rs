@@ -58,6 +58,7 @@ struct EnvironmentSpec {
     file: Spanned<String>,
     from: Option<Spanned<String>>,
     rotate: Option<[f32; 3]>,
+    convention: Option<Spanned<String>>,
 }
 
 #[derive(Deserialize)]
@@ -354,7 +355,24 @@ fn environment(
         })?),
         None => None,
     };
-    Ok(SceneEnvironment { path, from, rotate })
+    let convention = match &e.convention {
+        Some(c) => c.get_ref().parse().map_err(|err| {
+            SceneError::format(
+                Path::new(file),
+                format!(
+                    "line {}: [environment] convention: {err}",
+                    line_of(text, c.span().start)
+                ),
+            )
+        })?,
+        None => mirrorball_core::Convention::Mirrorball,
+    };
+    Ok(SceneEnvironment {
+        path,
+        from,
+        rotate,
+        convention,
+    })
 }
 
 /// Refuses an environment file (each face of a `{face}` pattern) that exists but is not a
