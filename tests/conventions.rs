@@ -406,3 +406,101 @@ fn cmgen_makes_mirrorballs_faces_from_a_map_written_for_it() {
     let back = mean_abs(&read(d, "back.hdr"), &read(d, "plain.hdr"));
     assert!(back < 0.01, "{back}");
 }
+
+#[test]
+fn mitsuba_shows_a_map_written_for_it_as_mirrorball_does() {
+    let importable = Command::new("python3")
+        .args(["-c", "import mitsuba"])
+        .output()
+        .is_ok_and(|o| o.status.success());
+    if !importable {
+        // Mitsuba is a large download; CI runs this check only where it is installed
+        eprintln!("skipping the Mitsuba test: python3 cannot import mitsuba");
+        return;
+    }
+    let tmp = tempfile::tempdir().unwrap();
+    let d = tmp.path();
+    let grid = ["convert", "-q", "builtin:grid"];
+    let ll = ["--to", "latlong", "--size", "1024"];
+    ok(
+        &[
+            &grid[..],
+            &["for_mitsuba.exr"],
+            &ll,
+            &["--to-convention", "mitsuba"],
+        ]
+        .concat(),
+        d,
+    );
+    ok(&[&grid[..], &["plain.exr"], &ll].concat(), d);
+    ok(
+        &[
+            "render",
+            "-q",
+            "--env",
+            "builtin:grid",
+            "--mesh",
+            "sphere:512",
+            "--mapping",
+            "direct",
+            "--eye",
+            "0,0,3",
+            "--target",
+            "0,0,0",
+            "--up",
+            "0,1,0",
+            "--fov",
+            "40",
+            "--size",
+            "256x256",
+            "--background",
+            "0,0,0",
+            "-o",
+            "ours.exr",
+        ],
+        d,
+    );
+    let script = Path::new(env!("CARGO_MANIFEST_DIR")).join("scripts/validate/mitsuba_render.py");
+    let mut errors = Vec::new();
+    let ours = read(d, "ours.exr");
+    for map in ["for_mitsuba", "plain"] {
+        let out = Command::new("python3")
+            .arg(&script)
+            .args([format!("{map}.exr"), format!("{map}_mitsuba.exr")])
+            .current_dir(d)
+            .output()
+            .unwrap();
+        assert!(
+            out.status.success(),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        let theirs = read(d, &format!("{map}_mitsuba.exr"));
+        // over the sphere, less its antialiased rim
+        let (mut sum, mut n) = (0.0, 0);
+        for j in 1..255 {
+            for i in 1..255 {
+                let inside = [(0, 0), (1, 0), (0, 1), (2, 1), (1, 2)]
+                    .iter()
+                    .all(|&(a, b)| ours.get(i + a - 1, j + b - 1).truncate().max_element() > 0.0);
+                if inside {
+                    sum += ((theirs.get(i, j) - ours.get(i, j))
+                        .truncate()
+                        .abs()
+                        .element_sum()
+                        / 3.0) as f64;
+                    n += 1;
+                }
+            }
+        }
+        errors.push(sum / n as f64);
+    }
+    eprintln!(
+        "Mitsuba's mirror sphere against mirrorball's, mean abs: {:.4} (unconverted {:.4})",
+        errors[0], errors[1]
+    );
+    assert!(
+        errors[0] < 0.05 && errors[1] > 4.0 * errors[0],
+        "{errors:?}"
+    );
+}
