@@ -19,9 +19,20 @@ pub struct Args {
     pub max_texels: u64,
 }
 
-fn layout_text(img: &Image, pattern: bool) -> (Option<Layout>, String) {
+fn layout_text(img: &Image, pattern: bool, file: &str) -> (Option<Layout>, String) {
     if pattern {
         return (Some(Layout::Faces), "cube (six files)".to_string());
+    }
+    // the layout mirrorball named in the header of a file it wrote
+    let mut head = Vec::new();
+    let named = std::fs::File::open(file).ok().and_then(|f| {
+        use std::io::Read;
+        let limit = mirrorball_io::metadata::HEADER_BYTES as u64;
+        f.take(limit).read_to_end(&mut head).ok()?;
+        mirrorball_io::metadata::layout_hint(&head)
+    });
+    if let Some(l) = named {
+        return (Some(l), format!("{} (named in the file)", l.name()));
     }
     match detect_layout(img.width(), img.height()) {
         Some(l) => (Some(l), l.name().to_string()),
@@ -97,7 +108,7 @@ pub fn run(a: Args) -> Result<()> {
             Some(Layout::Faces),
             "cube map (six faces, posx negx posy negy posz negz)".to_string(),
         ),
-        _ => layout_text(&img, pattern),
+        _ => layout_text(&img, pattern, &a.file),
     };
     let s = img.stats();
     if a.json {

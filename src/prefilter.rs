@@ -193,7 +193,7 @@ fn check(a: &Args) -> Result<u32> {
     if let Some(o) = a.output.as_deref().filter(|o| is_texture(o)) {
         outputs.push(PathBuf::from(o));
     } else if let Some(o) = &a.output {
-        if !o.contains("{level}") || !mirrorball_io::has_faces(&o) {
+        if !o.contains("{level}") || !mirrorball_io::has_faces(o) {
             return usage(format!(
                 "{o}: the specular output holds every level and face: it needs {{level}} and {{face}}, e.g. 'spec/{{level}}/{{face}}.exr'"
             ));

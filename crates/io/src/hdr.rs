@@ -418,14 +418,22 @@ fn encode_row(row: &[Vec4], factor: f32) -> Vec<u8> {
     out
 }
 
-/// Writes `img` as a Radiance HDR file, colours multiplied by `factor` (alpha dropped).
-pub fn write(img: &Image, factor: f32, out: &mut impl Write) -> io::Result<()> {
+/// Writes `img` as a Radiance HDR file, colours multiplied by `factor` (alpha dropped), the
+/// layout named in a header line when given.
+pub fn write(
+    img: &Image,
+    factor: f32,
+    layout: Option<crate::Layout>,
+    out: &mut impl Write,
+) -> io::Result<()> {
     write!(
         out,
-        "#?RADIANCE\n# written by mirrorball\nFORMAT=32-bit_rle_rgbe\n\n-Y {} +X {}\n",
-        img.height(),
-        img.width()
+        "#?RADIANCE\n# written by mirrorball\nFORMAT=32-bit_rle_rgbe\n"
     )?;
+    if let Some(l) = layout {
+        writeln!(out, "{}={}", crate::metadata::HDR_VARIABLE, l.name())?;
+    }
+    write!(out, "\n-Y {} +X {}\n", img.height(), img.width())?;
     let w = img.width() as usize;
     if w == 0 {
         return Ok(());
@@ -530,7 +538,7 @@ mod tests {
         for (w, rle) in [(7, false), (8, true), (40, true)] {
             let img = Image::new(w, 1, Vec4::ONE);
             let mut out = Vec::new();
-            write(&img, 1.0, &mut out).unwrap();
+            write(&img, 1.0, None, &mut out).unwrap();
             let text = format!("\n-Y 1 +X {w}\n");
             let at = out
                 .windows(text.len())

@@ -51,6 +51,7 @@ pub mod ktx2;
 mod layout;
 mod ldr;
 mod lighting_file;
+pub mod metadata;
 mod openexr;
 mod output_set;
 mod read;

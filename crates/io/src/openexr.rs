@@ -371,10 +371,11 @@ pub fn write(
     factor: f32,
     half: bool,
     compression: ExrCompression,
+    layout: Option<crate::Layout>,
     path: &Path,
     out: impl Write + Seek,
 ) -> Result<(), IoError> {
-    encode(img, factor, half, compression, out).map_err(|e| match e {
+    encode(img, factor, half, compression, layout, out).map_err(|e| match e {
         x::Error::Io(e) => IoError::write(path, e),
         e => IoError::unsupported(path, format!("cannot write this image as EXR ({e})")),
     })
@@ -385,6 +386,7 @@ fn encode(
     factor: f32,
     half: bool,
     compression: ExrCompression,
+    layout: Option<crate::Layout>,
     out: impl Write + Seek,
 ) -> Result<(), x::Error> {
     let (w, h) = (img.width() as usize, img.height() as usize);
@@ -398,10 +400,16 @@ fn encode(
         blocks: x::Blocks::ScanLines,
         line_order: x::LineOrder::Increasing,
     };
-    let attributes = x::LayerAttributes {
+    let mut attributes = x::LayerAttributes {
         software_name: Some(x::Text::from("mirrorball")),
         ..Default::default()
     };
+    if let Some(l) = layout {
+        attributes.other.insert(
+            x::Text::from(crate::metadata::KEY),
+            exr::meta::attribute::AttributeValue::Text(x::Text::from(l.name())),
+        );
+    }
     if half {
         let channels = x::SpecificChannels::rgba(move |p| {
             let (r, g, b, a) = at(p);

@@ -51,6 +51,9 @@ pub struct WriteOptions {
     pub gpu_format: GpuFormat,
     /// Compress each level of a KTX2 file with Zstandard. Default `false`.
     pub zstd: bool,
+    /// The layout to name in an EXR, PNG or HDR file's header ([`crate::metadata`]), so that
+    /// reading it back needs no `--from`. Set by [`write_env`]; default `None`.
+    pub layout: Option<Layout>,
 }
 
 impl Default for WriteOptions {
@@ -65,6 +68,7 @@ impl Default for WriteOptions {
             allow_non_finite: false,
             gpu_format: GpuFormat::Rgba16f,
             zstd: false,
+            layout: None,
         }
     }
 }
@@ -354,16 +358,27 @@ fn encode(
         check_representable(img, factor, largest(format, opts), path)?;
     }
     match format {
-        Format::Hdr => hdr::write(img, factor, out).map_err(|e| IoError::write(path, e)),
+        Format::Hdr => {
+            hdr::write(img, factor, opts.layout, out).map_err(|e| IoError::write(path, e))
+        }
         Format::Exr => openexr::write(
             img,
             factor,
             opts.exr_half,
             opts.exr_compression,
+            opts.layout,
             path,
             &mut *out,
         ),
-        Format::Png => ldr::write_png(img, factor, opts.tonemap, opts.png_16bit, path, &mut *out),
+        Format::Png => match opts.layout {
+            None => ldr::write_png(img, factor, opts.tonemap, opts.png_16bit, path, &mut *out),
+            Some(layout) => {
+                let mut png = Vec::new();
+                ldr::write_png(img, factor, opts.tonemap, opts.png_16bit, path, &mut png)?;
+                out.write_all(&crate::metadata::png_with_layout(&png, layout))
+                    .map_err(|e| IoError::write(path, e))
+            }
+        },
         Format::Ktx2 | Format::Ktx1 | Format::Dds => {
             let tex = ktx2::Texture {
                 format: opts.gpu_format,
@@ -522,7 +537,11 @@ pub fn write_env(
             ),
         ));
     }
-    write_image(&env_to_image(map, layout), p, opts)?;
+    let named = WriteOptions {
+        layout: Some(layout),
+        ..*opts
+    };
+    write_image(&env_to_image(map, layout), p, &named)?;
     Ok(vec![p.to_path_buf()])
 }
 
