@@ -120,10 +120,15 @@ fn layout_is_detected_from_the_aspect_ratio() {
         ],
         d,
     );
+    // mirrorball names the layout in the file (tests/metadata.rs); the same texels written
+    // without the name need --from
+    ok(&["convert", "s.hdr", "x.hdr", "--to", "latlong", "-q"], d);
+    let img = mirrorball_io::read_image(&d.join("s.hdr"), 1 << 20).unwrap();
+    mirrorball_io::write_image(&img, &d.join("t.hdr"), &Default::default()).unwrap();
     bad(
-        &["convert", "s.hdr", "x.hdr", "--to", "latlong"],
+        &["convert", "t.hdr", "y.hdr", "--to", "latlong"],
         d,
-        "s.hdr",
+        "t.hdr",
         "--from",
     );
 }
