@@ -159,6 +159,14 @@ pub fn orientation(rotate: Option<[f64; 3]>, mirror_x: bool) -> Orientation {
     Orientation::from_yaw_pitch_roll(y, p, r).with_mirror_x(mirror_x)
 }
 
+/// Checks that `output`, a file or a face pattern (its first face standing for all six), names
+/// a format mirrorball writes.
+pub fn check_output_format(output: &str) -> Result<(), mirrorball_io::IoError> {
+    let first = mirrorball_io::expand_faces(output)
+        .map_or_else(|| std::path::PathBuf::from(output), |p| p[0].clone());
+    mirrorball_io::format_from_path(&first).map(|_| ())
+}
+
 /// Where an environment comes from.
 pub enum EnvSource {
     /// A built-in procedural environment.

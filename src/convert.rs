@@ -120,10 +120,7 @@ pub fn run(a: Args, quiet: bool) -> Result<()> {
             a.output
         ));
     }
-    mirrorball_io::format_from_path(
-        &mirrorball_io::expand_faces(&a.output)
-            .map_or_else(|| std::path::PathBuf::from(&a.output), |p| p[0].clone()),
-    )?;
+    common::check_output_format(&a.output)?;
     let folders = mirrorball_io::make_output_folders(&a.output)?;
     let timing = std::env::var_os("MIRRORBALL_TIMING").is_some();
     let lap = |what: &str, since: std::time::Instant| {

@@ -5,6 +5,7 @@ use anyhow::Result;
 use mirrorball_core::{Image, ImageStats};
 use mirrorball_io::{detect_layout, Layout};
 use serde_json::json;
+use std::path::Path;
 
 /// Arguments of `mirrorball info`.
 #[derive(clap::Args, Debug)]
@@ -24,13 +25,7 @@ fn layout_text(img: &Image, pattern: bool, file: &str) -> (Option<Layout>, Strin
         return (Some(Layout::Faces), "cube (six files)".to_string());
     }
     // the layout mirrorball named in the header of a file it wrote
-    let mut head = Vec::new();
-    let named = std::fs::File::open(file).ok().and_then(|f| {
-        use std::io::Read;
-        let limit = mirrorball_io::metadata::HEADER_BYTES as u64;
-        f.take(limit).read_to_end(&mut head).ok()?;
-        mirrorball_io::metadata::layout_hint(&head)
-    });
+    let named = mirrorball_io::metadata::file_layout(Path::new(file), img.width(), img.height());
     if let Some(l) = named {
         return (Some(l), format!("{} (named in the file)", l.name()));
     }

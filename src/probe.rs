@@ -64,10 +64,7 @@ pub fn run(a: Args, quiet: bool) -> Result<()> {
             a.output
         ));
     }
-    mirrorball_io::format_from_path(
-        &mirrorball_io::expand_faces(&a.output)
-            .map_or_else(|| std::path::PathBuf::from(&a.output), |p| p[0].clone()),
-    )?;
+    crate::common::check_output_format(&a.output)?;
     let folders = mirrorball_io::make_output_folders(&a.output)?;
     let scene = scene_input::load(&a.scene, Some((16, 16)), quiet)?;
     scene_input::check_output(&a.output, &scene)?;

@@ -9,7 +9,10 @@
 //! The value is the layout's name as the command line spells it. Reading looks only at the
 //! first [`HEADER_BYTES`] of a file and takes a key only when its value is a layout's name.
 
-use crate::layout::Layout;
+use crate::layout::{detect_layout, Layout};
+use std::fs::File;
+use std::io::Read;
+use std::path::Path;
 
 /// The key's name in EXR and PNG files.
 pub const KEY: &str = "mirrorball.layout";
@@ -33,6 +36,24 @@ pub fn layout_hint(head: &[u8]) -> Option<Layout> {
         None
     }?;
     std::str::from_utf8(value).ok()?.parse().ok()
+}
+
+/// The layout the header of the file at `path` names, when an image of `width` x `height`
+/// can be in it (a square for sphere, angular and octahedral maps, the shape
+/// [`detect_layout`] tells for the others); `None` when the file names none or cannot be read.
+pub fn file_layout(path: &Path, width: u32, height: u32) -> Option<Layout> {
+    let mut head = Vec::new();
+    File::open(path)
+        .ok()?
+        .take(HEADER_BYTES as u64)
+        .read_to_end(&mut head)
+        .ok()?;
+    let hint = layout_hint(&head)?;
+    let fits = match hint {
+        Layout::Sphere | Layout::Angular | Layout::Octahedral => width == height,
+        _ => detect_layout(width, height) == Some(hint),
+    };
+    fits.then_some(hint)
 }
 
 /// The value of the `string` attribute [`KEY`] in an EXR header.

@@ -359,16 +359,7 @@ pub fn read_env(path: &str, opts: &ReadOptions) -> Result<EnvMap, IoError> {
     };
     let (w, h) = (img.width(), img.height());
     // a layout the file's header names (mirrorball's own files) when its shape allows it
-    let named = || {
-        let hint = crate::metadata::layout_hint(&file_head(p)?)?;
-        let square = matches!(hint, Layout::Sphere | Layout::Angular | Layout::Octahedral);
-        (if square {
-            w == h
-        } else {
-            detect_layout(w, h) == Some(hint)
-        })
-        .then_some(hint)
-    };
+    let named = || crate::metadata::file_layout(p, w, h);
     let layout = match opts.layout.or_else(named).or_else(|| detect_layout(w, h)) {
         Some(l) => l,
         None => {
@@ -383,17 +374,6 @@ pub fn read_env(path: &str, opts: &ReadOptions) -> Result<EnvMap, IoError> {
         path: p.to_path_buf(),
         source,
     })
-}
-
-/// The first [`crate::metadata::HEADER_BYTES`] of the file at `path`, if it can be read.
-fn file_head(path: &Path) -> Option<Vec<u8>> {
-    let mut head = Vec::new();
-    File::open(path)
-        .ok()?
-        .take(crate::metadata::HEADER_BYTES as u64)
-        .read_to_end(&mut head)
-        .ok()?;
-    Some(head)
 }
 
 /// Counts the NaN and infinite texels of `map` (read from `path`): none gives the map back;

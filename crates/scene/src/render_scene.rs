@@ -417,7 +417,6 @@ impl Scene {
             max_texels: o.max_texels,
             disc: o.disc,
         };
-        let (map, warnings) = load_environment(&spec, &opts, o.replace_non_finite)?;
         let convention = convention.unwrap_or_default();
         if spec.starts_with("builtin:") && convention != mirrorball_core::Convention::Mirrorball {
             return Err(SceneError::Invalid {
@@ -427,6 +426,7 @@ impl Scene {
                 ),
             });
         }
+        let (map, warnings) = load_environment(&spec, &opts, o.replace_non_finite)?;
         let orientation = user.followed_by(&convention.world_from_file(map.projection()));
         if !spec.starts_with("builtin:") {
             match mirrorball_io::expand_faces(&spec) {
