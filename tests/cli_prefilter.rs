@@ -196,6 +196,21 @@ fn bad_options_are_refused_and_nothing_is_written() {
     assert!(!d.join("s.ktx2").exists());
 }
 
+/// The largest difference of face `a` from face `b` mirrored left to right, in any channel,
+/// relative to the larger of 1 and `b`'s texel.
+fn mirrored_gap(a: &mirrorball_core::Image, b: &mirrorball_core::Image) -> f32 {
+    let n = a.width();
+    let mut gap = 0.0f32;
+    for j in 0..n {
+        for i in 0..n {
+            let want = b.get(n - 1 - i, j);
+            let d = (a.get(i, j) - want).abs().max_element();
+            gap = gap.max(d / want.max_element().max(1.0));
+        }
+    }
+    gap
+}
+
 #[test]
 fn presets_write_each_engines_files_with_its_orientation() {
     let dir = tempfile::tempdir().unwrap();
@@ -250,17 +265,8 @@ fn presets_write_each_engines_files_with_its_orientation() {
     // Bevy samples at (x, y, -z): its +Z face holds mirrorball's -Z face, mirrored left-right,
     // on every level (level 0 resampled, the others integrated)
     for k in 0..3 {
-        let (a, b) = (&bevy.levels[k][4], &plain.levels[k][5]);
-        let n = a.width();
-        for j in 0..n {
-            for i in 0..n {
-                let d = (a.get(i, j) - b.get(n - 1 - i, j)).abs().max_element();
-                assert!(
-                    d < 2e-3 * b.get(n - 1 - i, j).max_element().max(1.0),
-                    "level {k}"
-                );
-            }
-        }
+        let gap = mirrored_gap(&bevy.levels[k][4], &plain.levels[k][5]);
+        assert!(gap < 2e-3, "level {k}: {gap}");
     }
     assert_eq!(read("gltf/specular.ktx2").levels, plain.levels);
     // Filament's ibl: 16 down to... a 16 face chain of cmgen's length, with the sh key
@@ -287,17 +293,8 @@ fn presets_write_each_engines_files_with_its_orientation() {
     assert_eq!(three.levels.len(), 2);
     // every face mirrored left-right, +X and -X swapped (three.js reads them at (-x, y, z))
     for f in 0..6 {
-        let (a, b) = (&three.levels[0][f], &plain.levels[0][[1, 0, 2, 3, 4, 5][f]]);
-        let n = a.width();
-        for j in 0..n {
-            for i in 0..n {
-                let d = (a.get(i, j) - b.get(n - 1 - i, j)).abs().max_element();
-                assert!(
-                    d < 2e-3 * b.get(n - 1 - i, j).max_element().max(1.0),
-                    "face {f}"
-                );
-            }
-        }
+        let gap = mirrored_gap(&three.levels[0][f], &plain.levels[0][[1, 0, 2, 3, 4, 5][f]]);
+        assert!(gap < 2e-3, "face {f}: {gap}");
     }
     bad(
         &[

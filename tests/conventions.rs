@@ -6,21 +6,18 @@
 
 mod common;
 
-use common::engines::{mirrorball_render, node, read_pfm, sphere_errors, validate_dir};
+use common::engines::{
+    mirrorball_render, needs, node, read_pfm, render_sphere, sphere_errors, succeed, validate_dir,
+};
 use common::{bad, ok};
 use mirrorball_core::Image;
 use std::path::Path;
 use std::process::Command;
 
-const CONVENTIONS: [&str; 7] = [
-    "mirrorball",
-    "three",
-    "blender",
-    "cmgen",
-    "bevy",
-    "unity",
-    "mitsuba",
-];
+/// Every convention's name, as the command line spells it.
+fn conventions() -> Vec<&'static str> {
+    mirrorball_core::Convention::ALL.map(|c| c.name()).to_vec()
+}
 
 fn read(d: &Path, name: &str) -> Image {
     mirrorball_io::read_image(&d.join(name), u64::MAX).unwrap()
@@ -56,7 +53,7 @@ fn every_convention_reads_back_what_it_wrote() {
         d,
     );
     let reference = read(d, "ref.exr");
-    for c in CONVENTIONS {
+    for c in conventions() {
         let ll = format!("{c}.exr");
         ok(
             &[
@@ -223,6 +220,13 @@ fn render_scenes_and_prefilter_take_conventions() {
     let (a, b, c) = (read(d, "a.exr"), read(d, "b.exr"), read(d, "c.exr"));
     assert!(mean_abs(&a, &b) < 1e-4, "{}", mean_abs(&a, &b));
     assert!(mean_abs(&a, &c) > 1e-2);
+    bad(
+        &["render", "-q", "--from-convention", "three", "-o", "y.png"],
+        d,
+        "builtin:sky",
+        "built-in",
+    );
+    assert!(!d.join("y.png").exists());
     // the scene file's key
     let scene = "[environment]\nfile = \"three.exr\"\nconvention = \"three\"\n\n[[object]]\nmesh = \"sphere\"\n";
     std::fs::write(d.join("s.toml"), scene).unwrap();
@@ -307,12 +311,8 @@ fn three_shows_what_mirrorball_shows() {
 
 #[test]
 fn cmgen_makes_mirrorballs_faces_from_a_map_written_for_it() {
-    if Command::new("cmgen").arg("--help").output().is_err() {
-        assert!(
-            std::env::var_os("CI").is_none(),
-            "CI runs cmgen (libfilament-tools)"
-        );
-        eprintln!("skipping the cmgen test: cmgen is missing");
+    let installed = Command::new("cmgen").arg("--help").output().is_ok();
+    if needs("cmgen", (!installed).then_some("cmgen (libfilament-tools)")).is_none() {
         return;
     }
     let tmp = tempfile::tempdir().unwrap();
@@ -351,21 +351,9 @@ fn cmgen_makes_mirrorballs_faces_from_a_map_written_for_it() {
         d,
     );
     for map in ["for_cmgen", "plain"] {
-        let out = Command::new("cmgen")
-            .args([
-                "--format=hdr",
-                "--size=256",
-                "--extract=cm",
-                &format!("{map}.hdr"),
-            ])
-            .current_dir(d)
-            .output()
-            .unwrap();
-        assert!(
-            out.status.success(),
-            "{}",
-            String::from_utf8_lossy(&out.stderr)
-        );
+        let image = format!("{map}.hdr");
+        let args = ["--format=hdr", "--size=256", "--extract=cm", &image];
+        succeed(Command::new("cmgen").args(args), d);
     }
     let faces = |map: &str| -> f64 {
         let sum: f64 = ["px", "nx", "py", "ny", "pz", "nz"]
@@ -433,54 +421,21 @@ fn mitsuba_shows_a_map_written_for_it_as_mirrorball_does() {
         d,
     );
     ok(&[&grid[..], &["plain.exr"], &ll].concat(), d);
-    ok(
-        &[
-            "render",
-            "-q",
-            "--env",
-            "builtin:grid",
-            "--mesh",
-            "sphere:512",
-            "--mapping",
-            "direct",
-            "--eye",
-            "0,0,3",
-            "--target",
-            "0,0,0",
-            "--up",
-            "0,1,0",
-            "--fov",
-            "40",
-            "--size",
-            "256x256",
-            "--background",
-            "0,0,0",
-            "-o",
-            "ours.exr",
-        ],
-        d,
-    );
+    let ours = render_sphere(&["--env", "builtin:grid"], "ours.exr", d);
     let script = Path::new(env!("CARGO_MANIFEST_DIR")).join("scripts/validate/mitsuba_render.py");
     let mut errors = Vec::new();
-    let ours = read(d, "ours.exr");
     for map in ["for_mitsuba", "plain"] {
-        let out = Command::new("python3")
-            .arg(&script)
-            .args([format!("{map}.exr"), format!("{map}_mitsuba.exr")])
-            .current_dir(d)
-            .output()
-            .unwrap();
-        assert!(
-            out.status.success(),
-            "{}",
-            String::from_utf8_lossy(&out.stderr)
+        let (input, output) = (format!("{map}.exr"), format!("{map}_mitsuba.exr"));
+        succeed(
+            Command::new("python3").arg(&script).args([input, output]),
+            d,
         );
         let theirs = read(d, &format!("{map}_mitsuba.exr"));
         // over the sphere, less its antialiased rim
         let (mut sum, mut n) = (0.0, 0);
         for j in 1..255 {
             for i in 1..255 {
-                let inside = [(0, 0), (1, 0), (0, 1), (2, 1), (1, 2)]
+                let inside = [(1, 1), (0, 1), (2, 1), (1, 0), (1, 2)]
                     .iter()
                     .all(|&(a, b)| ours.get(i + a - 1, j + b - 1).truncate().max_element() > 0.0);
                 if inside {

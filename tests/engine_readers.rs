@@ -10,10 +10,26 @@
 
 mod common;
 
-use common::engines::{has, mirrorball_render, needs, node, read_pfm, sphere_errors, validate_dir};
+use common::engines::{
+    has, mirrorball_render, needs, node, read_pfm, sphere_errors, succeed, validate_dir,
+};
 use common::ok;
 use std::path::{Path, PathBuf};
 use std::process::Command;
+
+/// `prefilter --preset NAME -o OUT` of the built-in sky, with `extra` options, in `d`.
+fn preset(name: &str, out: &str, extra: &[&str], d: &Path) {
+    let args = [
+        "prefilter",
+        "-q",
+        "builtin:sky",
+        "--preset",
+        name,
+        "-o",
+        out,
+    ];
+    ok(&[&args[..], extra].concat(), d);
+}
 
 #[test]
 fn three_renders_the_preset_as_mirrorball_does() {
@@ -22,32 +38,9 @@ fn three_renders_the_preset_as_mirrorball_does() {
     };
     let tmp = tempfile::tempdir().unwrap();
     let d = tmp.path();
-    ok(
-        &[
-            "prefilter",
-            "-q",
-            "builtin:sky",
-            "--preset",
-            "three",
-            "-o",
-            "three",
-        ],
-        d,
-    );
+    preset("three", "three", &[], d);
     // the same chain without the preset's mirror: what a reader that skipped it would see
-    ok(
-        &[
-            "prefilter",
-            "-q",
-            "builtin:sky",
-            "--preset",
-            "three",
-            "-o",
-            "plain",
-            "--mirror-x",
-        ],
-        d,
-    );
+    preset("three", "plain", &["--mirror-x"], d);
     let render = |folder: &str, roughness: &str, out: &str| {
         node(
             &scripts,
@@ -117,30 +110,8 @@ fn ktx_parse_and_three_read_every_ktx2() {
         files.extend([spec, irr]);
     }
     ok(&[&base[..], &["-o", "zstd.ktx2", "--zstd"]].concat(), d);
-    ok(
-        &[
-            "prefilter",
-            "-q",
-            "builtin:sky",
-            "--preset",
-            "three",
-            "-o",
-            "three",
-        ],
-        d,
-    );
-    ok(
-        &[
-            "prefilter",
-            "-q",
-            "builtin:sky",
-            "--preset",
-            "bevy",
-            "-o",
-            "bevy",
-        ],
-        d,
-    );
+    preset("three", "three", &[], d);
+    preset("bevy", "bevy", &[], d);
     ok(
         &[
             "convert",
@@ -198,19 +169,13 @@ fn filament_reader(build: &Path) -> Option<PathBuf> {
     needs("Filament", missing)?;
     let source = Path::new(env!("CARGO_MANIFEST_DIR")).join("scripts/validate/filament_ktx.cpp");
     let exe = build.join("filament_ktx");
-    let out = Command::new("g++")
-        .args(["-std=c++17", "-O1", "-I"])
+    let mut gxx = Command::new("g++");
+    gxx.args(["-std=c++17", "-O1", "-I"])
         .arg(include)
         .arg(&source)
         .args(["-lfilament_image", "-lfilament_utils", "-o"])
-        .arg(&exe)
-        .output()
-        .expect("run g++");
-    assert!(
-        out.status.success(),
-        "g++: {}",
-        String::from_utf8_lossy(&out.stderr)
-    );
+        .arg(&exe);
+    succeed(&mut gxx, build);
     Some(exe)
 }
 
@@ -234,18 +199,7 @@ fn filament_reads_the_filament_preset_as_it_reads_cmgen() {
     let Some(reader) = filament_reader(d) else {
         return;
     };
-    ok(
-        &[
-            "prefilter",
-            "-q",
-            "builtin:sky",
-            "--preset",
-            "filament",
-            "-o",
-            "fil",
-        ],
-        d,
-    );
+    preset("filament", "fil", &[], d);
     // the same chain as a KTX2, for the texels
     ok(
         &[
@@ -265,13 +219,10 @@ fn filament_reads_the_filament_preset_as_it_reads_cmgen() {
         ],
         d,
     );
-    let out = Command::new(&reader)
-        .args(["fil/fil_ibl.ktx", "fil/fil_skybox.ktx"])
-        .current_dir(d)
-        .output()
-        .unwrap();
-    let text = String::from_utf8_lossy(&out.stdout).into_owned();
-    assert!(out.status.success(), "{text}");
+    let text = succeed(
+        Command::new(&reader).args(["fil/fil_ibl.ktx", "fil/fil_skybox.ktx"]),
+        d,
+    );
     let lines: Vec<&str> = text.lines().collect();
     // a cube map of R11F_G11F_B10F (Filament's TextureFormat 29), UINT_10F_11F_11F_REV
     // texels (9), RGB data (4): what cmgen --deploy writes
@@ -326,22 +277,10 @@ fn filament_reads_the_filament_preset_as_it_reads_cmgen() {
             ],
             d,
         );
-        let cm = Command::new("cmgen")
-            .args(["--deploy=cm", "--format=ktx", "--size=256", "sky.hdr"])
-            .current_dir(d)
-            .output()
-            .unwrap();
-        assert!(cm.status.success());
-        let out = Command::new(&reader)
-            .arg("cm/cm_ibl.ktx")
-            .current_dir(d)
-            .output()
-            .unwrap();
-        let first = String::from_utf8_lossy(&out.stdout)
-            .lines()
-            .next()
-            .unwrap()
-            .to_owned();
+        let deploy = ["--deploy=cm", "--format=ktx", "--size=256", "sky.hdr"];
+        succeed(Command::new("cmgen").args(deploy), d);
+        let text = succeed(Command::new(&reader).arg("cm/cm_ibl.ktx"), d);
+        let first = text.lines().next().unwrap();
         assert_eq!(
             first,
             "cm/cm_ibl.ktx: cubemap, format 29, type 9, data format 4, 256x256, 5 levels"

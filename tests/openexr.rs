@@ -8,6 +8,7 @@
 
 mod common;
 
+use common::engines::{needs, succeed};
 use common::{ok, run};
 use std::path::Path;
 use std::process::Command;
@@ -20,16 +21,11 @@ fn tools() -> bool {
         .output()
         .is_ok_and(|o| o.status.success());
     let missing = match (oiio, python) {
-        (false, _) => "oiiotool",
-        (_, false) => "python3 with OpenEXR and numpy",
-        _ => return true,
+        (false, _) => Some("oiiotool"),
+        (_, false) => Some("python3 with OpenEXR and numpy"),
+        _ => None,
     };
-    assert!(
-        std::env::var_os("CI").is_none(),
-        "CI runs the OpenEXR checks: {missing} is missing"
-    );
-    eprintln!("skipping the OpenEXR test: {missing} is missing");
-    false
+    needs("OpenEXR", missing).is_some()
 }
 
 /// What openexr_decode.py wrote: width, height and RGBA floats.
@@ -56,16 +52,7 @@ fn decode(d: &Path, names: &[String]) {
     for n in names {
         args.extend([n.clone(), format!("{n}.raw")]);
     }
-    let out = Command::new("python3")
-        .args(&args)
-        .current_dir(d)
-        .output()
-        .unwrap();
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
+    succeed(Command::new("python3").args(&args), d);
 }
 
 /// mirrorball's decode of `d/n` against OpenEXR's (`n.raw`): how many samples differ by

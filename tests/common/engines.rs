@@ -42,24 +42,22 @@ pub fn validate_dir() -> Option<PathBuf> {
     needs("three.js", missing).map(|()| dir)
 }
 
-/// Runs a node script of scripts/validate; panics with its output when it fails.
-pub fn node(dir: &Path, script: &str, args: &[&str], cwd: &Path) -> String {
-    let out = Command::new("node")
-        .arg(dir.join(script))
-        .args(args)
-        .current_dir(cwd)
-        .output()
-        .expect("run node");
+/// Runs `cmd` in `cwd`; panics with what it printed when it fails, else returns its
+/// standard output and error together.
+pub fn succeed(cmd: &mut Command, cwd: &Path) -> String {
+    let out = cmd.current_dir(cwd).output().expect("run the tool");
     let text = format!(
         "{}{}",
         String::from_utf8_lossy(&out.stdout),
         String::from_utf8_lossy(&out.stderr)
     );
-    assert!(
-        out.status.success(),
-        "node {script} {args:?} failed:\n{text}"
-    );
+    assert!(out.status.success(), "{cmd:?} failed:\n{text}");
     text
+}
+
+/// Runs a node script of scripts/validate; panics with its output when it fails.
+pub fn node(dir: &Path, script: &str, args: &[&str], cwd: &Path) -> String {
+    succeed(Command::new("node").arg(dir.join(script)).args(args), cwd)
 }
 
 /// A PFM of RGBA floats (rows bottom to top) as an image with its first row at the top.
@@ -111,45 +109,52 @@ pub fn sphere_errors(three: &Image, reference: &Image) -> (f64, f64, f64) {
     (mean, rel[rel.len() * 99 / 100], sums.0 / sums.1 - 1.0)
 }
 
-/// mirrorball's render of the sphere three.js draws: white metal of `roughness` from
-/// builtin:sky, the source integrated at every pixel (direct), camera and size as in
-/// three_render.mjs.
-pub fn mirrorball_render(roughness: &str, out: &str, dir: &Path) -> Image {
-    ok(
-        &[
-            "render",
-            "-q",
-            "--env",
-            "builtin:sky",
-            "--mesh",
-            "sphere:512",
-            "--blend",
-            "pbr",
-            "--metallic",
-            "1",
-            "--roughness",
-            roughness,
-            "--color",
-            "1,1,1",
-            "--mapping",
-            "direct",
-            "--multiscatter",
-            "--eye",
-            "0,0,3",
-            "--target",
-            "0,0,0",
-            "--up",
-            "0,1,0",
-            "--fov",
-            "40",
-            "--size",
-            "256x256",
-            "--background",
-            "0,0,0",
-            "-o",
-            out,
-        ],
-        dir,
-    );
+/// mirrorball's render, into `dir/out`, of a unit sphere seen as three_render.mjs and
+/// mitsuba_render.py see it (eye (0, 0, 3) looking at the origin, 40 degrees, 256 x 256, a
+/// black background), the source looked up at every pixel (direct); `args` add the
+/// environment and the material.
+pub fn render_sphere(args: &[&str], out: &str, dir: &Path) -> Image {
+    let camera = [
+        "render",
+        "-q",
+        "--mesh",
+        "sphere:512",
+        "--mapping",
+        "direct",
+        "--eye",
+        "0,0,3",
+        "--target",
+        "0,0,0",
+        "--up",
+        "0,1,0",
+        "--fov",
+        "40",
+        "--size",
+        "256x256",
+        "--background",
+        "0,0,0",
+        "-o",
+        out,
+    ];
+    ok(&[&camera[..], args].concat(), dir);
     mirrorball_io::read_image(&dir.join(out), u64::MAX).unwrap()
+}
+
+/// mirrorball's render of the sphere three.js draws: white metal of `roughness` from
+/// builtin:sky (split sum with multiscattering, as three.js's MeshStandardMaterial).
+pub fn mirrorball_render(roughness: &str, out: &str, dir: &Path) -> Image {
+    let material = [
+        "--env",
+        "builtin:sky",
+        "--blend",
+        "pbr",
+        "--metallic",
+        "1",
+        "--roughness",
+        roughness,
+        "--color",
+        "1,1,1",
+        "--multiscatter",
+    ];
+    render_sphere(&material, out, dir)
 }
