@@ -3,6 +3,7 @@
 #![allow(dead_code)]
 
 pub mod engines;
+pub mod xvfb;
 
 use std::fs::File;
 use std::path::{Path, PathBuf};
