@@ -180,6 +180,28 @@ pub fn is_builtin(input: &str) -> bool {
     input.starts_with("builtin:")
 }
 
+/// The convention `input` is read in: `given` (`--from-convention`), else the one its header
+/// names (what `--to-convention` wrote, or `openexr` for an EXR with OpenEXR's `envmap`
+/// attribute), else mirrorball's. A built-in environment is mirrorball's: naming another is a
+/// usage error.
+pub fn input_convention(
+    input: &str,
+    given: Option<mirrorball_core::Convention>,
+) -> Result<mirrorball_core::Convention> {
+    use mirrorball_core::Convention;
+    if is_builtin(input) {
+        return match given {
+            Some(c) if c != Convention::Mirrorball => {
+                usage("a built-in environment is mirrorball's: leave out --from-convention")
+            }
+            _ => Ok(Convention::Mirrorball),
+        };
+    }
+    Ok(given
+        .or_else(|| mirrorball_io::metadata::file_convention(input))
+        .unwrap_or_default())
+}
+
 /// Loads `input`: a built-in name or a file / `{face}` pattern read with `layout`.
 /// Non-finite texels are refused unless `replace_non_finite`, which sets them to 0 (and says
 /// how many unless `quiet`).

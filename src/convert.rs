@@ -55,11 +55,15 @@ pub struct Args {
     #[arg(long)]
     pub mirror_x: bool,
     /// The tool whose orientation the input file has: mirrorball, three, blender, cmgen,
-    /// bevy, unity or mitsuba (lat-long centre and cube faces; see the README's table).
-    #[arg(long, default_value = "mirrorball")]
-    pub from_convention: Convention,
+    /// bevy, unity, mitsuba or openexr (lat-long centre and cube faces; see the README's
+    /// table). Default: the one the file's header names (what --to-convention wrote, or
+    /// openexr for an EXR with OpenEXR's envmap attribute), else mirrorball.
+    #[arg(long)]
+    pub from_convention: Option<Convention>,
     /// Write the output in this tool's orientation, so that it shows there what mirrorball
-    /// shows: mirrorball, three, blender, cmgen, bevy, unity or mitsuba.
+    /// shows: mirrorball, three, blender, cmgen, bevy, unity, mitsuba or openexr (a lat-long
+    /// or vstrip EXR then carries OpenEXR's envmap attribute). The file's header names it, so
+    /// that mirrorball reads it back as it was.
     #[arg(long, default_value = "mirrorball")]
     pub to_convention: Convention,
     /// Exposure in stops applied to the output (x 2^E).
@@ -129,6 +133,7 @@ pub fn run(a: Args, quiet: bool) -> Result<()> {
         }
     };
     let read = (a.from, a.disc);
+    let from_convention = common::input_convention(&a.input, a.from_convention)?;
     let source = common::load_env(&a.input, read, a.max_texels, a.replace_non_finite, quiet)?;
     lap("read", t0);
     let t1 = std::time::Instant::now();
@@ -140,16 +145,12 @@ pub fn run(a: Args, quiet: bool) -> Result<()> {
     let user = common::orientation(a.rotate, a.mirror_x);
     let out = match source {
         EnvSource::Builtin(p) => {
-            if a.from_convention != Convention::Mirrorball {
-                return usage(
-                    "a built-in environment is mirrorball's: leave out --from-convention",
-                );
-            }
             let orientation = turn((Convention::Mirrorball, to), &user, (a.to_convention, to));
             p.render(to, size, 2, &orientation)
         }
-        EnvSource::Map(mut map) => {
-            let from = (a.from_convention, map.projection());
+        EnvSource::Map(map) => {
+            let mut map = from_convention.stored_faces(map);
+            let from = (from_convention, map.projection());
             let orientation = turn(from, &user, (a.to_convention, to));
             // only the levels the resampling reads
             map.build_mips_to(mip_levels_needed(&map, to, size, a.filter));
@@ -173,8 +174,10 @@ pub fn run(a: Args, quiet: bool) -> Result<()> {
         png_16bit: a.png16,
         gpu_format: a.format,
         zstd: a.zstd,
+        convention: a.to_convention,
         ..WriteOptions::default()
     };
+    let out = a.to_convention.stored_faces(out);
     let out = if a.mips { out.with_mips() } else { out };
     lap("convert", t1);
     let t2 = std::time::Instant::now();

@@ -93,9 +93,10 @@ pub struct Args {
     #[arg(long)]
     pub mirror_x: bool,
     /// The tool whose orientation the input file has: mirrorball, three, blender, cmgen,
-    /// bevy, unity or mitsuba (lat-long centre and cube faces; see the README's table).
-    #[arg(long, default_value = "mirrorball")]
-    pub from_convention: Convention,
+    /// bevy, unity, mitsuba or openexr (lat-long centre and cube faces; see the README's
+    /// table). Default: the one the file's header names, else mirrorball.
+    #[arg(long)]
+    pub from_convention: Option<Convention>,
     /// Write the cube maps in this tool's orientation (a --preset sets its engine's own):
     /// mirrorball, three, blender, cmgen, bevy, unity or mitsuba.
     #[arg(long, default_value = "mirrorball")]
@@ -275,19 +276,23 @@ pub fn run(mut a: Args, quiet: bool) -> Result<()> {
     if a.preset.is_some() && a.to_convention != Convention::Mirrorball {
         return usage("--preset writes its engine's orientation: leave out --to-convention");
     }
-    if common::is_builtin(&a.input) && a.from_convention != Convention::Mirrorball {
-        return usage("a built-in environment is mirrorball's: leave out --from-convention");
+    if a.to_convention == Convention::OpenExr {
+        return usage(
+            "OpenEXR's environment maps have no prefiltered levels: write mirrorball's and \
+             convert one level with `convert --to-convention openexr`",
+        );
     }
+    let from_convention = common::input_convention(&a.input, a.from_convention)?;
     let need_source = a.output.is_some() || a.diffuse.is_some() || a.sh.is_some();
     let mut env = if need_source {
-        Some(source(&a, quiet)?)
+        Some(from_convention.stored_faces(source(&a, quiet)?))
     } else {
         None
     };
     let from = env.as_ref().map_or(Projection::LatLong, |m| m.projection());
     let user = common::orientation(a.rotate, a.mirror_x);
     let orientation = extras.orientation.followed_by(&turn(
-        (a.from_convention, from),
+        (from_convention, from),
         &user,
         (a.to_convention, Projection::Cube),
     ));

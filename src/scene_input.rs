@@ -71,7 +71,8 @@ pub struct SceneArgs {
     #[arg(long)]
     pub mirror_x: bool,
     /// The tool whose orientation the environment file has: mirrorball, three, blender,
-    /// cmgen, bevy, unity or mitsuba (lat-long centre and cube faces; default: the scene's).
+    /// cmgen, bevy, unity, mitsuba or openexr (lat-long centre and cube faces; default: the
+    /// scene's, else what the file's header names, else mirrorball).
     #[arg(long)]
     pub from_convention: Option<mirrorball_core::Convention>,
     /// Camera position (default: framing the scene from the front, slightly above).

@@ -80,3 +80,54 @@ fn square_maps_read_back_without_from() {
     let read = |p: &str| mirrorball_io::read_image(&d.join(p), u64::MAX).unwrap();
     assert_ne!(read("as_angular.exr"), read("n_sphere_exr.exr"));
 }
+
+#[test]
+fn a_convention_written_is_read_back_without_from_convention() {
+    let tmp = tempfile::tempdir().unwrap();
+    let d = tmp.path();
+    for (out, conv) in [
+        ("three/{face:px}.hdr", "three"),
+        ("cm.png", "cmgen"),
+        ("u.exr", "unity"),
+    ] {
+        let to = if out.contains("{face") {
+            "cube"
+        } else {
+            "latlong"
+        };
+        ok(
+            &[
+                "convert",
+                "-q",
+                "builtin:sky",
+                out,
+                "--to",
+                to,
+                "--size",
+                "16",
+                "--to-convention",
+                conv,
+            ],
+            d,
+        );
+        let read = |name: &str, extra: &[&str]| {
+            let mut args = vec![
+                "convert", "-q", out, name, "--to", "latlong", "--size", "16",
+            ];
+            args.extend_from_slice(extra);
+            ok(&args, d);
+            std::fs::read(d.join(name)).unwrap()
+        };
+        let named = read("named.exr", &[]);
+        let given = read("given.exr", &["--from-convention", conv]);
+        let unturned = read("unturned.exr", &["--from-convention", "mirrorball"]);
+        assert_eq!(
+            named, given,
+            "{out}: the header's convention is not the one given"
+        );
+        assert_ne!(
+            named, unturned,
+            "{out}: --from-convention mirrorball must win"
+        );
+    }
+}

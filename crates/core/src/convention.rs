@@ -13,10 +13,19 @@
 //! | three, blender, unity | +X (+Z) | three: sampled at (-x, y, z); unity: at (x, y, -z); blender: none |
 //! | cmgen, mitsuba | +Z (-X) | the KTX table (Mitsuba has none) |
 //! | bevy | (reads cube maps only) | sampled at (x, y, -z) |
+//! | openexr | +Z (-X) | sampled at (x, y, -z), +Z and -Z stored the other way round |
+//!
+//! OpenEXR's environment maps (ImfEnvmap, `exrenvmap`, files with the `envmap` attribute) show
+//! each cube face as seen from the centre, where the KTX table's faces are mirror images: its
+//! faces are the KTX table's of the world mirrored in z, with +Z and -Z exchanged (measured
+//! with exrenvmap on a map of its own directions: tests/openexr.rs). OpenEXR also places its lat-long
+//! and cube texels corner to corner (pixel `x` at `x / (w - 1)` of the turn, not
+//! `(x + 0.5) / w`); mirrorball reads them at its own texel centres, at most half a texel
+//! away, at the map's edges.
 //!
 //! Sphere maps, angular probes and octahedral maps are mirrorball's in every convention.
 
-use crate::{Orientation, Projection};
+use crate::{EnvMap, Orientation, Projection};
 use std::fmt;
 use std::str::FromStr;
 
@@ -38,9 +47,12 @@ pub enum Convention {
     Unity,
     /// Mitsuba 3's `envmap` emitter: lat-long centre +Z.
     Mitsuba,
+    /// OpenEXR's environment maps (`envmap` attribute, `exrenvmap`): lat-long centre +Z;
+    /// cube faces seen from the centre, in a vertical strip.
+    OpenExr,
 }
 
-const NAMES: [&str; 7] = [
+const NAMES: [&str; 8] = [
     "mirrorball",
     "three",
     "blender",
@@ -48,11 +60,12 @@ const NAMES: [&str; 7] = [
     "bevy",
     "unity",
     "mitsuba",
+    "openexr",
 ];
 
 impl Convention {
     /// Every convention, in a fixed order.
-    pub const ALL: [Convention; 7] = [
+    pub const ALL: [Convention; 8] = [
         Convention::Mirrorball,
         Convention::Three,
         Convention::Blender,
@@ -60,6 +73,7 @@ impl Convention {
         Convention::Bevy,
         Convention::Unity,
         Convention::Mitsuba,
+        Convention::OpenExr,
     ];
 
     /// The name as the command line spells it.
@@ -79,10 +93,23 @@ impl Convention {
         let mirror_x = Orientation::default().with_mirror_x(true);
         match (projection, self) {
             (Projection::LatLong, C::Three | C::Blender | C::Unity) => centre_x,
-            (Projection::LatLong, C::Cmgen | C::Mitsuba) => centre_z,
+            (Projection::LatLong, C::Cmgen | C::Mitsuba | C::OpenExr) => centre_z,
             (Projection::Cube, C::Three) => mirror_x,
-            (Projection::Cube, C::Bevy | C::Unity) => flip_z,
+            (Projection::Cube, C::Bevy | C::Unity | C::OpenExr) => flip_z,
             _ => Orientation::default(),
+        }
+    }
+
+    /// The faces of a cube map in this convention stored where mirrorball keeps them, or
+    /// mirrorball's stored where this convention keeps them (the same exchange both ways):
+    /// OpenEXR's +Z and -Z change places, any other map is returned as it is. Reading applies
+    /// this to the file's faces before [`Convention::world_from_file`]'s turn; writing, to the
+    /// resampled faces.
+    pub fn stored_faces(self, map: EnvMap) -> EnvMap {
+        if self == Convention::OpenExr && map.projection() == Projection::Cube {
+            map.with_faces_swapped(4, 5)
+        } else {
+            map
         }
     }
 
@@ -131,13 +158,14 @@ impl std::error::Error for UnknownConvention {}
 impl FromStr for Convention {
     type Err = UnknownConvention;
 
-    /// Parses a name of [`Convention::ALL`] (ASCII case ignored; `filament` is `cmgen`).
+    /// Parses a name of [`Convention::ALL`] (ASCII case ignored; `filament` is `cmgen`,
+    /// `exrenvmap` is `openexr`).
     fn from_str(s: &str) -> Result<Self, Self::Err> {
         let lower = s.to_ascii_lowercase();
-        let lower = if lower == "filament" {
-            "cmgen".into()
-        } else {
-            lower
+        let lower = match lower.as_str() {
+            "filament" => "cmgen".into(),
+            "exrenvmap" => "openexr".into(),
+            _ => lower,
         };
         NAMES
             .iter()

@@ -191,6 +191,23 @@ impl EnvMap {
         }
     }
 
+    /// The same cube map with faces `a` and `b` exchanged at every level (a map of another
+    /// projection is returned as it is).
+    pub fn with_faces_swapped(mut self, a: u8, b: u8) -> Self {
+        if self.projection == Projection::Cube && a != b {
+            for img in &mut self.levels {
+                let n = img.width();
+                let (fa, fb) = (
+                    img.crop(0, a as u32 * n, n, n),
+                    img.crop(0, b as u32 * n, n, n),
+                );
+                img.paste(&fb, 0, a as u32 * n);
+                img.paste(&fa, 0, b as u32 * n);
+            }
+        }
+        self
+    }
+
     /// Texel `(i, j)` of `face` at `level`, all in range.
     #[inline]
     pub fn texel(&self, level: usize, face: u8, i: u32, j: u32) -> Vec4 {

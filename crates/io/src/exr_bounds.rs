@@ -48,6 +48,59 @@ const DEFLATE_RATIO: u64 = 1032;
 pub struct StoredHeaders {
     windows: Vec<Option<[i32; 4]>>,
     tables_start: u64,
+    /// A single-part file's `chunkCount` attribute: where its value lies and what it says.
+    chunk_count: Option<(u64, i32)>,
+}
+
+impl StoredHeaders {
+    /// Where a single-part file's `chunkCount` attribute holds another number than the
+    /// `count` its size and tiling give, that place and the right value. OpenEXR ignores the
+    /// attribute in single-part files (exrenvmap copies it from its input, unchanged), while
+    /// the `exr` crate refuses the file; reading through [`Patched`] with this shows it the
+    /// right number.
+    pub fn chunk_count_fix(&self, count: usize) -> Option<(u64, [u8; 4])> {
+        let (at, stored) = self.chunk_count?;
+        let count = i32::try_from(count).ok()?;
+        (stored != count).then(|| (at, count.to_le_bytes()))
+    }
+}
+
+/// A reader that shows other bytes at one place of its source (see
+/// [`StoredHeaders::chunk_count_fix`]).
+pub struct Patched<R> {
+    inner: R,
+    pos: u64,
+    fix: Option<(u64, [u8; 4])>,
+}
+
+impl<R> Patched<R> {
+    /// `inner`, positioned at its start, with `fix`'s bytes at its place.
+    pub fn new(inner: R, fix: Option<(u64, [u8; 4])>) -> Self {
+        Patched { inner, pos: 0, fix }
+    }
+}
+
+impl<R: Read> Read for Patched<R> {
+    fn read(&mut self, buf: &mut [u8]) -> io::Result<usize> {
+        let n = self.inner.read(buf)?;
+        if let Some((at, bytes)) = self.fix {
+            for (k, &b) in bytes.iter().enumerate() {
+                let p = at + k as u64;
+                if p >= self.pos && p < self.pos + n as u64 {
+                    buf[(p - self.pos) as usize] = b;
+                }
+            }
+        }
+        self.pos += n as u64;
+        Ok(n)
+    }
+}
+
+impl<R: Seek> Seek for Patched<R> {
+    fn seek(&mut self, to: SeekFrom) -> io::Result<u64> {
+        self.pos = self.inner.seek(to)?;
+        Ok(self.pos)
+    }
 }
 
 /// A reader that counts the bytes read through it.
@@ -109,6 +162,7 @@ pub fn stored_headers(
         r.read_exact(&mut start)?;
         let (mut name, mut kind) = (Vec::new(), Vec::new());
         let mut windows = Vec::new();
+        let mut chunk_count = None;
         loop {
             let mut window = None;
             let mut attributes = 0usize;
@@ -129,6 +183,11 @@ pub fn stored_headers(
                     window = Some(v);
                     rest -= 16;
                 }
+                if name == b"chunkCount" && kind == b"int" && size == 4 && !multipart {
+                    let at = r.pos;
+                    chunk_count = Some((at, read_i32(&mut r)?));
+                    rest -= 4;
+                }
                 if r.pos.saturating_add(rest) > len {
                     return Err(io::ErrorKind::UnexpectedEof.into());
                 }
@@ -148,6 +207,7 @@ pub fn stored_headers(
         Ok(StoredHeaders {
             windows,
             tables_start: r.pos,
+            chunk_count,
         })
     };
     let stored = walk().map_err(|e| match e.kind() {

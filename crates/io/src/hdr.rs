@@ -419,19 +419,24 @@ fn encode_row(row: &[Vec4], factor: f32) -> Vec<u8> {
 }
 
 /// Writes `img` as a Radiance HDR file, colours multiplied by `factor` (alpha dropped), the
-/// layout named in a header line when given.
+/// layout and convention of `tags` named in header lines.
 pub fn write(
     img: &Image,
     factor: f32,
-    layout: Option<crate::Layout>,
+    tags: &crate::metadata::Tags,
     out: &mut impl Write,
 ) -> io::Result<()> {
     write!(
         out,
         "#?RADIANCE\n# written by mirrorball\nFORMAT=32-bit_rle_rgbe\n"
     )?;
-    if let Some(l) = layout {
-        writeln!(out, "{}={}", crate::metadata::HDR_VARIABLE, l.name())?;
+    for (key, value) in tags.pairs() {
+        let variable = if key == crate::metadata::KEY {
+            crate::metadata::HDR_VARIABLE
+        } else {
+            crate::metadata::HDR_CONVENTION
+        };
+        writeln!(out, "{variable}={value}")?;
     }
     write!(out, "\n-Y {} +X {}\n", img.height(), img.width())?;
     let w = img.width() as usize;
@@ -538,7 +543,7 @@ mod tests {
         for (w, rle) in [(7, false), (8, true), (40, true)] {
             let img = Image::new(w, 1, Vec4::ONE);
             let mut out = Vec::new();
-            write(&img, 1.0, None, &mut out).unwrap();
+            write(&img, 1.0, &Default::default(), &mut out).unwrap();
             let text = format!("\n-Y 1 +X {w}\n");
             let at = out
                 .windows(text.len())

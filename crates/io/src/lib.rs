@@ -56,6 +56,7 @@ mod openexr;
 mod output_set;
 mod read;
 mod rgbe;
+mod staged;
 mod tonemap;
 mod write;
 

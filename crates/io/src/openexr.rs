@@ -18,6 +18,7 @@
 
 use crate::error::{IoError, UnknownName};
 use crate::exr_bounds;
+use crate::metadata::Tags;
 use exr::meta::attribute::ChannelDescription;
 use exr::prelude::traits::{ReadChannels, ReadLayers, ReadSpecificChannel, WritableImage};
 use exr::prelude::{self as x, f16};
@@ -277,6 +278,12 @@ fn read_from<R: Read + Seek>(
     let meta = guarded(path, || x::MetaData::read_from_buffered(source, false))?;
     let stored = exr_bounds::stored_headers(open(1 << 16)?, &meta, len, path)?;
     exr_bounds::check_windows(&stored, &meta, path)?;
+    // the pixels are read with a wrong single-part chunkCount put right (exrenvmap's files)
+    let fix = meta
+        .headers
+        .first()
+        .and_then(|h| stored.chunk_count_fix(h.chunk_count));
+    let open = |buffer: usize| open(buffer).map(|r| exr_bounds::Patched::new(r, fix));
     let chosen = meta.headers.iter().enumerate().find_map(|(k, h)| {
         let list = &h.channels.list[..];
         if ["R", "G", "B"].iter().all(|n| find(list, n).is_some()) {
@@ -365,17 +372,17 @@ fn read_from<R: Read + Seek>(
         .ok_or_else(|| IoError::corrupt(path, "the EXR layer's size does not match its header"))
 }
 
-/// Writes `img` as an RGBA EXR file, colours multiplied by `factor`, `f16` samples when `half`.
+/// Writes `img` as an RGBA EXR file, colours multiplied by `factor`, `f16` samples when
+/// `half`, with `tags` as attributes (and OpenEXR's `envmap` where [`Tags::exr_envmap`] says).
 pub fn write(
     img: &Image,
     factor: f32,
-    half: bool,
-    compression: ExrCompression,
-    layout: Option<crate::Layout>,
+    (half, compression): (bool, ExrCompression),
+    tags: &Tags,
     path: &Path,
     out: impl Write + Seek,
 ) -> Result<(), IoError> {
-    encode(img, factor, half, compression, layout, out).map_err(|e| match e {
+    encode(img, factor, half, compression, tags, out).map_err(|e| match e {
         x::Error::Io(e) => IoError::write(path, e),
         e => IoError::unsupported(path, format!("cannot write this image as EXR ({e})")),
     })
@@ -386,7 +393,7 @@ fn encode(
     factor: f32,
     half: bool,
     compression: ExrCompression,
-    layout: Option<crate::Layout>,
+    tags: &Tags,
     out: impl Write + Seek,
 ) -> Result<(), x::Error> {
     let (w, h) = (img.width() as usize, img.height() as usize);
@@ -404,12 +411,17 @@ fn encode(
         software_name: Some(x::Text::from("mirrorball")),
         ..Default::default()
     };
-    if let Some(l) = layout {
+    for (key, value) in tags.pairs() {
         attributes.other.insert(
-            x::Text::from(crate::metadata::KEY),
-            exr::meta::attribute::AttributeValue::Text(x::Text::from(l.name())),
+            x::Text::from(key),
+            exr::meta::attribute::AttributeValue::Text(x::Text::from(value)),
         );
     }
+    attributes.environment_map = match tags.exr_envmap() {
+        Some(0) => Some(exr::meta::attribute::EnvironmentMap::LatitudeLongitude),
+        Some(_) => Some(exr::meta::attribute::EnvironmentMap::Cube),
+        None => None,
+    };
     if half {
         let channels = x::SpecificChannels::rgba(move |p| {
             let (r, g, b, a) = at(p);

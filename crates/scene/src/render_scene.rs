@@ -401,7 +401,7 @@ impl Scene {
                 se.path.clone(),
                 o.from.or(se.from),
                 o.rotate.or(Some(se.rotate.map(|v| v as f64))),
-                o.convention.or(Some(se.convention)),
+                o.convention.or(se.convention),
             ),
             (None, None) => (
                 DEFAULT_ENVIRONMENT.to_string(),
@@ -417,7 +417,14 @@ impl Scene {
             max_texels: o.max_texels,
             disc: o.disc,
         };
-        let convention = convention.unwrap_or_default();
+        // what the file's header names (`--to-convention`, OpenEXR's envmap) when nobody said
+        let convention = convention
+            .or_else(|| {
+                (!spec.starts_with("builtin:"))
+                    .then(|| mirrorball_io::metadata::file_convention(&spec))
+                    .flatten()
+            })
+            .unwrap_or_default();
         if spec.starts_with("builtin:") && convention != mirrorball_core::Convention::Mirrorball {
             return Err(SceneError::Invalid {
                 context: spec.clone(),
@@ -427,6 +434,7 @@ impl Scene {
             });
         }
         let (map, warnings) = load_environment(&spec, &opts, o.replace_non_finite)?;
+        let map = convention.stored_faces(map);
         let orientation = user.followed_by(&convention.world_from_file(map.projection()));
         if !spec.starts_with("builtin:") {
             match mirrorball_io::expand_faces(&spec) {

@@ -41,8 +41,9 @@ pub struct SceneEnvironment {
     /// Rotation of the environment in degrees: yaw (about +Y), pitch (about +X), roll (about
     /// +Z).
     pub rotate: [f32; 3],
-    /// The tool whose orientation the file has (lat-long centre, cube faces).
-    pub convention: mirrorball_core::Convention,
+    /// The tool whose orientation the file has (lat-long centre, cube faces); `None`: what
+    /// the file's header names, else mirrorball's.
+    pub convention: Option<mirrorball_core::Convention>,
 }
 
 /// A scene: what to draw, from where, in what environment.

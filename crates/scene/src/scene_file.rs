@@ -356,7 +356,7 @@ fn environment(
         None => None,
     };
     let convention = match &e.convention {
-        Some(c) => c.get_ref().parse().map_err(|err| {
+        Some(c) => Some(c.get_ref().parse().map_err(|err| {
             SceneError::format(
                 Path::new(file),
                 format!(
@@ -364,8 +364,8 @@ fn environment(
                     line_of(text, c.span().start)
                 ),
             )
-        })?,
-        None => mirrorball_core::Convention::Mirrorball,
+        })?),
+        None => None,
     };
     Ok(SceneEnvironment {
         path,
