@@ -56,23 +56,45 @@ fn stats_json(s: &ImageStats) -> serde_json::Value {
     })
 }
 
-/// Whether a KTX2 texture is a cube map, and a line on its container: format, levels,
-/// compression, metadata keys.
-fn ktx2_text(t: &mirrorball_io::ktx2::Texture) -> (bool, String) {
-    let keys: Vec<&str> = t.metadata.iter().map(|(k, _)| k.as_str()).collect();
-    let (w, h) = t.size();
-    let text = format!(
-        "KTX2, {} ({}x{}{}), {} level{}, {}, keys: {}",
-        t.format.name(),
-        w,
-        h,
-        if t.faces() == 6 { ", 6 faces" } else { "" },
-        t.levels.len(),
-        if t.levels.len() == 1 { "" } else { "s" },
-        if t.zstd { "Zstandard" } else { "uncompressed" },
-        keys.join(" ")
-    );
-    (t.faces() == 6, text)
+fn file_json(f: &mirrorball_io::FileInfo) -> serde_json::Value {
+    json!({
+        "format": f.format,
+        "compression": f.compression,
+        "channels": f.channels,
+        "sample": f.sample,
+        "alpha": f.alpha,
+        "levels": f.levels,
+        "keys": f.keys.iter().map(|(k, v)| json!({"key": k, "value": v})).collect::<Vec<_>>(),
+    })
+}
+
+/// The report's lines on the container: format, compression, channels, levels, keys.
+fn file_lines(f: &mirrorball_io::FileInfo) -> Vec<String> {
+    let mut lines = vec![
+        format!("format:    {}, {}", f.format, f.compression),
+        format!(
+            "channels:  {} ({}{})",
+            f.channels.join(" "),
+            f.sample,
+            if f.alpha { "" } else { ", no alpha" }
+        ),
+        format!("levels:    {}", f.levels),
+    ];
+    if !f.keys.is_empty() {
+        let keys: Vec<String> = f
+            .keys
+            .iter()
+            .map(|(k, v)| {
+                if v.is_empty() {
+                    k.clone()
+                } else {
+                    format!("{k}={v}")
+                }
+            })
+            .collect();
+        lines.push(format!("keys:      {}", keys.join(", ")));
+    }
+    lines
 }
 
 /// Prints the report.
@@ -81,30 +103,47 @@ pub fn run(a: Args) -> Result<()> {
     // written with `?`: a closed pipe ends the command quietly instead of panicking
     let mut out = std::io::stdout().lock();
     let pattern = mirrorball_io::has_faces(&a.file);
-    let mut ktx2 = None;
-    let img = if pattern {
+    let mut cube = false;
+    let (img, file) = if pattern {
         let opts = mirrorball_io::ReadOptions {
             layout: Some(Layout::Faces),
             max_texels: a.max_texels,
             disc: None,
         };
-        mirrorball_io::read_env(&a.file, &opts)?.into_base()
+        let img = mirrorball_io::read_env(&a.file, &opts)?.into_base();
+        let first = mirrorball_io::expand_faces(&a.file).map(|f| f[0].clone());
+        let file = first
+            .map(|f| mirrorball_io::describe(&f, a.max_texels))
+            .transpose()?;
+        (img, file)
     } else if common::is_builtin(&a.file) {
         return common::usage("info reads files; builtin environments have no file to inspect");
     } else if a.file.to_ascii_lowercase().ends_with(".ktx2") {
-        let tex = mirrorball_io::read_ktx2(std::path::Path::new(&a.file), a.max_texels)?;
-        ktx2 = Some(ktx2_text(&tex));
-        tex.into_base()
+        let tex = mirrorball_io::read_ktx2(Path::new(&a.file), a.max_texels)?;
+        cube = tex.faces() == 6;
+        let mut file = mirrorball_io::ktx2_info(&tex);
+        file.keys = tex
+            .metadata
+            .iter()
+            .map(|(k, _)| (k.clone(), String::new()))
+            .collect();
+        (tex.into_base(), Some(file))
     } else {
-        mirrorball_io::read_image(std::path::Path::new(&a.file), a.max_texels)?
+        let img = mirrorball_io::read_image(Path::new(&a.file), a.max_texels)?;
+        (
+            img,
+            Some(mirrorball_io::describe(Path::new(&a.file), a.max_texels)?),
+        )
     };
-    let (layout, text) = match &ktx2 {
-        Some((cube, _)) if *cube => (
+    let (layout, text) = if cube {
+        (
             Some(Layout::Faces),
             "cube map (six faces, posx negx posy negy posz negz)".to_string(),
-        ),
-        _ => layout_text(&img, pattern, &a.file),
+        )
+    } else {
+        layout_text(&img, pattern, &a.file)
     };
+    let alpha = file.as_ref().is_none_or(|f| f.alpha);
     let s = img.stats();
     if a.json {
         let v = json!({
@@ -113,7 +152,7 @@ pub fn run(a: Args) -> Result<()> {
             "height": img.height(),
             "layout": layout.map(|l| l.name()),
             "layout_text": text,
-            "container": ktx2.as_ref().map(|k| k.1.clone()),
+            "file_format": file.as_ref().map(file_json),
             "stats": stats_json(&s),
         });
         writeln!(out, "{}", serde_json::to_string_pretty(&v)?)?;
@@ -122,11 +161,16 @@ pub fn run(a: Args) -> Result<()> {
     writeln!(out, "file:      {}", a.file)?;
     writeln!(out, "size:      {} x {}", img.width(), img.height())?;
     writeln!(out, "layout:    {text}")?;
-    if let Some((_, k)) = &ktx2 {
-        writeln!(out, "container: {k}")?;
+    for line in file.iter().flat_map(file_lines) {
+        writeln!(out, "{line}")?;
     }
     writeln!(out, "texels:    {}", s.texels)?;
-    for (k, name) in ["red", "green", "blue", "alpha"].iter().enumerate() {
+    let channels = if alpha { 4 } else { 3 };
+    for (k, name) in ["red", "green", "blue", "alpha"]
+        .iter()
+        .enumerate()
+        .take(channels)
+    {
         writeln!(
             out,
             "{name:<6}     min {:<12.6} max {:<12.6} mean {:.6}",

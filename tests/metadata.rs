@@ -131,3 +131,120 @@ fn a_convention_written_is_read_back_without_from_convention() {
         );
     }
 }
+
+/// `info`'s lines on the container, for one file written by `convert ARGS`.
+fn info_of(args: &[&str], file: &str, d: &std::path::Path) -> String {
+    let mut all = vec!["convert", "-q", "builtin:sky", file];
+    all.extend_from_slice(args);
+    ok(&all, d);
+    String::from_utf8(ok(&["info", file], d).stdout).unwrap()
+}
+
+#[test]
+fn info_names_format_compression_channels_and_levels() {
+    let tmp = tempfile::tempdir().unwrap();
+    let d = tmp.path();
+    let exr = info_of(
+        &[
+            "--to",
+            "latlong",
+            "--size",
+            "16",
+            "--half",
+            "--compression",
+            "piz",
+        ],
+        "a.exr",
+        d,
+    );
+    for want in [
+        "format:    OpenEXR, PIZ, scanlines",
+        "channels:  A B G R (half)",
+        "levels:    1",
+        "keys:      mirrorball.layout=latlong",
+        "alpha ",
+    ] {
+        assert!(exr.contains(want), "no '{want}' in:\n{exr}");
+    }
+    let hdr = info_of(&["--to", "latlong", "--size", "16"], "a.hdr", d);
+    for want in [
+        "format:    Radiance HDR, run-length",
+        "channels:  R G B (RGBE (8-bit mantissas, shared exponent), no alpha)",
+        "keys:      MIRRORBALL_LAYOUT=latlong",
+    ] {
+        assert!(hdr.contains(want), "no '{want}' in:\n{hdr}");
+    }
+    assert!(
+        !hdr.contains("alpha "),
+        "an alpha line for an RGB file:\n{hdr}"
+    );
+    let png = info_of(
+        &["--to", "octahedral", "--size", "16", "--png16"],
+        "a.png",
+        d,
+    );
+    assert!(png.contains("channels:  R G B (16-bit, no alpha)"), "{png}");
+    assert!(
+        png.contains("keys:      mirrorball.layout=octahedral"),
+        "{png}"
+    );
+    assert!(!png.contains("alpha "), "{png}");
+    let jpg = info_of(&["--to", "latlong", "--size", "16"], "a.jpg", d);
+    assert!(jpg.contains("format:    JPEG, baseline"), "{jpg}");
+    let ktx = info_of(
+        &["--to", "cube", "--size", "16", "--mips", "--zstd"],
+        "a.ktx2",
+        d,
+    );
+    assert!(ktx.contains("format:    KTX2, Zstandard"), "{ktx}");
+    assert!(ktx.contains("levels:    5"), "{ktx}");
+    let three = info_of(
+        &[
+            "--to",
+            "latlong",
+            "--size",
+            "16",
+            "--to-convention",
+            "three",
+        ],
+        "t.exr",
+        d,
+    );
+    assert!(three.contains("mirrorball.convention=three"), "{three}");
+    let json = String::from_utf8(ok(&["info", "a.hdr", "--json"], d).stdout).unwrap();
+    let v: serde_json::Value = serde_json::from_str(&json).unwrap();
+    assert_eq!(v["file_format"]["alpha"], false, "{json}");
+    assert_eq!(v["file_format"]["levels"], 1, "{json}");
+    // tiles and mip levels, as OpenImageIO writes them
+    if std::process::Command::new("oiiotool")
+        .arg("--help")
+        .output()
+        .is_ok()
+    {
+        ok(
+            &[
+                "convert",
+                "-q",
+                "builtin:sky",
+                "big.exr",
+                "--to",
+                "latlong",
+                "--size",
+                "64",
+            ],
+            d,
+        );
+        let made = std::process::Command::new("oiiotool")
+            .args(["big.exr", "-otex", "tex.exr"])
+            .current_dir(d)
+            .status()
+            .unwrap();
+        assert!(made.success());
+        let tex = String::from_utf8(ok(&["info", "tex.exr"], d).stdout).unwrap();
+        assert!(tex.contains("tiles, mip-mapped"), "{tex}");
+        assert!(
+            tex.contains("levels:    8"),
+            "128 x 64 has 8 levels:\n{tex}"
+        );
+    }
+}

@@ -42,6 +42,7 @@
 #![deny(missing_docs)]
 
 pub mod dds;
+mod describe;
 mod error;
 mod exr_bounds;
 mod gpu_format;
@@ -60,6 +61,7 @@ mod staged;
 mod tonemap;
 mod write;
 
+pub use describe::{describe, ktx2_info, FileInfo};
 pub use error::{IoError, LayoutError, UnknownName};
 pub use gpu_format::GpuFormat;
 pub use layout::{detect_layout, env_to_image, image_to_env, Layout};

@@ -112,6 +112,27 @@ pub fn header_tags(head: &[u8]) -> Tags {
     }
 }
 
+/// mirrorball's keys as a PNG or HDR header (its first bytes, `head`) holds them, values as
+/// written (for `info`).
+pub fn raw_pairs(head: &[u8]) -> Vec<(String, String)> {
+    let head = &head[..head.len().min(HEADER_BYTES)];
+    let keys: [&str; 2] = if crate::ldr::sniff_png(head) {
+        [KEY, CONVENTION_KEY]
+    } else {
+        [HDR_VARIABLE, HDR_CONVENTION]
+    };
+    keys.iter()
+        .filter_map(|&k| {
+            let v = if crate::ldr::sniff_png(head) {
+                png_value(head, k)
+            } else {
+                hdr_value(head, k)
+            };
+            Some((k.to_string(), String::from_utf8_lossy(v?).into_owned()))
+        })
+        .collect()
+}
+
 fn text(v: Option<&[u8]>) -> Option<&str> {
     v.and_then(|v| std::str::from_utf8(v).ok())
 }

@@ -218,6 +218,88 @@ pub fn read_file(file: &File, len: u64, path: &Path, max_texels: u64) -> Result<
     read_from(open, len, path, max_texels)
 }
 
+/// The description of an EXR file (its header only): the layer mirrorball
+/// reads (the first with R, G and B, or Y; else the first).
+pub fn describe(file: &File, path: &Path) -> Result<crate::FileInfo, IoError> {
+    use exr::meta::attribute::{EnvironmentMap, LevelMode, SampleType};
+    let read_error = |source| IoError::Read {
+        path: path.to_path_buf(),
+        source,
+    };
+    let mut f = file.try_clone().map_err(read_error)?;
+    f.rewind().map_err(read_error)?;
+    let meta = guarded(path, || {
+        x::MetaData::read_from_buffered(BufReader::with_capacity(1 << 16, f), false)
+    })?;
+    let header = meta
+        .headers
+        .iter()
+        .find(|h| {
+            let list = &h.channels.list[..];
+            ["R", "G", "B"].iter().all(|n| find(list, n).is_some()) || find(list, "Y").is_some()
+        })
+        .or(meta.headers.first())
+        .ok_or_else(|| IoError::corrupt(path, "the EXR file has no header"))?;
+    let list = &header.channels.list;
+    let kind = |t: SampleType| match t {
+        SampleType::F16 => "half",
+        SampleType::F32 => "float",
+        SampleType::U32 => "uint",
+    };
+    let first = list.first().map(|c| c.sample_type);
+    let sample = if list.iter().all(|c| Some(c.sample_type) == first) {
+        first.map_or("none", kind).to_string()
+    } else {
+        list.iter()
+            .map(|c| format!("{} {}", c.name, kind(c.sample_type)))
+            .collect::<Vec<_>>()
+            .join(", ")
+    };
+    let size = header.layer_size;
+    let (blocks, levels) = match header.blocks {
+        exr::meta::BlockDescription::ScanLines => ("scanlines".to_string(), 1),
+        exr::meta::BlockDescription::Tiles(t) => {
+            let full = size.width().max(size.height());
+            let levels = match t.level_mode {
+                LevelMode::Singular => 1,
+                _ => exr::meta::compute_level_count(t.rounding_mode, full),
+            };
+            let mode = match t.level_mode {
+                LevelMode::Singular => "one level",
+                LevelMode::MipMap => "mip-mapped",
+                LevelMode::RipMap => "rip-mapped",
+            };
+            let (w, h) = (t.tile_size.width(), t.tile_size.height());
+            (format!("{w}x{h} tiles, {mode}"), levels as u32)
+        }
+    };
+    let mut keys = Vec::new();
+    if let Some(e) = header.own_attributes.environment_map {
+        let v = match e {
+            EnvironmentMap::LatitudeLongitude => "latlong",
+            EnvironmentMap::Cube => "cube",
+        };
+        keys.push(("envmap".to_string(), v.to_string()));
+    }
+    for (name, value) in &header.own_attributes.other {
+        if let exr::meta::attribute::AttributeValue::Text(t) = value {
+            if name.to_string().starts_with("mirrorball.") {
+                keys.push((name.to_string(), t.to_string()));
+            }
+        }
+    }
+    keys.sort();
+    Ok(crate::FileInfo {
+        format: "OpenEXR",
+        compression: format!("{}, {blocks}", compression_name(header.compression).0),
+        channels: list.iter().map(|c| c.name.to_string()).collect(),
+        sample,
+        alpha: find(list, "A").is_some(),
+        levels,
+        keys,
+    })
+}
+
 /// Refuses what the reader does not handle in the chosen layer: deep data, sizes over the
 /// limit, compressions it cannot decode, luminance-chroma and subsampled channels.
 fn check_header(

@@ -146,7 +146,7 @@ pub fn expand_faces(pattern: &str) -> Option<[PathBuf; 6]> {
 
 /// The file formats mirrorball reads.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
-enum Kind {
+pub(crate) enum Kind {
     Hdr,
     Exr,
     Png,
@@ -154,7 +154,7 @@ enum Kind {
     Ktx2,
 }
 
-fn kind_of(bytes: &[u8], path: &Path) -> Option<Kind> {
+pub(crate) fn kind_of(bytes: &[u8], path: &Path) -> Option<Kind> {
     if openexr::sniff(bytes) {
         return Some(Kind::Exr);
     }
@@ -207,7 +207,7 @@ fn file_kind(t: std::fs::FileType) -> &'static str {
 
 /// Opens `path` after checking that it is a regular file (a named pipe would block and a
 /// device may never end) and returns it with its length.
-fn open_regular(path: &Path) -> Result<(File, u64), IoError> {
+pub(crate) fn open_regular(path: &Path) -> Result<(File, u64), IoError> {
     let read_error = |source| IoError::Read {
         path: path.to_path_buf(),
         source,
