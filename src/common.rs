@@ -221,7 +221,9 @@ pub fn load_env(
         max_texels,
         disc,
     };
-    let map = mirrorball_io::read_env(input, &opts)?;
+    let bar = crate::progress::Progress::new(1000, "reading", quiet);
+    let map = mirrorball_io::read_env_with(input, &opts, &|f| bar.set_fraction(f))?;
+    bar.finish();
     let (map, replaced) = mirrorball_io::check_finite(map, input, replace_non_finite)?;
     if replaced > 0 && !quiet {
         eprintln!("mirrorball: {input}: replaced {replaced} non-finite texels with 0");

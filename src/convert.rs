@@ -181,7 +181,10 @@ pub fn run(a: Args, quiet: bool) -> Result<()> {
     let out = if a.mips { out.with_mips() } else { out };
     lap("convert", t1);
     let t2 = std::time::Instant::now();
-    let written = mirrorball_io::write_env(&out, &a.output, a.to, &wopts)?;
+    let bar = Progress::new(1000, "writing", quiet);
+    let written =
+        mirrorball_io::write_env_with(&out, &a.output, a.to, &wopts, &|f| bar.set_fraction(f))?;
+    bar.finish();
     lap("write", t2);
     lap("total", t0);
     if !quiet {

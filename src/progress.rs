@@ -41,6 +41,17 @@ impl Progress {
         }
     }
 
+    /// Sets the count to `fraction` (0 to 1) of the total: for work that reports how far it
+    /// is rather than how much it did (file reads and writes).
+    pub fn set_fraction(&self, fraction: f64) {
+        let total = self.bar.length().unwrap_or(0);
+        let at = (fraction.clamp(0.0, 1.0) * total as f64) as u64;
+        let now = self.bar.position();
+        if at > now {
+            self.inc(at - now);
+        }
+    }
+
     /// Removes the bar.
     pub fn finish(&self) {
         self.bar.finish_and_clear();

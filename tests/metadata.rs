@@ -159,13 +159,17 @@ fn info_names_format_compression_channels_and_levels() {
     );
     for want in [
         "format:    OpenEXR, PIZ, scanlines",
-        "channels:  A B G R (half)",
+        "channels:  B G R (half, no alpha)",
         "levels:    1",
         "keys:      mirrorball.layout=latlong",
-        "alpha ",
     ] {
         assert!(exr.contains(want), "no '{want}' in:\n{exr}");
     }
+    // an opaque map is written without alpha; an angular probe keeps it (0 outside the disc)
+    assert!(!exr.contains("alpha "), "{exr}");
+    let probe = info_of(&["--to", "angular", "--size", "16"], "p.exr", d);
+    assert!(probe.contains("channels:  A B G R (float)"), "{probe}");
+    assert!(probe.contains("alpha "), "{probe}");
     let hdr = info_of(&["--to", "latlong", "--size", "16"], "a.hdr", d);
     for want in [
         "format:    Radiance HDR, run-length",

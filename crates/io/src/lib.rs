@@ -69,11 +69,11 @@ pub use lighting_file::{decode_lighting, encode_lighting};
 pub use openexr::ExrCompression;
 pub use output_set::OutputSet;
 pub use read::{
-    check_finite, crop_disc, decode_image, expand_faces, has_faces, read_env, read_image,
-    read_ktx2, Disc, ReadOptions, FACE_SCHEMES,
+    check_finite, crop_disc, decode_image, expand_faces, has_faces, read_env, read_env_with,
+    read_image, read_image_with, read_ktx2, Disc, ReadOptions, FACE_SCHEMES,
 };
 pub use tonemap::Tonemap;
 pub use write::{
     check_output_not_files, check_output_not_input, format_from_path, make_output_folders,
-    write_env, write_image, Format, MadeFolders, WriteOptions,
+    write_env, write_env_with, write_image, Format, MadeFolders, OnProgress, WriteOptions,
 };

@@ -199,13 +199,19 @@ pub fn read(bytes: &[u8], path: &Path, max_texels: u64) -> Result<Image, IoError
         |_| Ok(Cursor::new(bytes)),
         bytes.len() as u64,
         path,
-        max_texels,
+        (max_texels, &|_| {}),
     )
 }
 
 /// Reads an EXR file from disk, `len` bytes long, streaming it (no copy of the whole file in
-/// memory).
-pub fn read_file(file: &File, len: u64, path: &Path, max_texels: u64) -> Result<Image, IoError> {
+/// memory), telling `progress` how far it is.
+pub fn read_file(
+    file: &File,
+    len: u64,
+    path: &Path,
+    max_texels: u64,
+    progress: crate::write::OnProgress,
+) -> Result<Image, IoError> {
     let open = |buffer: usize| {
         let read_error = |source| IoError::Read {
             path: path.to_path_buf(),
@@ -215,7 +221,7 @@ pub fn read_file(file: &File, len: u64, path: &Path, max_texels: u64) -> Result<
         f.rewind().map_err(read_error)?;
         Ok(BufReader::with_capacity(buffer, f))
     };
-    read_from(open, len, path, max_texels)
+    read_from(open, len, path, (max_texels, progress))
 }
 
 /// The description of an EXR file (its header only): the layer mirrorball
@@ -354,7 +360,7 @@ fn read_from<R: Read + Seek>(
     open: impl Fn(usize) -> Result<R, IoError>,
     len: u64,
     path: &Path,
-    max_texels: u64,
+    (max_texels, progress): (u64, crate::write::OnProgress),
 ) -> Result<Image, IoError> {
     let source = open(1 << 16)?;
     let meta = guarded(path, || x::MetaData::read_from_buffered(source, false))?;
@@ -424,6 +430,7 @@ fn read_from<R: Read + Seek>(
                     )
                     .first_valid_layer()
                     .all_attributes()
+                    .on_progress(progress)
                     .from_buffered(source)
                     .map(|img| img.layer_data.channel_data.pixels)
             })?
@@ -445,6 +452,7 @@ fn read_from<R: Read + Seek>(
                     )
                     .first_valid_layer()
                     .all_attributes()
+                    .on_progress(progress)
                     .from_buffered(source)
                     .map(|img| img.layer_data.channel_data.pixels)
             })?
@@ -462,21 +470,24 @@ pub fn write(
     (half, compression): (bool, ExrCompression),
     tags: &Tags,
     path: &Path,
-    out: impl Write + Seek,
+    (out, progress): (impl Write + Seek, crate::write::OnProgress),
 ) -> Result<(), IoError> {
-    encode(img, factor, half, compression, tags, out).map_err(|e| match e {
+    encode(img, factor, (half, compression), tags, out, progress).map_err(|e| match e {
         x::Error::Io(e) => IoError::write(path, e),
         e => IoError::unsupported(path, format!("cannot write this image as EXR ({e})")),
     })
 }
 
+/// Writes RGB without alpha when every alpha is 1 within 1e-5 (cube faces, lat-longs; read
+/// back as 1): a quarter less
+/// to compress, and no alpha channel for files that have none to give.
 fn encode(
     img: &Image,
     factor: f32,
-    half: bool,
-    compression: ExrCompression,
+    (half, compression): (bool, ExrCompression),
     tags: &Tags,
     out: impl Write + Seek,
+    progress: crate::write::OnProgress,
 ) -> Result<(), x::Error> {
     let (w, h) = (img.width() as usize, img.height() as usize);
     let texels = img.texels();
@@ -504,22 +515,52 @@ fn encode(
         Some(_) => Some(exr::meta::attribute::EnvironmentMap::Cube),
         None => None,
     };
-    if half {
-        let channels = x::SpecificChannels::rgba(move |p| {
-            let (r, g, b, a) = at(p);
-            (
-                f16::from_f32(r),
-                f16::from_f32(g),
-                f16::from_f32(b),
-                f16::from_f32(a),
-            )
-        });
-        let layer = x::Layer::new((w, h), attributes, encoding, channels);
-        x::Image::from_layer(layer).write().to_buffered(out)
-    } else {
-        let channels = x::SpecificChannels::rgba(at);
-        let layer = x::Layer::new((w, h), attributes, encoding, channels);
-        x::Image::from_layer(layer).write().to_buffered(out)
+    // resampling leaves alpha within rounding of 1 where the source was opaque
+    let opaque = texels.iter().all(|t| (t.w - 1.0).abs() <= 1e-5);
+    let h16 = f16::from_f32;
+    let size = (w, h);
+    match (half, opaque) {
+        (true, true) => {
+            let channels = x::SpecificChannels::rgb(move |p| {
+                let (r, g, b, _) = at(p);
+                (h16(r), h16(g), h16(b))
+            });
+            let layer = x::Layer::new(size, attributes, encoding, channels);
+            x::Image::from_layer(layer)
+                .write()
+                .on_progress(progress)
+                .to_buffered(out)
+        }
+        (true, false) => {
+            let channels = x::SpecificChannels::rgba(move |p| {
+                let (r, g, b, a) = at(p);
+                (h16(r), h16(g), h16(b), h16(a))
+            });
+            let layer = x::Layer::new(size, attributes, encoding, channels);
+            x::Image::from_layer(layer)
+                .write()
+                .on_progress(progress)
+                .to_buffered(out)
+        }
+        (false, true) => {
+            let channels = x::SpecificChannels::rgb(move |p| {
+                let (r, g, b, _) = at(p);
+                (r, g, b)
+            });
+            let layer = x::Layer::new(size, attributes, encoding, channels);
+            x::Image::from_layer(layer)
+                .write()
+                .on_progress(progress)
+                .to_buffered(out)
+        }
+        (false, false) => {
+            let channels = x::SpecificChannels::rgba(at);
+            let layer = x::Layer::new(size, attributes, encoding, channels);
+            x::Image::from_layer(layer)
+                .write()
+                .on_progress(progress)
+                .to_buffered(out)
+        }
     }
 }
 

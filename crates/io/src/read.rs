@@ -251,6 +251,16 @@ fn read_head(file: &mut File, buf: &mut [u8]) -> io::Result<usize> {
 /// then reads the pixel data, so neither a file that is not an image nor one whose header
 /// declares more than its length can hold is read whole.
 pub fn read_image(path: &Path, max_texels: u64) -> Result<Image, IoError> {
+    read_image_with(path, max_texels, &|_| {})
+}
+
+/// [`read_image`], telling `progress` how far it is (EXR files block by block, other formats
+/// when done).
+pub fn read_image_with(
+    path: &Path,
+    max_texels: u64,
+    progress: crate::write::OnProgress,
+) -> Result<Image, IoError> {
     let read_error = |source| IoError::Read {
         path: path.to_path_buf(),
         source,
@@ -273,7 +283,7 @@ pub fn read_image(path: &Path, max_texels: u64) -> Result<Image, IoError> {
     file.rewind().map_err(read_error)?;
     let buffered = |file| BufReader::with_capacity(1 << 16, file);
     match kind {
-        Kind::Exr => openexr::read_file(&file, len, path, max_texels),
+        Kind::Exr => openexr::read_file(&file, len, path, max_texels, progress),
         Kind::Hdr => hdr::read_stream(buffered(file), len, path, max_texels),
         Kind::Png => ldr::read_png(buffered(file), head, len, path, max_texels),
         Kind::Jpeg => ldr::read_jpeg_stream(buffered(file), len, path, max_texels),
@@ -318,6 +328,15 @@ pub fn read_ktx2(path: &Path, max_texels: u64) -> Result<ktx2::Texture, IoError>
 /// 1:6 strips; a square image needs its layout named). [`Layout::Faces`] for one file reads the
 /// `N` x `6N` face stack.
 pub fn read_env(path: &str, opts: &ReadOptions) -> Result<EnvMap, IoError> {
+    read_env_with(path, opts, &|_| {})
+}
+
+/// [`read_env`], telling `progress` how much is read.
+pub fn read_env_with(
+    path: &str,
+    opts: &ReadOptions,
+    progress: crate::write::OnProgress,
+) -> Result<EnvMap, IoError> {
     if let Some(paths) = expand_faces(path) {
         if let Some(layout) = opts.layout.filter(|&l| l != Layout::Faces) {
             return Err(IoError::usage(
@@ -328,7 +347,7 @@ pub fn read_env(path: &str, opts: &ReadOptions) -> Result<EnvMap, IoError> {
                 ),
             ));
         }
-        return read_faces(&paths, opts.max_texels);
+        return read_faces(&paths, opts.max_texels, progress);
     }
     let p = Path::new(path);
     let img = if p
@@ -342,7 +361,7 @@ pub fn read_env(path: &str, opts: &ReadOptions) -> Result<EnvMap, IoError> {
         }
         tex.into_base()
     } else {
-        read_image(p, opts.max_texels)?
+        read_image_with(p, opts.max_texels, progress)?
     };
     let img = match opts.disc {
         Some(disc) => {
@@ -400,10 +419,14 @@ pub fn check_finite(map: EnvMap, path: &str, replace: bool) -> Result<(EnvMap, u
 }
 
 /// Reads six square faces of one size, in face order, as a cube map.
-fn read_faces(paths: &[PathBuf; 6], max_texels: u64) -> Result<EnvMap, IoError> {
+fn read_faces(
+    paths: &[PathBuf; 6],
+    max_texels: u64,
+    progress: crate::write::OnProgress,
+) -> Result<EnvMap, IoError> {
     let mut faces = Vec::with_capacity(6);
-    for p in paths {
-        let face = read_image(p, max_texels)?;
+    for (k, p) in paths.iter().enumerate() {
+        let face = read_image_with(p, max_texels, &|f| progress((k as f64 + f) / 6.0))?;
         let (w, h) = (face.width(), face.height());
         let first = faces.first().map(|f: &Image| f.width());
         if w != h || w == 0 || first.is_some_and(|n| n != w) {

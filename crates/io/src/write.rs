@@ -25,6 +25,7 @@ use rayon::prelude::*;
 use std::fs::{self, File};
 use std::io::{BufWriter, Write};
 use std::path::{Component, Path, PathBuf};
+use std::sync::atomic::{AtomicU32, Ordering};
 
 /// Options for writing files. Defaults: exposure 0, no tone map, `f32` EXR samples, ZIP EXR
 /// compression, 8-bit PNG, JPEG quality 95.
@@ -181,13 +182,17 @@ pub fn format_from_path(path: &Path) -> Result<Format, IoError> {
     }
 }
 
-/// Encodes `img` in `format` into `out`.
+/// What a writer or reader is told as it goes: the fraction of the work done, 0 to 1.
+pub type OnProgress<'a> = &'a (dyn Fn(f64) + Sync);
+
+/// Encodes `img` in `format` into `out`, telling `progress` how far it is.
 fn encode(
     img: &Image,
     format: Format,
     opts: &WriteOptions,
     path: &Path,
     out: &mut BufWriter<File>,
+    progress: OnProgress,
 ) -> Result<(), IoError> {
     let factor = exposure_factor(opts.exposure);
     let tags = crate::metadata::Tags {
@@ -207,7 +212,7 @@ fn encode(
             (opts.exr_half, opts.exr_compression),
             &tags,
             path,
-            &mut *out,
+            (&mut *out, progress),
         ),
         Format::Png if tags.pairs().is_empty() => {
             ldr::write_png(img, factor, opts.tonemap, opts.png_16bit, path, &mut *out)
@@ -299,16 +304,17 @@ pub(crate) fn stage_image(
     img: &Image,
     path: &Path,
     opts: &WriteOptions,
+    progress: OnProgress,
 ) -> Result<Staged, IoError> {
     let format = format_from_path(path)?;
-    Staged::new(path, |out| encode(img, format, opts, path, out))
+    Staged::new(path, |out| encode(img, format, opts, path, out, progress))
 }
 
 /// Writes `img` to `path` in the format its extension names, atomically (see the module notes).
 /// Exposure applies to every format, the tone map to PNG and JPEG; HDR stores negative values
 /// and NaN as 0.
 pub fn write_image(img: &Image, path: &Path, opts: &WriteOptions) -> Result<(), IoError> {
-    stage_image(img, path, opts)?.commit()
+    stage_image(img, path, opts, &|_| {})?.commit()
 }
 
 /// Writes level 0 of `map` in `layout` and returns the paths written. [`Layout::Faces`] needs a
@@ -319,6 +325,18 @@ pub fn write_env(
     path: &str,
     layout: Layout,
     opts: &WriteOptions,
+) -> Result<Vec<PathBuf>, IoError> {
+    write_env_with(map, path, layout, opts, &|_| {})
+}
+
+/// [`write_env`], telling `progress` how much of the output is written (EXR files as their
+/// blocks are compressed, other formats file by file).
+pub fn write_env_with(
+    map: &EnvMap,
+    path: &str,
+    layout: Layout,
+    opts: &WriteOptions,
+    progress: OnProgress,
 ) -> Result<Vec<PathBuf>, IoError> {
     let p = Path::new(path);
     if map.projection() != layout.projection() {
@@ -358,11 +376,22 @@ pub fn write_env(
             )
         })?;
         format_from_path(&paths[0])?;
+        // the faces are written side by side: the whole is the mean of their fractions
+        let done: [AtomicU32; 6] = Default::default();
         let staged: Vec<Staged> = paths
             .par_iter()
             .enumerate()
-            .map(|(k, fp)| stage_image(&map.face(0, k as u8), fp, opts))
-            .collect::<Result<_, _>>()?;
+            .map(|(k, fp)| {
+                let face = |f: f64| {
+                    done[k].store((f.clamp(0.0, 1.0) * 1e6) as u32, Ordering::Relaxed);
+                    let sum: u64 = done.iter().map(|d| d.load(Ordering::Relaxed) as u64).sum();
+                    progress(sum as f64 / 6e6);
+                };
+                let staged = stage_image(&map.face(0, k as u8), fp, opts, &face)?;
+                face(1.0);
+                Ok(staged)
+            })
+            .collect::<Result<_, IoError>>()?;
         commit_all(staged)?;
         return Ok(paths.to_vec());
     }
@@ -380,7 +409,10 @@ pub fn write_env(
         layout: Some(layout),
         ..*opts
     };
-    write_image(&env_to_image(map, layout), p, &named)?;
+    let format = format_from_path(p)?;
+    let img = env_to_image(map, layout);
+    Staged::new(p, |out| encode(&img, format, &named, p, out, progress))?.commit()?;
+    progress(1.0);
     Ok(vec![p.to_path_buf()])
 }
 
