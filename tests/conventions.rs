@@ -82,7 +82,10 @@ fn every_convention_reads_back_what_it_wrote() {
         let err = mean_abs(&read(d, &back), &reference);
         assert!(err < 1e-5, "{c}: lat-long back {err}");
         let turned = mean_abs(&read(d, &ll), &reference);
-        let moved = matches!(c, "three" | "blender" | "unity" | "cmgen" | "mitsuba");
+        let moved = matches!(
+            c,
+            "three" | "blender" | "unity" | "cmgen" | "mitsuba" | "openexr"
+        );
         assert_eq!(turned > 1e-2, moved, "{c}: lat-long turned by {turned}");
         // cube faces named right..back, read back through the convention
         let faces = format!("{c}/{{face:right}}.exr");
@@ -213,12 +216,30 @@ fn render_scenes_and_prefilter_take_conventions() {
         .concat(),
         d,
     );
+    // the file names its convention: no flag reads it as --from-convention does, and
+    // --from-convention mirrorball reads it unturned
     ok(
-        &[&render[..], &["--env", "three.exr", "-o", "c.exr"]].concat(),
+        &[&render[..], &["--env", "three.exr", "-o", "n.exr"]].concat(),
+        d,
+    );
+    ok(
+        &[
+            &render[..],
+            &[
+                "--env",
+                "three.exr",
+                "--from-convention",
+                "mirrorball",
+                "-o",
+                "c.exr",
+            ],
+        ]
+        .concat(),
         d,
     );
     let (a, b, c) = (read(d, "a.exr"), read(d, "b.exr"), read(d, "c.exr"));
     assert!(mean_abs(&a, &b) < 1e-4, "{}", mean_abs(&a, &b));
+    assert!(mean_abs(&b, &read(d, "n.exr")) == 0.0);
     assert!(mean_abs(&a, &c) > 1e-2);
     bad(
         &["render", "-q", "--from-convention", "three", "-o", "y.png"],

@@ -206,3 +206,101 @@ fn dwa_files_read_as_openexr_reads_them() {
         assert!(err.contains(&bad) && !err.contains("panicked"), "{err}");
     }
 }
+
+/// mirrorball's own scanline writer (crates/io/src/exr_zip.rs): ZIP, ZIPS and uncompressed,
+/// half and float, opaque (RGB) and with alpha, an odd size so the last ZIP block is short;
+/// OpenEXR decodes every file to exactly the samples mirrorball reads back, and those are
+/// the samples written (the halves rounded as `half` rounds).
+#[test]
+fn openexr_reads_mirrorballs_zip_files_exactly() {
+    if !tools() {
+        return;
+    }
+    let tmp = tempfile::tempdir().unwrap();
+    let d = tmp.path();
+    let mut names = Vec::new();
+    for compression in ["zip", "zips", "none"] {
+        for half in [false, true] {
+            // lat-long: opaque, written as RGB; angular: alpha 0 outside the disc
+            for (to, size) in [("latlong", "37"), ("angular", "45")] {
+                let n = format!("{to}_{compression}_{}.exr", if half { "h" } else { "f" });
+                let mut args = vec![
+                    "convert",
+                    "-q",
+                    "builtin:sky",
+                    &n,
+                    "--to",
+                    to,
+                    "--size",
+                    size,
+                    "--compression",
+                    compression,
+                ];
+                if half {
+                    args.push("--half");
+                }
+                ok(&args, d);
+                names.push(n);
+            }
+        }
+    }
+    decode(d, &names);
+    for n in &names {
+        let (beyond, worst) = against_openexr(d, n);
+        assert_eq!(
+            (beyond, worst),
+            (0, 0.0),
+            "{n}: OpenEXR decodes other samples"
+        );
+    }
+    // the same texels whatever the compression
+    let a = mirrorball_io::read_image(&d.join("latlong_zip_f.exr"), u64::MAX).unwrap();
+    let b = mirrorball_io::read_image(&d.join("latlong_none_f.exr"), u64::MAX).unwrap();
+    assert_eq!(a, b);
+    // and the texels the exr crate's own writer stores (PIZ goes through it)
+    ok(
+        &[
+            "convert",
+            "-q",
+            "builtin:sky",
+            "piz.exr",
+            "--to",
+            "latlong",
+            "--size",
+            "37",
+            "--compression",
+            "piz",
+        ],
+        d,
+    );
+    let c = mirrorball_io::read_image(&d.join("piz.exr"), u64::MAX).unwrap();
+    assert_eq!(a, c);
+    // blocks are coded in parallel: the file's bytes do not depend on the thread count
+    for threads in ["1", "2", "3"] {
+        let out = common::bin()
+            .args([
+                "convert",
+                "-q",
+                "builtin:sky",
+                "t.exr",
+                "--to",
+                "latlong",
+                "--size",
+                "256",
+            ])
+            .env("RAYON_NUM_THREADS", threads)
+            .current_dir(d)
+            .output()
+            .unwrap();
+        assert!(out.status.success());
+        let bytes = std::fs::read(d.join("t.exr")).unwrap();
+        if threads == "1" {
+            std::fs::write(d.join("t1.exr"), &bytes).unwrap();
+        }
+        assert_eq!(
+            bytes,
+            std::fs::read(d.join("t1.exr")).unwrap(),
+            "{threads} threads"
+        );
+    }
+}

@@ -470,12 +470,37 @@ pub fn write(
     (half, compression): (bool, ExrCompression),
     tags: &Tags,
     path: &Path,
-    (out, progress): (impl Write + Seek, crate::write::OnProgress),
+    (mut out, progress): (impl Write + Seek, crate::write::OnProgress),
 ) -> Result<(), IoError> {
+    let coding = match compression {
+        ExrCompression::None => Some(crate::exr_zip::Coding::None),
+        ExrCompression::Zips => Some(crate::exr_zip::Coding::Zips),
+        ExrCompression::Zip => Some(crate::exr_zip::Coding::Zip),
+        _ => None,
+    };
+    if let Some(coding) = coding {
+        // scanline ZIP, ZIPS and uncompressed files: mirrorball's own writer (exr_zip)
+        let opaque = is_opaque(img);
+        return crate::exr_zip::write(
+            img,
+            factor,
+            (half, opaque, coding),
+            tags,
+            &mut out,
+            progress,
+        )
+        .map_err(|e| IoError::write(path, e));
+    }
     encode(img, factor, (half, compression), tags, out, progress).map_err(|e| match e {
         x::Error::Io(e) => IoError::write(path, e),
         e => IoError::unsupported(path, format!("cannot write this image as EXR ({e})")),
     })
+}
+
+/// Whether every alpha of `img` is 1 within 1e-5 (resampling leaves alpha within rounding of
+/// 1 where the source was opaque): such maps are written without alpha.
+fn is_opaque(img: &Image) -> bool {
+    img.texels().iter().all(|t| (t.w - 1.0).abs() <= 1e-5)
 }
 
 /// Writes RGB without alpha when every alpha is 1 within 1e-5 (cube faces, lat-longs; read
@@ -515,8 +540,7 @@ fn encode(
         Some(_) => Some(exr::meta::attribute::EnvironmentMap::Cube),
         None => None,
     };
-    // resampling leaves alpha within rounding of 1 where the source was opaque
-    let opaque = texels.iter().all(|t| (t.w - 1.0).abs() <= 1e-5);
+    let opaque = is_opaque(img);
     let h16 = f16::from_f32;
     let size = (w, h);
     match (half, opaque) {

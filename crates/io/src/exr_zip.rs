@@ -1,0 +1,229 @@
+//! mirrorball's own writer of scanline OpenEXR files with ZIP or ZIPS compression (and none),
+//! the format every environment-map tool reads, with a faster deflate than the `exr` crate's.
+//!
+//! The file (OpenEXR's "file layout", single part, scanlines): the magic number and version 2,
+//! the header's attributes (name, type name, 4-byte size, value; an empty name ends it), an
+//! offset table of one 8-byte file position per block, and the blocks: a 4-byte first line,
+//! a 4-byte size and the data. A block holds 16 lines for ZIP, 1 for ZIPS; the data of each
+//! line is each channel's samples in turn, channels in name order (A, B, G, R), little-endian.
+//! ZIP codes a block as OpenEXR does: the bytes split into those at even and at odd places
+//! (the two halves one after the other), each byte replaced by its difference to the one
+//! before plus 128 (mod 256), then zlib; a block that would not shrink is stored as it is.
+//!
+//! Blocks are coded in parallel, each on its own, so the file is the same whatever the
+//! thread count.
+
+use crate::metadata::Tags;
+use half::f16;
+use mirrorball_core::Image;
+use rayon::prelude::*;
+use std::io::{self, Write};
+use std::sync::atomic::{AtomicUsize, Ordering};
+
+/// How the blocks are coded.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Coding {
+    /// Stored as they are, 1 line a block.
+    None,
+    /// zlib, 1 line a block.
+    Zips,
+    /// zlib, 16 lines a block.
+    Zip,
+}
+
+impl Coding {
+    fn lines(self) -> usize {
+        match self {
+            Coding::Zip => 16,
+            _ => 1,
+        }
+    }
+
+    /// OpenEXR's number for the compression attribute.
+    fn id(self) -> u8 {
+        match self {
+            Coding::None => 0,
+            Coding::Zips => 2,
+            Coding::Zip => 3,
+        }
+    }
+}
+
+/// The zlib level: the fastest of the levels that code float environment maps within a few
+/// percent of the size of the slower ones.
+const LEVEL: u32 = 1;
+
+/// Writes `img` (colours times `factor`) as a scanline EXR file: R, G, B and, unless
+/// `opaque`, A; `f16` samples when `half`. `progress` hears the fraction of blocks coded.
+pub fn write(
+    img: &Image,
+    factor: f32,
+    (half, opaque, coding): (bool, bool, Coding),
+    tags: &Tags,
+    out: &mut impl Write,
+    progress: crate::write::OnProgress,
+) -> io::Result<()> {
+    let (w, h) = (img.width() as usize, img.height() as usize);
+    let channels: &[(&str, usize)] = if opaque {
+        &[("B", 2), ("G", 1), ("R", 0)]
+    } else {
+        &[("A", 3), ("B", 2), ("G", 1), ("R", 0)]
+    };
+    let lines = coding.lines();
+    let count = h.div_ceil(lines);
+    let done = AtomicUsize::new(0);
+    let blocks: Vec<Vec<u8>> = (0..count)
+        .into_par_iter()
+        .map(|b| {
+            let rows = b * lines..((b + 1) * lines).min(h);
+            let raw = samples(img, factor, half, channels, rows);
+            let coded = match coding {
+                Coding::None => raw,
+                _ => zip_block(raw),
+            };
+            let n = done.fetch_add(1, Ordering::Relaxed) + 1;
+            if n.is_multiple_of(64) || n == count {
+                progress(n as f64 / count as f64);
+            }
+            coded
+        })
+        .collect();
+    let header = header(w, h, half, channels, coding, tags);
+    out.write_all(&header)?;
+    // the offset table, then each block at the place it names
+    let mut at = (header.len() + 8 * count) as u64;
+    for block in &blocks {
+        out.write_all(&at.to_le_bytes())?;
+        at += 8 + block.len() as u64;
+    }
+    for (b, block) in blocks.iter().enumerate() {
+        out.write_all(&((b * lines) as i32).to_le_bytes())?;
+        out.write_all(&(block.len() as i32).to_le_bytes())?;
+        out.write_all(block)?;
+    }
+    Ok(())
+}
+
+/// The samples of `rows`, line by line, each channel's row in turn, little-endian.
+fn samples(
+    img: &Image,
+    factor: f32,
+    half: bool,
+    channels: &[(&str, usize)],
+    rows: std::ops::Range<usize>,
+) -> Vec<u8> {
+    let w = img.width() as usize;
+    let texels = img.texels();
+    let size = if half { 2 } else { 4 };
+    let mut raw = Vec::with_capacity(rows.len() * w * channels.len() * size);
+    for y in rows {
+        let row = &texels[y * w..(y + 1) * w];
+        for &(_, c) in channels {
+            let scale = if c == 3 { 1.0 } else { factor };
+            for t in row {
+                let v = t[c] * scale;
+                if half {
+                    raw.extend_from_slice(&f16::from_f32(v).to_le_bytes());
+                } else {
+                    raw.extend_from_slice(&v.to_le_bytes());
+                }
+            }
+        }
+    }
+    raw
+}
+
+/// OpenEXR's ZIP coding of one block's bytes (see the module notes).
+fn zip_block(raw: Vec<u8>) -> Vec<u8> {
+    let n = raw.len();
+    let mut t = vec![0u8; n];
+    let half = n.div_ceil(2);
+    for (i, &b) in raw.iter().enumerate() {
+        t[if i % 2 == 0 { i / 2 } else { half + i / 2 }] = b;
+    }
+    let mut p = t.first().copied().unwrap_or(0);
+    for v in t.iter_mut().skip(1) {
+        let d = (*v as i32 - p as i32 + 128 + 256) as u8;
+        p = *v;
+        *v = d;
+    }
+    let mut z =
+        flate2::write::ZlibEncoder::new(Vec::with_capacity(n / 2), flate2::Compression::new(LEVEL));
+    let coded = z.write_all(&t).and_then(|()| z.finish());
+    match coded {
+        Ok(c) if c.len() < n => c,
+        _ => raw,
+    }
+}
+
+/// One attribute: name, type, size, value.
+fn attribute(out: &mut Vec<u8>, name: &str, kind: &str, value: &[u8]) {
+    out.extend_from_slice(name.as_bytes());
+    out.push(0);
+    out.extend_from_slice(kind.as_bytes());
+    out.push(0);
+    out.extend_from_slice(&(value.len() as i32).to_le_bytes());
+    out.extend_from_slice(value);
+}
+
+/// The magic number, the version and the header, attributes in name order.
+fn header(
+    w: usize,
+    h: usize,
+    half: bool,
+    channels: &[(&str, usize)],
+    coding: Coding,
+    tags: &Tags,
+) -> Vec<u8> {
+    let mut out = vec![0x76, 0x2f, 0x31, 0x01, 2, 0, 0, 0];
+    let mut list = Vec::new();
+    for (name, _) in channels {
+        list.extend_from_slice(name.as_bytes());
+        list.push(0);
+        list.extend_from_slice(&(if half { 1i32 } else { 2 }).to_le_bytes());
+        list.extend_from_slice(&[0, 0, 0, 0]); // pLinear and reserved
+        list.extend_from_slice(&1i32.to_le_bytes());
+        list.extend_from_slice(&1i32.to_le_bytes());
+    }
+    list.push(0);
+    let window: Vec<u8> = [0, 0, w as i32 - 1, h as i32 - 1]
+        .iter()
+        .flat_map(|v| v.to_le_bytes())
+        .collect();
+    let mut text = tags.pairs();
+    text.sort();
+    attribute(&mut out, "channels", "chlist", &list);
+    attribute(&mut out, "compression", "compression", &[coding.id()]);
+    attribute(&mut out, "dataWindow", "box2i", &window);
+    attribute(&mut out, "displayWindow", "box2i", &window);
+    if let Some(e) = tags.exr_envmap() {
+        attribute(&mut out, "envmap", "envmap", &[e]);
+    }
+    attribute(&mut out, "lineOrder", "lineOrder", &[0]);
+    for (key, value) in &text {
+        attribute(&mut out, key, "string", value.as_bytes());
+    }
+    attribute(&mut out, "pixelAspectRatio", "float", &1f32.to_le_bytes());
+    let centre: Vec<u8> = [0f32, 0.0].iter().flat_map(|v| v.to_le_bytes()).collect();
+    attribute(&mut out, "screenWindowCenter", "v2f", &centre);
+    attribute(&mut out, "screenWindowWidth", "float", &1f32.to_le_bytes());
+    attribute(&mut out, "software", "string", b"mirrorball");
+    out.push(0);
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_block_that_does_not_shrink_is_stored_as_it_is() {
+        // bytes with no pattern deflate to more than they were
+        let raw: Vec<u8> = (0..64u32)
+            .map(|i| (i.wrapping_mul(2654435761) >> 24) as u8)
+            .collect();
+        assert_eq!(zip_block(raw.clone()), raw);
+        let flat = vec![7u8; 4096];
+        assert!(zip_block(flat).len() < 100);
+    }
+}
