@@ -146,8 +146,13 @@ fn openexr_tags(layout: Layout) -> Tags {
 
 /// What the header of the file at `path` names, the layout only when an image of `width` x
 /// `height` can be in it (a square for sphere, angular and octahedral maps, the shape
-/// [`detect_layout`] tells for the others); nothing when the file cannot be read.
+/// [`detect_layout`] tells for the others); nothing when the file cannot be read or is not a
+/// regular file.
 pub fn file_tags(path: &Path, width: u32, height: u32) -> Tags {
+    // only regular files: opening a named pipe would wait for a writer
+    if !std::fs::metadata(path).is_ok_and(|m| m.is_file()) {
+        return Tags::default();
+    }
     let mut head = Vec::new();
     let read = File::open(path).and_then(|f| f.take(HEADER_BYTES as u64).read_to_end(&mut head));
     if read.is_err() {
