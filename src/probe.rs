@@ -15,13 +15,21 @@ objects as well as the environment behind them.
 
 Examples:
   mirrorball probe --scene room.toml --at 0,1,0 --to cube --size 256 -o 'probe/{face}.hdr'
-  mirrorball probe --mesh teapot --at 0,0,3 --to sphere --size 512 -o ball.png")]
+  mirrorball probe --mesh teapot --at 0,0,3 --to sphere --size 512 -o ball.png
+  mirrorball probe --scene room.toml --all -o 'probes/{name}/{face}.exr'
+
+With --all, every [[probe]] of the scene is ray traced from its position in the scene
+without its reflective objects (what `render --mapping cube` reads with parallax
+correction), and written where {name} is the probe's name; all the files, or none.")]
 pub struct Args {
     #[command(flatten)]
     pub scene: SceneArgs,
     /// Where the probe sits (default: the centre of the scene's bounds).
-    #[arg(long, value_parser = scene_input::parse_vec3, allow_hyphen_values = true)]
+    #[arg(long, value_parser = scene_input::parse_vec3, allow_hyphen_values = true, conflicts_with = "all")]
     pub at: Option<Vec3>,
+    /// Every [[probe]] of the scene file, each written where the output's {name} is its name.
+    #[arg(long)]
+    pub all: bool,
     /// Projection or layout of the probe.
     #[arg(long, value_parser = crate::common::parse_layout, default_value = "cube")]
     pub to: Layout,
@@ -64,7 +72,17 @@ pub fn run(a: Args, quiet: bool) -> Result<()> {
             a.output
         ));
     }
+    if a.all != a.output.contains("{name}") {
+        return crate::common::usage(format!(
+            "{}: --all writes one set of files per probe, named by {{name}} in the output; \
+             use both or neither",
+            a.output
+        ));
+    }
     crate::common::check_output_format(&a.output)?;
+    if a.all {
+        return all_probes(&a, quiet);
+    }
     let folders = mirrorball_io::make_output_folders(&a.output)?;
     let scene = scene_input::load(&a.scene, Some((16, 16)), quiet)?;
     scene_input::check_output(&a.output, &scene)?;
@@ -95,5 +113,65 @@ pub fn run(a: Args, quiet: bool) -> Result<()> {
         }
     }
     folders.keep();
+    Ok(())
+}
+
+/// A probe's name as a file name: letters, digits, `-` and `_` kept, the rest `_`.
+fn file_name(name: &str) -> String {
+    name.chars()
+        .map(|c| {
+            if c.is_ascii_alphanumeric() || c == '-' || c == '_' {
+                c
+            } else {
+                '_'
+            }
+        })
+        .collect()
+}
+
+/// `probe --all`: every [[probe]] of the scene, staged and written all or none.
+fn all_probes(a: &Args, quiet: bool) -> Result<()> {
+    let scene = scene_input::load(&a.scene, Some((16, 16)), quiet)?;
+    if scene.probes.is_empty() {
+        return crate::common::usage("--all: the scene has no [[probe]] entries");
+    }
+    let mut outputs: Vec<String> = Vec::new();
+    for p in &scene.probes {
+        let out = a.output.replace("{name}", &file_name(&p.name));
+        if outputs.contains(&out) {
+            return crate::common::usage(format!(
+                "--all: two probes are written to {out} (name them apart)"
+            ));
+        }
+        mirrorball_io::check_output_not_input(&out, &a.scene.named_inputs())?;
+        scene_input::check_output(&out, &scene)?;
+        outputs.push(out);
+    }
+    let matte = scene.without_mirrors();
+    let to = a.to.projection();
+    let wopts = WriteOptions {
+        exposure: a.exposure,
+        ..WriteOptions::default()
+    };
+    let mut set = mirrorball_io::OutputSet::new();
+    for (p, out) in scene.probes.iter().zip(&outputs) {
+        let bar = Progress::new(to.image_size(a.size).1 as u64, &p.name, quiet);
+        let spec = mirrorball_cpu::ProbeSpec {
+            at: p.position,
+            projection: to,
+            size: a.size,
+            spp: a.spp,
+            max_depth: a.max_depth,
+            max_texels: a.scene.max_texels,
+        };
+        let map = mirrorball_cpu::probe(&matte, &spec, &|n| bar.inc(n))?;
+        bar.finish();
+        set.env(&map, out, a.to, &wopts)?;
+    }
+    for p in set.commit()? {
+        if !quiet {
+            eprintln!("wrote {}", p.display());
+        }
+    }
     Ok(())
 }

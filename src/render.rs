@@ -81,6 +81,15 @@ pub struct Args {
     /// centre of its bounds, itself left out (brings back reflections of the other objects).
     #[arg(long, value_parser = parse_probe_at)]
     pub probe_at: Option<ProbeAt>,
+    /// With --mapping cube and a scene's [[probe]] entries: which proxy the probes' lookups
+    /// are corrected with. Default each probe's own; `none` reads them in the reflection's
+    /// direction, as probes at infinite distance; `box` or `sphere` insist that every probe
+    /// has that proxy.
+    #[arg(long)]
+    pub probe_proxy: Option<ProbeProxy>,
+    /// Face edge of the cube maps of a scene's [[probe]] entries, ray traced at each probe.
+    #[arg(long, default_value_t = 256)]
+    pub probe_size: u32,
     /// Draw on the GPU through wgpu with the lecture's GLSL shaders (sphere and cube mapping,
     /// per vertex or per pixel; one sample per pixel, --spp is not used) instead of the CPU ray
     /// caster.
@@ -203,6 +212,41 @@ fn render_gpu(a: &Args, scene: &RenderScene, opts: &RenderOptions, quiet: bool) 
     write_output(a, &image, quiet, &format!("on the GPU: {}", gpu.info.name))
 }
 
+/// What `--probe-proxy` asks for.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+pub enum ProbeProxy {
+    /// Every probe's box (an error for a probe with a sphere).
+    Box,
+    /// Every probe's sphere (an error for a probe with a box).
+    Sphere,
+    /// No correction: the probes read as if at infinite distance.
+    None,
+}
+
+/// `--probe-proxy`, checked against the scene's probes: whether to correct the lookups.
+fn parallax(want: Option<ProbeProxy>, probes: &[mirrorball_scene::LocalProbe]) -> Result<bool> {
+    use mirrorball_scene::Proxy;
+    let wanted = match want {
+        Some(ProbeProxy::None) => return Ok(false),
+        Some(ProbeProxy::Box) => "box",
+        Some(ProbeProxy::Sphere) => "sphere",
+        None => return Ok(true),
+    };
+    for p in probes {
+        let has = match p.proxy {
+            Proxy::Box { .. } => "box",
+            Proxy::Sphere { .. } => "sphere",
+        };
+        if has != wanted {
+            return usage(format!(
+                "--probe-proxy {wanted}: the probe '{}' has a {has} for its proxy",
+                p.name
+            ));
+        }
+    }
+    Ok(true)
+}
+
 /// Where `--probe-at` takes its probes.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum ProbeAt {
@@ -253,6 +297,8 @@ pub fn run(a: Args, quiet: bool) -> Result<()> {
         max_depth: a.max_depth,
         max_texels: a.scene.max_texels,
         probe_at_centre: a.probe_at == Some(ProbeAt::Centre),
+        parallax: parallax(a.probe_proxy, &scene.probes)?,
+        probe_size: a.probe_size,
         diffuse: a.diffuse,
         multiscatter: a.multiscatter,
     };

@@ -96,6 +96,12 @@ pub struct RenderOptions {
     /// With [`Mapping::Cube`], give every object its own cube map ray traced from the centre
     /// of its bounds with the object left out (default off: one cube map of the environment).
     pub probe_at_centre: bool,
+    /// With [`Mapping::Cube`] and a scene's local probes: read each probe's cube map in the
+    /// direction of the reflection ray's hit on the probe's proxy (default on; off: in the
+    /// reflection's direction, as for a probe at infinite distance).
+    pub parallax: bool,
+    /// Face edge of the local probes' cube maps (default 256).
+    pub probe_size: u32,
     /// How `pbr` objects read diffuse light with a map mapping (default the irradiance cube).
     pub diffuse: Diffuse,
     /// Add the multiple-scattering energy of rough specular surfaces to `pbr` objects on every
@@ -120,6 +126,8 @@ impl Default for RenderOptions {
             max_depth: 8,
             max_texels: DEFAULT_MAX_TEXELS,
             probe_at_centre: false,
+            parallax: true,
+            probe_size: 256,
             diffuse: Diffuse::Cube,
             multiscatter: false,
         }

@@ -49,6 +49,9 @@ struct Frame<'a> {
     vertex_data: Vec<Vec<Vec3>>,
     /// Per object, its own cube map seen from its centre (empty unless `probe_at_centre`).
     probes: Vec<EnvMap>,
+    /// Per local probe of the scene, its cube map (empty unless the mapping is a cube one
+    /// and the scene has probes).
+    local: Vec<EnvMap>,
     /// What `pbr` objects are lit by.
     light: Light,
     /// The blurred environment of [`Background::Blur`].
@@ -201,6 +204,7 @@ pub fn probe(
         eye_from_world: Mat3::IDENTITY,
         vertex_data: Vec::new(),
         probes: Vec::new(),
+        local: Vec::new(),
         light: Light::Traced,
         blurred: None,
         eps: epsilon(scene),
@@ -234,6 +238,45 @@ pub fn probe(
         }
         (sum / n.max(1) as f32).extend(1.0)
     }))
+}
+
+/// The cube map of each local probe of the scene, ray traced from its position in the scene
+/// without its reflective objects (the ones the probes light), with its mip chain.
+fn local_probes(scene: &RenderScene, opts: &RenderOptions) -> Result<Vec<EnvMap>, RenderError> {
+    if scene.probes.is_empty() {
+        return Ok(Vec::new());
+    }
+    let size = opts.probe_size;
+    check_map_size("a local probe", Projection::Cube, size, opts.max_texels)?;
+    let one = map_texels(Projection::Cube, size);
+    let texels = (one + one / 3).saturating_mul(scene.probes.len() as u64);
+    let what = format!("the cube maps of {} local probes", scene.probes.len());
+    if texels > opts.max_texels {
+        return Err(RenderError::Size(SizeError::TooLarge {
+            what,
+            size,
+            texels,
+            limit: opts.max_texels,
+        }));
+    }
+    memory::reserve(&what, memory::texel_bytes(texels, 16))
+        .map_err(|e| RenderError::Size(SizeError::Memory(e)))?;
+    let matte = scene.without_mirrors();
+    scene
+        .probes
+        .iter()
+        .map(|p| {
+            let spec = ProbeSpec {
+                at: p.position,
+                projection: Projection::Cube,
+                size,
+                spp: 1,
+                max_depth: opts.max_depth,
+                max_texels: opts.max_texels,
+            };
+            probe(&matte, &spec, &|_| {}).map(EnvMap::with_mips)
+        })
+        .collect()
 }
 
 /// One cube map per object, seen from the centre of its bounds with the object itself left
@@ -331,6 +374,11 @@ impl<'a> Frame<'a> {
         } else {
             Vec::new()
         };
+        let local = if opts.mapping == Mapping::Cube && probes.is_empty() {
+            local_probes(scene, opts)?
+        } else {
+            Vec::new()
+        };
         let mut frame = Frame {
             scene,
             env,
@@ -340,6 +388,7 @@ impl<'a> Frame<'a> {
             eye_from_world,
             vertex_data: Vec::new(),
             probes,
+            local,
             light: Light::for_render(scene, opts)?,
             blurred: match opts.background {
                 Background::Blur(r) => Some(scene.lighting(&|_| {})?.background(r)),
@@ -445,6 +494,9 @@ impl<'a> Frame<'a> {
         let q = self.reflection_at(ray, hit, sp, sp.weights);
         match &self.lookup {
             Lookup::Direct => self.env.lookup(q).truncate(),
+            Lookup::Cube { map, .. } if !self.local.is_empty() => {
+                self.local_colour(sp.position, q.normalize_or_zero(), map)
+            }
             Lookup::Cube { map, texel_angle } => {
                 let map = self.probes.get(hit.object as usize).unwrap_or(map);
                 let lod = match (self.opts.trilinear, diff) {
@@ -477,6 +529,34 @@ impl<'a> Frame<'a> {
             }
             Lookup::Raytrace => unreachable!("ray-traced hits are shaded by Frame::trace"),
         }
+    }
+
+    /// The reflection `r` at `p` from the scene's local probes: each probe's cube map read
+    /// in the direction of the ray's hit on its proxy, the probes averaged by their weights
+    /// at `p`, and `global` (the environment's cube map) in `r` for what their weights leave
+    /// (see mirrorball_scene::local_probe). No allocation: the weights are summed, then used.
+    fn local_colour(&self, p: Vec3, r: Vec3, global: &EnvMap) -> Vec3 {
+        let probes = &self.scene.probes;
+        let sum: f32 = probes.iter().map(|q| q.weight(p)).sum();
+        let scale = if sum > 1.0 { 1.0 / sum } else { 1.0 };
+        let mut colour = Vec3::ZERO;
+        for (probe, map) in probes.iter().zip(&self.local) {
+            let w = probe.weight(p) * scale;
+            if w > 0.0 {
+                let d = probe.lookup_dir(p, r, self.opts.parallax);
+                colour += w * map
+                    .sample_lod(d.as_dvec3(), Filter::Bilinear, 0.0)
+                    .truncate();
+            }
+        }
+        let rest = 1.0 - (sum * scale).min(1.0);
+        if rest > 0.0 {
+            colour += rest
+                * global
+                    .sample_lod(r.as_dvec3(), Filter::Bilinear, 0.0)
+                    .truncate();
+        }
+        colour
     }
 
     /// Ray-traced shading of `hit`, without recursion: the path is followed bounce by

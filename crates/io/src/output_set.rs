@@ -67,6 +67,31 @@ impl OutputSet {
         self.bytes(&checked_texture_bytes(tex, format, false, path)?, path)
     }
 
+    /// An environment map in `layout`: six faces for [`crate::Layout::Faces`] and a `{face}`
+    /// pattern, else one image at `path` (named with its layout, as `write_env` names it).
+    pub fn env(
+        &mut self,
+        map: &mirrorball_core::EnvMap,
+        path: &str,
+        layout: crate::Layout,
+        opts: &WriteOptions,
+    ) -> Result<(), IoError> {
+        if layout == crate::Layout::Faces {
+            let faces = crate::read::expand_faces(path).ok_or_else(|| {
+                IoError::usage(Path::new(path), "six cube faces need a {face} pattern")
+            })?;
+            for (k, p) in faces.iter().enumerate() {
+                self.image(&map.face(0, k as u8), p, opts)?;
+            }
+            return Ok(());
+        }
+        let named = WriteOptions {
+            layout: Some(layout),
+            ..*opts
+        };
+        self.image(&crate::env_to_image(map, layout), Path::new(path), &named)
+    }
+
     /// The paths staged so far, in order.
     pub fn paths(&self) -> &[PathBuf] {
         &self.paths

@@ -59,12 +59,14 @@ pub mod gltf_file;
 mod guard;
 mod lighting;
 mod load;
+pub mod local_probe;
 mod mapping;
 mod material;
 mod mesh;
 mod model;
 pub mod obj;
 pub mod primitives;
+mod probe_file;
 pub mod ray;
 mod render_scene;
 mod scene;
@@ -83,6 +85,7 @@ pub use load::{
     LoadOptions, DEFAULT_MAX_TRIANGLES, MAX_IMAGE_SIDE, MAX_TEXTURE_TEXELS_TOTAL, MAX_TEXT_BYTES,
     MODEL_BYTES_PER_TRIANGLE,
 };
+pub use local_probe::{LocalProbe, Proxy};
 pub use mapping::Mapping;
 pub use material::{Blend, Material, ADD_DEFAULT, MIX_DEFAULT};
 pub use mesh::{Mesh, MAX_COORDINATE};

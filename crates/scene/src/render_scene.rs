@@ -158,6 +158,8 @@ pub struct RenderScene {
     pub inputs: Vec<PathBuf>,
     /// The environment's baked lighting, made on first use ([`RenderScene::lighting`]).
     pub(crate) lighting: Arc<LightingCell>,
+    /// The scene file's local probes, each read with parallax correction (`local_probe`).
+    pub probes: Vec<crate::LocalProbe>,
 }
 
 impl RenderScene {
@@ -182,6 +184,7 @@ impl RenderScene {
                 None,
                 None,
             ),
+            probes: Vec::new(),
         })
     }
 
@@ -244,6 +247,12 @@ impl RenderScene {
         self.subset(|i| i != k)
     }
 
+    /// The objects that do not reflect (`mirror = false`): what a local probe captures of the
+    /// scene, since it lights the reflective ones.
+    pub fn without_mirrors(&self) -> RenderScene {
+        self.subset(|i| !self.objects[i as usize].material.mirror)
+    }
+
     /// Object `k` alone, in the same camera and environment.
     pub fn only(&self, k: u32) -> RenderScene {
         self.subset(|i| i == k)
@@ -262,6 +271,7 @@ impl RenderScene {
             warnings: Vec::new(),
             inputs: self.inputs.clone(),
             lighting: self.lighting.clone(),
+            probes: self.probes.clone(),
         }
     }
 }
@@ -351,6 +361,7 @@ impl Scene {
                 o.lighting_cache.clone(),
                 o.lighting_file.clone(),
             ),
+            probes: self.probes.clone(),
         })
     }
 

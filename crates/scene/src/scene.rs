@@ -65,6 +65,8 @@ pub struct Scene {
     /// file names (as given, joined to the folder they are relative to). The environment is
     /// read by [`Scene::resolve`] and listed in [`crate::RenderScene::inputs`].
     pub inputs: Vec<PathBuf>,
+    /// The local probes of a scene file's `[[probe]]` entries.
+    pub probes: Vec<crate::LocalProbe>,
 }
 
 impl Scene {
@@ -151,6 +153,7 @@ impl Scene {
             image_size: None,
             environment: None,
             inputs,
+            probes: Vec::new(),
         })
     }
 

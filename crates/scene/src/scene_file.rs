@@ -39,6 +39,8 @@ struct SceneSpec {
     environment: Option<EnvironmentSpec>,
     #[serde(default)]
     object: Vec<ObjectSpec>,
+    #[serde(default)]
+    probe: Vec<crate::probe_file::ProbeSpec>,
 }
 
 #[derive(Deserialize)]
@@ -157,6 +159,7 @@ pub fn parse_with(text: &str, path: &Path, opts: &LoadOptions) -> Result<Scene, 
         image_size: Some(image_size),
         environment: None,
         inputs,
+        probes: crate::probe_file::probes(&spec.probe, &file, &|o| line_of(text, o))?,
     };
     if let Some(e) = &spec.environment {
         scene.environment = Some(environment(e, &base, text, &file)?);

@@ -1,0 +1,247 @@
+//! A scene file's `[[probe]]` entries through the binary: bad entries are refused with the
+//! scene file, the line and the probe named (exit 2); a room's probe brings the walls'
+//! reflection where ray tracing has it, and `--probe-proxy none` does not.
+
+mod common;
+
+use common::{bad, ok};
+use std::path::Path;
+
+/// A textured box room, a mirror sphere off its centre, a camera inside; `probe` is the
+/// `[[probe]]` table's body.
+fn room(probe: &str) -> String {
+    format!(
+        r#"[camera]
+eye = [0.6, 1.2, 2.6]
+target = [1.2, 0.9, -1.0]
+width = 64
+height = 48
+
+[[object]]
+name = "room"
+mesh = "cube"
+translate = [0, 1, 0]
+scale = [3, 2, 4]
+[object.material]
+texture = "wall.png"
+mirror = false
+
+[[object]]
+name = "ball"
+mesh = "sphere:64"
+translate = [1.2, 0.9, -1.0]
+scale = 0.6
+
+[[probe]]
+{probe}
+"#
+    )
+}
+
+fn setup(d: &Path) {
+    ok(
+        &[
+            "convert",
+            "-q",
+            "builtin:grid",
+            "wall.png",
+            "--to",
+            "latlong",
+            "--size",
+            "64",
+        ],
+        d,
+    );
+}
+
+#[test]
+fn bad_probes_name_the_file_and_the_line() {
+    let tmp = tempfile::tempdir().unwrap();
+    let d = tmp.path();
+    setup(d);
+    let cases = [
+        (
+            "position = [0, 9, 0]\nbox = { min = [-3, -1, -4], max = [3, 3, 4] }",
+            "outside the probe's proxy",
+        ),
+        (
+            "position = [0, 1, 0]\nbox = { min = [-3, -1, -4], max = [3, -1, 4] }",
+            "the box has zero size",
+        ),
+        (
+            "position = [0, 1, 0]\nbox = { min = [-3, -1, -4], max = [3, 3, 4] }\ninfluence = { min = [0, 0, 0], max = [0, 2, 2] }",
+            "the influence volume has zero size",
+        ),
+        ("position = [0, 1, 0]", "needs a proxy"),
+        (
+            "position = [0, 1, 0]\nsphere = { centre = [0, 1, 0], radius = 0 }",
+            "radius must be above 0",
+        ),
+        (
+            "position = [0, 1, 0]\nbox = { min = [-3, -1, -4], max = [3, 3, 4] }\nsphere = { centre = [0, 1, 0], radius = 2 }",
+            "not both",
+        ),
+        (
+            "position = [0, 1, 0]\nbox = { min = [-3, -1, -4], max = [3, 3, 4] }\nblend_distance = -1",
+            "blend_distance",
+        ),
+        (
+            "position = [0, 1, 0]\nbox = { min = [-3, -1, -4], max = [3, 3, 4] }\nreach = 2",
+            "unknown field",
+        ),
+    ];
+    for (k, (probe, what)) in cases.iter().enumerate() {
+        let name = format!("bad{k}.toml");
+        std::fs::write(d.join(&name), room(probe)).unwrap();
+        let err = bad(
+            &[
+                "render",
+                "-q",
+                "--scene",
+                &name,
+                "--mapping",
+                "cube",
+                "-o",
+                "x.png",
+            ],
+            d,
+            &name,
+            what,
+        );
+        // the [[probe]] table starts on line 24, its position on line 25
+        assert!(err.contains("line 2"), "{err}");
+        assert!(!d.join("x.png").exists());
+    }
+}
+
+#[test]
+fn a_room_probe_corrects_the_reflection() {
+    let tmp = tempfile::tempdir().unwrap();
+    let d = tmp.path();
+    setup(d);
+    let probe =
+        "name = \"room\"\nposition = [0, 1, 0]\nbox = { min = [-3, -1, -4], max = [3, 3, 4] }";
+    std::fs::write(d.join("room.toml"), room(probe)).unwrap();
+    let render = |out: &str, extra: &[&str]| {
+        let mut args = vec!["render", "-q", "--scene", "room.toml", "-o", out];
+        args.extend_from_slice(extra);
+        ok(&args, d);
+    };
+    render("traced.exr", &["--mapping", "raytrace"]);
+    render("fixed.exr", &["--mapping", "cube", "--probe-size", "128"]);
+    render(
+        "infinite.exr",
+        &[
+            "--mapping",
+            "cube",
+            "--probe-size",
+            "128",
+            "--probe-proxy",
+            "none",
+        ],
+    );
+    render(
+        "boxed.exr",
+        &[
+            "--mapping",
+            "cube",
+            "--probe-size",
+            "128",
+            "--probe-proxy",
+            "box",
+        ],
+    );
+    let read = |n: &str| mirrorball_io::read_image(&d.join(n), 1 << 20).unwrap();
+    let mean = |a: &mirrorball_core::Image, b: &mirrorball_core::Image| {
+        let n = a.texels().len() as f64;
+        a.texels()
+            .iter()
+            .zip(b.texels())
+            .map(|(x, y)| ((*x - *y).truncate().abs().element_sum() / 3.0) as f64)
+            .sum::<f64>()
+            / n
+    };
+    let truth = read("traced.exr");
+    let (fixed, infinite) = (
+        mean(&read("fixed.exr"), &truth),
+        mean(&read("infinite.exr"), &truth),
+    );
+    eprintln!("whole image against ray tracing: corrected {fixed:.2e}, uncorrected {infinite:.2e}");
+    assert!(infinite > 4.0 * fixed, "{fixed} {infinite}");
+    assert_eq!(mean(&read("fixed.exr"), &read("boxed.exr")), 0.0);
+    bad(
+        &[
+            "render",
+            "-q",
+            "--scene",
+            "room.toml",
+            "--mapping",
+            "cube",
+            "--probe-proxy",
+            "sphere",
+            "-o",
+            "y.png",
+        ],
+        d,
+        "room",
+        "has a box",
+    );
+}
+
+#[test]
+fn probe_all_writes_every_probe_of_the_scene() {
+    let tmp = tempfile::tempdir().unwrap();
+    let d = tmp.path();
+    setup(d);
+    let probes = "name = \"room\"\nposition = [0, 1, 0]\nbox = { min = [-3, -1, -4], max = [3, 3, 4] }\n\n[[probe]]\nname = \"the alcove\"\nposition = [2, 1, -3]\nsphere = { centre = [2, 1, -3], radius = 1 }";
+    std::fs::write(d.join("two.toml"), room(probes)).unwrap();
+    ok(
+        &[
+            "probe",
+            "-q",
+            "--scene",
+            "two.toml",
+            "--all",
+            "--size",
+            "8",
+            "-o",
+            "probes/{name}/{face}.exr",
+        ],
+        d,
+    );
+    for name in ["room", "the_alcove"] {
+        for face in ["posx", "negx", "posy", "negy", "posz", "negz"] {
+            let p = d.join(format!("probes/{name}/{face}.exr"));
+            assert!(p.is_file(), "no {}", p.display());
+        }
+    }
+    bad(
+        &[
+            "probe",
+            "-q",
+            "--scene",
+            "two.toml",
+            "--all",
+            "-o",
+            "p/{face}.exr",
+        ],
+        d,
+        "p/{face}.exr",
+        "{name}",
+    );
+    std::fs::write(d.join("none.toml"), room("").replace("[[probe]]\n", "")).unwrap();
+    bad(
+        &[
+            "probe",
+            "-q",
+            "--scene",
+            "none.toml",
+            "--all",
+            "-o",
+            "p/{name}/{face}.exr",
+        ],
+        d,
+        "--all",
+        "no [[probe]]",
+    );
+}
