@@ -22,7 +22,9 @@ each environment-mapped picture's comparison with the ray-traced one and an inde
 shows them with their numbers. The scene is written too (scene.toml) for editing and re-use
 with --scene. A second page, balls.html, shows metal and dielectric spheres from roughness 0 to
 1 with the prefiltered lighting (CPU and GPU) beside Monte Carlo, with heat maps and the error
-of each ball.")]
+of each ball. A third, room.html, shows a room with a window lit by a local probe: the
+environment at infinity, the probe read at infinite distance and with parallax correction,
+beside ray tracing.")]
 pub struct Args {
     /// Output folder (created if missing).
     #[arg(short, long, default_value = "demo")]
@@ -209,9 +211,10 @@ pub fn run(a: Args, quiet: bool) -> Result<()> {
     for (s, diff, _, _) in &rows {
         let _ = writeln!(html, "<figure><img src=\"{diff}\" alt=\"{}\"><figcaption><b>{}</b>: {}</figcaption></figure>", s.title.to_lowercase(), s.title.to_lowercase(), s.what);
     }
-    html.push_str("<p>Rough and diffuse surfaces, prefiltered against Monte Carlo: <a href=\"balls.html\">the material balls</a>.</p>\n");
+    html.push_str("<p>Rough and diffuse surfaces, prefiltered against Monte Carlo: <a href=\"balls.html\">the material balls</a>. A local probe with parallax correction in a room: <a href=\"room.html\">the room</a>.</p>\n");
     html.push_str("<p>Made by <code>mirrorball demo</code>; the scene is <a href=\"scene.toml\">scene.toml</a>.</p></body></html>\n");
     crate::demo_balls::run(&dir, a.size.0, a.env.as_deref(), a.balls_spp, quiet)?;
+    crate::demo_room::run(&dir, a.size, a.env.as_deref(), a.spp, quiet)?;
     write_text(&dir.join("index.html"), &html)?;
     if !quiet {
         eprintln!("wrote {}", dir.join("index.html").display());
@@ -237,6 +240,7 @@ fn check_outputs(dir: &Path, env: Option<&str>) -> Result<()> {
         .iter()
         .chain(&pictures)
         .chain(&crate::demo_balls::FILES)
+        .chain(&crate::demo_room::FILES)
         .map(|f| f.to_string());
     for name in outputs.chain(diffs) {
         let out = dir.join(name).display().to_string();

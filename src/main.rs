@@ -12,6 +12,7 @@ mod compare;
 mod convert;
 mod demo;
 mod demo_balls;
+mod demo_room;
 mod figure;
 mod info;
 mod prefilter;

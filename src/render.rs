@@ -165,6 +165,11 @@ fn render_gpu(a: &Args, scene: &RenderScene, opts: &RenderOptions, quiet: bool) 
     let target = RenderTarget::new(&gpu, camera.width, camera.height, a.msaa)?;
     let mut renderer = SceneRenderer::for_scene(&gpu, scene, opts.cube_size, opts.max_texels)?;
     renderer.set_lighting_options(&gpu, opts.diffuse, opts.multiscatter);
+    if opts.mapping == Mapping::Cube && !scene.probes.is_empty() {
+        // the local probes, ray traced as the CPU renderer traces them
+        let maps = mirrorball_cpu::local_probe_maps(scene, opts)?;
+        renderer.set_local_probes(&gpu, &scene.probes, &maps, opts.parallax)?;
+    }
     if let Background::Blur(r) = opts.background {
         renderer.set_background(&gpu, Some(&scene.lighting(&|_| {})?.background(r)))?;
     }

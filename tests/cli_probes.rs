@@ -43,7 +43,7 @@ fn setup(d: &Path) {
         &[
             "convert",
             "-q",
-            "builtin:grid",
+            "builtin:smooth",
             "wall.png",
             "--to",
             "latlong",
@@ -244,4 +244,59 @@ fn probe_all_writes_every_probe_of_the_scene() {
         "--all",
         "no [[probe]]",
     );
+}
+
+#[test]
+fn the_gpu_reads_the_probes_as_the_cpu_does() {
+    if common::gpu().is_none() {
+        return;
+    }
+    let tmp = tempfile::tempdir().unwrap();
+    let d = tmp.path();
+    setup(d);
+    let probe = "position = [0, 1, 0]\nbox = { min = [-3, -1, -4], max = [3, 3, 4] }";
+    std::fs::write(d.join("room.toml"), room(probe)).unwrap();
+    let base = [
+        "render",
+        "-q",
+        "--scene",
+        "room.toml",
+        "--mapping",
+        "cube",
+        "--probe-size",
+        "128",
+        // at 64 x 48 the silhouette's pixels, where the two rasterize differently, are most
+        // of the difference
+        "--size",
+        "128x96",
+    ];
+    let render = |out: &str, extra: &[&str]| {
+        ok(&[&base[..], extra, &["-o", out]].concat(), d);
+    };
+    render("cpu.exr", &[]);
+    render("gpu.exr", &["--gpu", "--msaa", "1"]);
+    render("cpu_none.exr", &["--probe-proxy", "none"]);
+    render(
+        "gpu_none.exr",
+        &["--gpu", "--msaa", "1", "--probe-proxy", "none"],
+    );
+    let read = |n: &str| mirrorball_io::read_image(&d.join(n), 1 << 20).unwrap();
+    let mean = |a: &str, b: &str| {
+        let (a, b) = (read(a), read(b));
+        a.texels()
+            .iter()
+            .zip(b.texels())
+            .map(|(x, y)| ((*x - *y).truncate().abs().element_sum() / 3.0) as f64)
+            .sum::<f64>()
+            / a.texels().len() as f64
+    };
+    let (fixed, none, apart) = (
+        mean("gpu.exr", "cpu.exr"),
+        mean("gpu_none.exr", "cpu_none.exr"),
+        mean("gpu.exr", "gpu_none.exr"),
+    );
+    eprintln!("GPU against CPU: corrected {fixed:.2e}, uncorrected {none:.2e}; corrected against uncorrected on the GPU {apart:.2e}");
+    assert!(fixed <= 1.0 / 255.0, "{fixed}");
+    assert!(none <= 1.0 / 255.0, "{none}");
+    assert!(apart > 3.0 * fixed, "{apart} {fixed}");
 }

@@ -351,6 +351,22 @@ fn demo_shows_probes_beating_the_plain_cube_map() {
     ] {
         assert!(d.join("demo").join(f).exists(), "{f} missing");
     }
+    // the room: the parallax-corrected probe beats the probe read at infinite distance on
+    // the mirror sphere (3x and more at the demo's default size; less at 48 x 36)
+    assert!(html.contains("room.html"), "index.html links the room");
+    let room: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(d.join("demo/room.json")).unwrap()).unwrap();
+    let gain = room["mirror_error_uncorrected_over_corrected"]
+        .as_f64()
+        .unwrap();
+    assert!(gain > 1.5, "{room}");
+    for f in [
+        "room_probe.png",
+        "diff_room_probe.png",
+        "diff_room_infinite.png",
+    ] {
+        assert!(d.join("demo").join(f).exists(), "{f} missing");
+    }
 }
 
 #[test]

@@ -352,3 +352,61 @@ fn bad_files_resizes_and_missing_displays_do_not_panic() {
     assert!(err.contains("display"), "{err}");
     assert!(!err.contains("panicked"), "{err}");
 }
+
+#[test]
+fn local_probes_follow_the_parallax_key() {
+    let Some(x) = xvfb() else { return };
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    ok(
+        &[
+            "convert",
+            "-q",
+            "builtin:smooth",
+            "wall.png",
+            "--to",
+            "latlong",
+            "--size",
+            "64",
+        ],
+        d,
+    );
+    std::fs::write(
+        d.join("room.toml"),
+        "[camera]\neye = [0.6, 1.2, 2.6]\ntarget = [1.2, 0.9, -1.0]\n\n\
+         [[object]]\nmesh = \"cube\"\ntranslate = [0, 1, 0]\nscale = [3, 2, 4]\n\
+         [object.material]\ntexture = \"wall.png\"\nmirror = false\n\n\
+         [[object]]\nmesh = \"sphere:64\"\ntranslate = [1.2, 0.9, -1.0]\nscale = 0.6\n\n\
+         [[probe]]\nposition = [0, 1, 0]\nbox = { min = [-3, -1, -4], max = [3, 3, 4] }\n",
+    )
+    .unwrap();
+    std::fs::write(
+        d.join("tour.txt"),
+        "set mapping cube\nwait 2\nscreenshot fixed.png\n\
+         key p\nwait 2\nscreenshot infinite.png\nquit\n",
+    )
+    .unwrap();
+    let args = [
+        "--scene",
+        "room.toml",
+        "--size",
+        "160x120",
+        "--script",
+        "tour.txt",
+    ];
+    let out = view(&x, &args, d);
+    let err = String::from_utf8_lossy(&out.stderr).to_string();
+    assert!(out.status.success(), "{err}");
+    let scene = ["--scene", "room.toml", "--mapping", "cube"];
+    let fixed = headless_difference(&err, "fixed.png", &scene, None, d);
+    let none = [&scene[..], &["--probe-proxy", "none"]].concat();
+    let infinite = headless_difference(&err, "infinite.png", &none, None, d);
+    let apart = mean_difference("fixed.png", "infinite.png", d);
+    println!("viewer against render --gpu: corrected {fixed:.2e}, uncorrected {infinite:.2e}; P changes {apart:.2e}");
+    assert!(
+        fixed <= 2.0 / 255.0 && infinite <= 2.0 / 255.0,
+        "{fixed} {infinite}"
+    );
+    // the sphere covers a tenth of the picture: P moves its reflection, nothing else
+    assert!(apart > 1.0 / 255.0, "P should change the mirror: {apart}");
+}

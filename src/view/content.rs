@@ -19,6 +19,8 @@ pub(super) struct Content {
     pub(super) matcap_note: Option<String>,
     /// The renderer has the lighting of the material model.
     pub(super) lighting_ready: bool,
+    /// The cube maps of the scene's local probes, ray traced when the renderer is made.
+    pub(super) probe_maps: Vec<mirrorball_core::EnvMap>,
 }
 
 /// The scene and the environment (turned by the viewer's yaw) on the GPU; the renderer makes
@@ -26,12 +28,25 @@ pub(super) struct Content {
 pub(super) fn make_renderer(
     content: &mut Content,
     (cube_size, max_texels): (u32, u64),
+    parallax: bool,
     gpu: &Gpu,
 ) -> Result<SceneRenderer> {
     let mut r = SceneRenderer::new(gpu, &content.loaded)?;
     r.place_environment(gpu, &content.environment, cube_size, max_texels)?;
     content.matcap_ready = false;
     content.lighting_ready = false;
+    // the scene's local probes, ray traced in the environment as the viewer turns it
+    content.probe_maps.clear();
+    if !content.loaded.probes.is_empty() {
+        let mut turned = content.loaded.clone();
+        turned.environment = content.environment.clone();
+        let opts = mirrorball_cpu::RenderOptions {
+            max_texels,
+            ..Default::default()
+        };
+        content.probe_maps = mirrorball_cpu::local_probe_maps(&turned, &opts)?;
+        r.set_local_probes(gpu, &content.loaded.probes, &content.probe_maps, parallax)?;
+    }
     Ok(r)
 }
 
@@ -184,12 +199,24 @@ impl App {
                 win.renderer = make_renderer(
                     &mut self.content,
                     (self.args.cube_size, self.args.scene.max_texels),
+                    self.settings.parallax,
                     &win.gpu,
                 )?;
                 self.dirty_materials = true;
             }
             self.dirty_scene = false;
             self.dirty_env = false;
+        }
+        if self.dirty_probes {
+            self.dirty_probes = false;
+            if let Some(win) = self.win.as_mut() {
+                let c = &self.content;
+                if !c.loaded.probes.is_empty() {
+                    let p = self.settings.parallax;
+                    win.renderer
+                        .set_local_probes(&win.gpu, &c.loaded.probes, &c.probe_maps, p)?;
+                }
+            }
         }
         self.prepare_maps()?;
         if self.dirty_materials {

@@ -124,6 +124,10 @@ impl App {
                 self.dirty_lighting = true;
             }
             "z" => s.freeze = !s.freeze,
+            "p" => {
+                s.parallax = !s.parallax;
+                self.dirty_probes = true;
+            }
             "left" | "right" => {
                 s.env_yaw += if name.eq_ignore_ascii_case("left") {
                     -15.0
@@ -203,6 +207,10 @@ impl App {
                 self.dirty_lighting = true;
             }
             "freeze" => s.freeze = on(value)?,
+            "parallax" => {
+                s.parallax = on(value)?;
+                self.dirty_probes = true;
+            }
             "exposure" => {
                 let e: f32 = value.parse().context("exposure: not a number")?;
                 anyhow::ensure!(e.is_finite(), "exposure must be finite");

@@ -44,6 +44,7 @@ Keys:
   L           background: the environment, or blurred (roughness 0.25, 0.5, 1)
   F           Fresnel on / off
   Z           sphere map: regenerate per view / frozen (turn the camera to see it go stale)
+  P           a scene's local probes ([[probe]]): parallax-corrected / at infinite distance
   M           next mesh (teapot, sphere, torus, cube)
   E           next environment (builtin:sky, builtin:smooth, builtin:grid)
   Left Right  rotate the environment 15 degrees
@@ -62,7 +63,7 @@ Scripts (--script FILE), one command a frame:
   orbit YAW PITCH | zoom F | pan RIGHT UP | key K | set NAME VALUE | drop PATH |
   resize W H | wait N | screenshot PATH | grab PATH | quit
   (set: mapping, per-vertex, blend, fresnel, roughness, metallic, background-blur
-   (off or 0 to 1), freeze, exposure, tonemap, env-yaw, panel on|status|off)
+   (off or 0 to 1), freeze, parallax, exposure, tonemap, env-yaw, panel on|status|off)
 
 Examples:
   mirrorball view
@@ -124,6 +125,8 @@ struct Settings {
     /// The background blurred at this roughness, or the environment itself.
     background_blur: Option<f32>,
     freeze: bool,
+    /// The scene's local probes read with parallax correction.
+    parallax: bool,
     exposure: f32,
     tonemap: Tonemap,
     env_yaw: f32,
@@ -194,6 +197,8 @@ struct App {
     dirty_env: bool,
     /// The renderer has the lighting of the material model and the background it needs.
     dirty_lighting: bool,
+    /// The local probes' parallax setting changed.
+    dirty_probes: bool,
 }
 
 /// Runs the viewer until its window closes.
@@ -251,6 +256,7 @@ pub fn run(args: Args, quiet: bool) -> Result<()> {
         metallic: first_mirror.metallic,
         background_blur: None,
         freeze: false,
+        parallax: true,
         exposure: args.exposure,
         tonemap: args.tonemap,
         env_yaw: 0.0,
@@ -282,6 +288,7 @@ pub fn run(args: Args, quiet: bool) -> Result<()> {
             matcap_ready: false,
             matcap_note: None,
             lighting_ready: false,
+            probe_maps: Vec::new(),
         },
         args,
         settings,
@@ -307,6 +314,7 @@ pub fn run(args: Args, quiet: bool) -> Result<()> {
         dirty_scene: false,
         dirty_env: false,
         dirty_lighting: true,
+        dirty_probes: false,
     };
     event_loop.set_control_flow(ControlFlow::Poll);
     event_loop
@@ -360,6 +368,7 @@ impl App {
         let renderer = make_renderer(
             &mut self.content,
             (self.args.cube_size, self.args.scene.max_texels),
+            self.settings.parallax,
             &gpu,
         )?;
         self.dirty_materials = true;

@@ -109,6 +109,10 @@ fn drawing(ui: &mut egui::Ui, s: &mut Settings) {
         &mut s.freeze,
         "freeze the sphere map (Z): turn the camera to see it go stale",
     );
+    ui.checkbox(
+        &mut s.parallax,
+        "parallax-corrected local probes (P): the scene's [[probe]]s, cube mapping",
+    );
     ui.horizontal(|ui| {
         ui.label("blend (B)");
         let k = blend_factor(s.blend);
@@ -269,6 +273,9 @@ impl App {
         }
         if changed.background_blur != self.settings.background_blur {
             self.dirty_lighting = true;
+        }
+        if changed.parallax != self.settings.parallax {
+            self.dirty_probes = true;
         }
         if changed.env_yaw != self.settings.env_yaw {
             self.dirty_env = true;

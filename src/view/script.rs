@@ -48,7 +48,7 @@ pub enum Command {
 }
 
 /// The settings `set` knows.
-pub const SETTINGS: [&str; 12] = [
+pub const SETTINGS: [&str; 13] = [
     "mapping",
     "per-vertex",
     "blend",
@@ -57,6 +57,7 @@ pub const SETTINGS: [&str; 12] = [
     "metallic",
     "background-blur",
     "freeze",
+    "parallax",
     "exposure",
     "tonemap",
     "env-yaw",

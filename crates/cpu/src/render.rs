@@ -243,6 +243,17 @@ pub fn probe(
 /// The cube map of each local probe of the scene, ray traced from its position in the scene
 /// without its reflective objects (the ones the probes light), with its mip chain.
 fn local_probes(scene: &RenderScene, opts: &RenderOptions) -> Result<Vec<EnvMap>, RenderError> {
+    local_probe_maps(scene, opts)
+}
+
+/// The cube maps of the scene's local probes as the renderers read them (`opts.probe_size` a
+/// face, `opts.max_depth` bounces, within `opts.max_texels` and the memory limit): each ray
+/// traced from its probe's position in the scene without its reflective objects, with its
+/// mip chain. The GPU renderer uploads these (`SceneRenderer::set_local_probes`).
+pub fn local_probe_maps(
+    scene: &RenderScene,
+    opts: &RenderOptions,
+) -> Result<Vec<EnvMap>, RenderError> {
     if scene.probes.is_empty() {
         return Ok(Vec::new());
     }

@@ -84,6 +84,9 @@ impl Layouts {
                 tex_entry(10, wgpu::TextureViewDimension::Cube),
                 uniform(11, wgpu::ShaderStages::FRAGMENT),
                 tex_entry(12, wgpu::TextureViewDimension::D2),
+                // the local probes (crate::local_probes)
+                tex_entry(13, wgpu::TextureViewDimension::CubeArray),
+                uniform(14, wgpu::ShaderStages::FRAGMENT),
             ],
         });
         let sky = dev.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
@@ -158,6 +161,8 @@ pub(crate) struct Fallbacks {
     pub(crate) white_cube_array: wgpu::TextureView,
     /// The lighting uniforms where no lighting is uploaded.
     pub(crate) no_lighting: wgpu::Buffer,
+    /// The probe uniforms where no local probes are set.
+    pub(crate) no_probes: wgpu::Buffer,
 }
 
 impl Fallbacks {
@@ -178,6 +183,7 @@ impl Fallbacks {
             white_cube,
             white_cube_array: crate::lighting::white_cube_array(gpu),
             no_lighting: crate::lighting::empty_uniforms(gpu),
+            no_probes: crate::local_probes::no_probes(gpu),
         })
     }
 }

@@ -39,6 +39,7 @@ mod cube_sampler;
 mod device;
 mod frame;
 mod lighting;
+mod local_probes;
 mod oneshot;
 mod passes;
 mod pipelines;
@@ -50,6 +51,7 @@ mod upload;
 
 pub use cube_sampler::CubeSampler;
 pub use device::{Gpu, GpuError};
+pub use local_probes::MAX_PROBES;
 pub use oneshot::{dynamic_cubes, render, render_each, sphere_map_for};
 pub use present::{Curve, Present};
 pub use read_back::ReadBack;

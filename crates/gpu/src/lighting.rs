@@ -47,7 +47,7 @@ pub(crate) struct PbrMaps {
 }
 
 /// A texture of `layers` square layers of face `n`, `mips` levels, in the map format.
-fn texture(gpu: &Gpu, label: &str, n: u32, layers: u32, mips: u32) -> wgpu::Texture {
+pub(crate) fn texture(gpu: &Gpu, label: &str, n: u32, layers: u32, mips: u32) -> wgpu::Texture {
     gpu.device.create_texture(&wgpu::TextureDescriptor {
         label: Some(label),
         size: wgpu::Extent3d {
@@ -66,7 +66,7 @@ fn texture(gpu: &Gpu, label: &str, n: u32, layers: u32, mips: u32) -> wgpu::Text
 
 /// Writes the six faces of `image` (a cube map level, faces stacked) to layers `layer..+6` at
 /// `mip`.
-fn write_faces(gpu: &Gpu, tex: &wgpu::Texture, image: &Image, layer: u32, mip: u32) {
+pub(crate) fn write_faces(gpu: &Gpu, tex: &wgpu::Texture, image: &Image, layer: u32, mip: u32) {
     let n = image.width();
     let bytes = texel_bytes(gpu, image.texels());
     let texel = if gpu.float32_filterable { 16 } else { 8 };
@@ -95,7 +95,7 @@ fn write_faces(gpu: &Gpu, tex: &wgpu::Texture, image: &Image, layer: u32, mip: u
     );
 }
 
-fn cube_view(tex: &wgpu::Texture, array: bool) -> wgpu::TextureView {
+pub(crate) fn cube_view(tex: &wgpu::Texture, array: bool) -> wgpu::TextureView {
     if array {
         view_as(tex, wgpu::TextureViewDimension::CubeArray)
     } else {

@@ -323,6 +323,22 @@ impl SceneRenderer {
                 binding: 12,
                 resource: wgpu::BindingResource::TextureView(&o.metal_rough),
             },
+            wgpu::BindGroupEntry {
+                binding: 13,
+                resource: wgpu::BindingResource::TextureView(
+                    maps.local
+                        .as_ref()
+                        .map_or(&white.white_cube_array, |l| &l.cubes),
+                ),
+            },
+            wgpu::BindGroupEntry {
+                binding: 14,
+                resource: maps
+                    .local
+                    .as_ref()
+                    .map_or(&white.no_probes, |l| &l.uniforms)
+                    .as_entire_binding(),
+            },
         ];
         Ok(gpu.device.create_bind_group(&wgpu::BindGroupDescriptor {
             label: Some("mirrorball object"),
@@ -352,12 +368,17 @@ impl SceneRenderer {
                 (true, false) => Cull::Back,
                 (true, true) => Cull::BackMirrored,
             };
+            // the local probes light the mirrors of the frame's cube mapping (not the faces
+            // of dynamic cube maps)
+            let local = self.maps.local.is_some()
+                && skip.is_none()
+                && matches!(opts.mapping, Lookup::Cube | Lookup::CubeEyeSpace);
             let key = PipelineKey {
                 format: target.format,
                 samples: target.samples,
                 mapping: opts.mapping,
                 per_vertex: opts.per_vertex,
-                shading: o.shading,
+                shading: o.shading.with_local_probes(local),
                 cull,
             };
             let p = self.pipelines.reflect(gpu, &self.layouts, key);

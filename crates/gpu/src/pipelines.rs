@@ -25,6 +25,8 @@ pub(crate) struct Shading {
     pub(crate) sh: bool,
     /// The material model has no diffuse layer (metallic 1, no texture).
     metal: bool,
+    /// A mirror of the blends reads the scene's local probes (cube mapping).
+    local: bool,
 }
 
 impl Shading {
@@ -49,6 +51,16 @@ impl Shading {
             exact: false,
             sh: false,
             metal: pbr && m.metallic >= 1.0 && m.metallic_roughness_texture.is_none(),
+            local: false,
+        }
+    }
+
+    /// The same shading reading the scene's local probes where `on` and it is a mirror of
+    /// the blends (the material model and matte surfaces do not read them).
+    pub(crate) fn with_local_probes(self, on: bool) -> Shading {
+        Shading {
+            local: on && (1..=4).contains(&self.blend),
+            ..self
         }
     }
 
@@ -80,6 +92,9 @@ impl Shading {
         }
         if self.fresnel {
             d.push(("FRESNEL", "1"));
+        }
+        if self.local {
+            d.push(("LOCAL_PROBES", "1"));
         }
         if self.textured {
             d.push(("TEXTURED", "1"));

@@ -323,6 +323,8 @@ pub(crate) struct Maps {
     pub(crate) generated_sphere: Option<(wgpu::Texture, wgpu::TextureView, u32)>,
     /// The depth buffer of the dynamic cube maps' faces, and its size.
     pub(crate) dynamic_depth: Option<(wgpu::TextureView, u32)>,
+    /// The scene's local probes, when set ([`SceneRenderer::set_local_probes`]).
+    pub(crate) local: Option<crate::local_probes::LocalMaps>,
     /// The world-from-eye rotation and size the sphere map was made for (`None` for one given).
     pub(crate) sphere_for: Option<(Mat3, u32)>,
     /// The environment placed with [`SceneRenderer::place_environment`] and its cube size:

@@ -218,9 +218,15 @@ mod tests {
 
     #[test]
     fn a_block_that_does_not_shrink_is_stored_as_it_is() {
-        // bytes with no pattern deflate to more than they were
-        let raw: Vec<u8> = (0..64u32)
-            .map(|i| (i.wrapping_mul(2654435761) >> 24) as u8)
+        // bytes with no pattern (xorshift) deflate to more than they were
+        let mut x = 0x9e37_79b9_7f4a_7c15u64;
+        let raw: Vec<u8> = (0..64)
+            .map(|_| {
+                x ^= x << 13;
+                x ^= x >> 7;
+                x ^= x << 17;
+                (x >> 56) as u8
+            })
             .collect();
         assert_eq!(zip_block(raw.clone()), raw);
         let flat = vec![7u8; 4096];

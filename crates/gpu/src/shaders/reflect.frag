@@ -10,7 +10,8 @@
 // layer alone; both per pixel in world space whatever the mapping, TEXTURED_MR reads the
 // metallic-roughness texture; EXACT_LEVEL reads the level made for the object's roughness
 // instead of the chain, DIFFUSE_SH the SH9 instead of the irradiance cube, METAL leaves the
-// diffuse layer out (metallic 1).
+// diffuse layer out (metallic 1). LOCAL_PROBES (cube mapping) reads the scene's local probes
+// with parallax correction (crates/gpu/src/local_probes.rs), as the CPU renderer does.
 
 #if defined(SPHERE) || defined(CUBE_EYE) || defined(MATCAP)
 #define EYE_SPACE
@@ -18,7 +19,7 @@
 #if defined(PBR) || defined(PBR_MATTE)
 #define MATERIAL_MODEL
 #endif
-#if defined(MATTE) || (defined(PER_VERTEX) && !defined(FRESNEL) && !defined(MATCAP) && !defined(MATERIAL_MODEL))
+#if defined(MATTE) || (defined(PER_VERTEX) && !defined(FRESNEL) && !defined(MATCAP) && !defined(MATERIAL_MODEL) && !defined(LOCAL_PROBES))
 #define NO_FRAME
 #endif
 #if defined(PER_VERTEX) && !defined(MATCAP) && !defined(MATTE) && !defined(MATERIAL_MODEL)
@@ -68,6 +69,15 @@ layout(set = 1, binding = 11) uniform LightingBlock {
     vec4 dfg;               // x: the table's nodes a side
 };
 layout(set = 1, binding = 12) uniform texture2D metalRoughMap;
+layout(set = 1, binding = 13) uniform textureCubeArray localProbes;
+layout(set = 1, binding = 14) uniform ProbeBlock {
+    vec4 probe_info;        // x: probes, y: 1 for parallax correction
+    vec4 probe_pos[8];
+    vec4 shape_min[8];      // a box's min corner, or a sphere's centre and radius (w)
+    vec4 shape_max[8];      // a box's max corner; w: 1 for a sphere
+    vec4 infl_min[8];
+    vec4 infl_max[8];       // w: the blend distance
+};
 
 const float PI = 3.14159265358979;
 
@@ -112,6 +122,74 @@ vec3 irradiance_at(vec3 n) {
 #else
     return textureLod(samplerCube(irradianceMap, linearSampler), n, 0.0).rgb;
 #endif
+}
+#endif
+
+#ifdef LOCAL_PROBES
+// the direction to read probe k in for the reflection r at p: to where the ray leaves the
+// proxy (local_probe.rs: Proxy::exit, LocalProbe::lookup_dir)
+vec3 probe_dir(int k, vec3 p, vec3 r) {
+    if (probe_info.y < 0.5) {
+        return r;
+    }
+    float t;
+    if (shape_max[k].w > 0.5) {
+        vec3 oc = p - shape_min[k].xyz;
+        float rad = shape_min[k].w;
+        float b = dot(oc, r);
+        float disc = b * b - (dot(oc, oc) - rad * rad);
+        if (disc < 0.0) {
+            return r;
+        }
+        t = -b + sqrt(disc);
+    } else {
+        // a zero component leaves its slabs out, as on the CPU
+        vec3 rs = vec3(r.x == 0.0 ? 1e-30 : r.x, r.y == 0.0 ? 1e-30 : r.y, r.z == 0.0 ? 1e-30 : r.z);
+        vec3 t0 = (shape_min[k].xyz - p) / rs;
+        vec3 t1 = (shape_max[k].xyz - p) / rs;
+        vec3 far = max(t0, t1);
+        t = min(far.x, min(far.y, far.z));
+    }
+    if (!(t > 0.0) || t > 1e30) {
+        return r;
+    }
+    vec3 d = p + t * r - probe_pos[k].xyz;
+    return dot(d, d) > 0.0 ? normalize(d) : r;
+}
+
+// probe k's weight at p: 0 outside its influence box, rising to 1 at the blend distance inside
+float probe_weight(int k, vec3 p) {
+    vec3 a = p - infl_min[k].xyz;
+    vec3 b = infl_max[k].xyz - p;
+    float inside = min(min(min(a.x, a.y), a.z), min(min(b.x, b.y), b.z));
+    if (inside < 0.0) {
+        return 0.0;
+    }
+    float bd = infl_max[k].w;
+    return bd <= 0.0 ? 1.0 : min(inside / bd, 1.0);
+}
+
+// the probes averaged by weight, the environment's cube for what they leave (Frame::local_colour)
+vec3 local_env(vec3 p, vec3 r) {
+    int n = int(probe_info.x);
+    float sum = 0.0;
+    for (int k = 0; k < n; k++) {
+        sum += probe_weight(k, p);
+    }
+    float scale = sum > 1.0 ? 1.0 / sum : 1.0;
+    vec3 c = vec3(0.0);
+    for (int k = 0; k < n; k++) {
+        float w = probe_weight(k, p) * scale;
+        if (w > 0.0) {
+            vec4 at = vec4(probe_dir(k, p, r), float(k));
+            c += w * textureLod(samplerCubeArray(localProbes, linearSampler), at, 0.0).rgb;
+        }
+    }
+    float rest = 1.0 - min(sum * scale, 1.0);
+    if (rest > 0.0) {
+        c += rest * textureLod(samplerCube(cubeMap, linearSampler), r, 0.0).rgb;
+    }
+    return c;
 }
 #endif
 
@@ -203,7 +281,17 @@ void main() {
 #else
     vec3 r = reflect(e, n);
 #endif
+#ifdef LOCAL_PROBES
+    // the shaded point in world space
+#ifdef CUBE_EYE
+    vec3 p = (ViewInverse * vec4(frame_view, 1.0)).xyz;
+#else
+    vec3 p = CameraEye.xyz + frame_view;
+#endif
+    env = local_env(p, normalize(r));
+#else
     env = textureLod(samplerCube(cubeMap, linearSampler), r, 0.0).rgb;
+#endif
 #endif
     float w = weight.x;
 #ifdef FRESNEL

@@ -14,7 +14,7 @@
 #if defined(PBR) || defined(PBR_MATTE)
 #define MATERIAL_MODEL
 #endif
-#if defined(MATTE) || (defined(PER_VERTEX) && !defined(FRESNEL) && !defined(MATCAP) && !defined(MATERIAL_MODEL))
+#if defined(MATTE) || (defined(PER_VERTEX) && !defined(FRESNEL) && !defined(MATCAP) && !defined(MATERIAL_MODEL) && !defined(LOCAL_PROBES))
 #define NO_FRAME
 #endif
 #if defined(PER_VERTEX) && !defined(MATCAP) && !defined(MATTE) && !defined(MATERIAL_MODEL)
