@@ -304,3 +304,58 @@ fn openexr_reads_mirrorballs_zip_files_exactly() {
         );
     }
 }
+
+/// OpenEXR's own ZIP, ZIPS and uncompressed files, half and float, as oiiotool writes them,
+/// with a data window off the origin and in decreasing line order too: mirrorball reads every
+/// sample as OpenEXR decodes it.
+#[test]
+fn openexrs_zip_files_read_exactly() {
+    if !tools() {
+        return;
+    }
+    let tmp = tempfile::tempdir().unwrap();
+    let d = tmp.path();
+    ok(
+        &[
+            "convert",
+            "-q",
+            "builtin:sky",
+            "src.exr",
+            "--to",
+            "angular",
+            "--size",
+            "45",
+        ],
+        d,
+    );
+    let mut names = Vec::new();
+    for compression in ["zip", "zips", "none"] {
+        for depth in ["half", "float"] {
+            for extra in [
+                &[][..],
+                &["--origin", "+7+3"][..],
+                &["--attrib", "openexr:lineOrder", "decreasingY"][..],
+            ] {
+                let name = format!("{compression}_{depth}_{}.exr", names.len());
+                let out = Command::new("oiiotool")
+                    .args(["src.exr", "-d", depth, "--compression", compression])
+                    .args(extra)
+                    .args(["-o", &name])
+                    .current_dir(d)
+                    .output()
+                    .unwrap();
+                assert!(
+                    out.status.success(),
+                    "{}",
+                    String::from_utf8_lossy(&out.stderr)
+                );
+                names.push(name);
+            }
+        }
+    }
+    decode(d, &names);
+    for n in &names {
+        let (beyond, worst) = against_openexr(d, n);
+        assert_eq!((beyond, worst), (0, 0.0), "{n}");
+    }
+}
