@@ -383,7 +383,9 @@ fn local_probes_follow_the_parallax_key() {
     std::fs::write(
         d.join("tour.txt"),
         "set mapping cube\nwait 2\nscreenshot fixed.png\n\
-         key p\nwait 2\nscreenshot infinite.png\nquit\n",
+         key p\nwait 2\nscreenshot infinite.png\n\
+         set panel off\nkey w\nwait 2\ngrab wires.png\nscreenshot shot_wires.png\n\
+         set wireframes off\nwait 2\ngrab plain.png\nquit\n",
     )
     .unwrap();
     let args = [
@@ -409,4 +411,10 @@ fn local_probes_follow_the_parallax_key() {
     );
     // the sphere covers a tenth of the picture: P moves its reflection, nothing else
     assert!(apart > 1.0 / 255.0, "P should change the mirror: {apart}");
+    // W draws the proxy over the window (a grab shows it), not into screenshots
+    let wires = mean_difference("wires.png", "plain.png", d);
+    let shot = mean_difference("shot_wires.png", "infinite.png", d);
+    println!("wireframes: {wires:.2e} on the window, {shot:.2e} in the screenshot");
+    assert!(wires > 1e-3, "W should draw the proxy: {wires}");
+    assert_eq!(shot, 0.0);
 }

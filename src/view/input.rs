@@ -128,6 +128,7 @@ impl App {
                 s.parallax = !s.parallax;
                 self.dirty_probes = true;
             }
+            "w" => s.wireframes = !s.wireframes,
             "left" | "right" => {
                 s.env_yaw += if name.eq_ignore_ascii_case("left") {
                     -15.0
@@ -211,6 +212,7 @@ impl App {
                 s.parallax = on(value)?;
                 self.dirty_probes = true;
             }
+            "wireframes" => s.wireframes = on(value)?,
             "exposure" => {
                 let e: f32 = value.parse().context("exposure: not a number")?;
                 anyhow::ensure!(e.is_finite(), "exposure must be finite");

@@ -10,6 +10,7 @@ mod content;
 mod frame;
 mod input;
 mod orbit;
+mod overlay;
 mod panel;
 mod script;
 mod surface;
@@ -45,6 +46,7 @@ Keys:
   F           Fresnel on / off
   Z           sphere map: regenerate per view / frozen (turn the camera to see it go stale)
   P           a scene's local probes ([[probe]]): parallax-corrected / at infinite distance
+  W           the local probes' proxies (yellow) and influence boxes (cyan) as wireframes
   M           next mesh (teapot, sphere, torus, cube)
   E           next environment (builtin:sky, builtin:smooth, builtin:grid)
   Left Right  rotate the environment 15 degrees
@@ -63,7 +65,8 @@ Scripts (--script FILE), one command a frame:
   orbit YAW PITCH | zoom F | pan RIGHT UP | key K | set NAME VALUE | drop PATH |
   resize W H | wait N | screenshot PATH | grab PATH | quit
   (set: mapping, per-vertex, blend, fresnel, roughness, metallic, background-blur
-   (off or 0 to 1), freeze, parallax, exposure, tonemap, env-yaw, panel on|status|off)
+   (off or 0 to 1), freeze, parallax, wireframes, exposure, tonemap, env-yaw,
+   panel on|status|off)
 
 Examples:
   mirrorball view
@@ -127,6 +130,8 @@ struct Settings {
     freeze: bool,
     /// The scene's local probes read with parallax correction.
     parallax: bool,
+    /// The local probes' proxies drawn as wireframes.
+    wireframes: bool,
     exposure: f32,
     tonemap: Tonemap,
     env_yaw: f32,
@@ -257,6 +262,7 @@ pub fn run(args: Args, quiet: bool) -> Result<()> {
         background_blur: None,
         freeze: false,
         parallax: true,
+        wireframes: false,
         exposure: args.exposure,
         tonemap: args.tonemap,
         env_yaw: 0.0,

@@ -27,6 +27,9 @@ pub(super) struct UiState {
     mesh: String,
     env: String,
     actions: Vec<Action>,
+    /// The view's camera and the proxies' wireframes (empty unless shown).
+    camera: mirrorball_scene::Camera,
+    wires: Vec<super::overlay::Segment>,
 }
 
 fn mode_line(s: &Settings, own_materials: bool) -> String {
@@ -55,6 +58,7 @@ fn mode_line(s: &Settings, own_materials: bool) -> String {
 
 /// Draws the panel as `u.settings.panel` asks: the whole window, the status line, or nothing.
 pub(super) fn panel(ctx: &egui::Context, u: &mut UiState) {
+    super::overlay::paint(ctx, &u.camera, &u.wires);
     let status = format!(
         "{}\n{:.1} ms a frame, {:.0} fps",
         mode_line(&u.settings, u.own_materials),
@@ -109,10 +113,10 @@ fn drawing(ui: &mut egui::Ui, s: &mut Settings) {
         &mut s.freeze,
         "freeze the sphere map (Z): turn the camera to see it go stale",
     );
-    ui.checkbox(
-        &mut s.parallax,
-        "parallax-corrected local probes (P): the scene's [[probe]]s, cube mapping",
-    );
+    ui.horizontal(|ui| {
+        ui.checkbox(&mut s.parallax, "parallax-corrected local probes (P)");
+        ui.checkbox(&mut s.wireframes, "their proxies (W)");
+    });
     ui.horizontal(|ui| {
         ui.label("blend (B)");
         let k = blend_factor(s.blend);
@@ -257,6 +261,12 @@ impl App {
                 .clone()
                 .unwrap_or_else(|| "builtin:sky".into()),
             actions: Vec::new(),
+            camera: self.camera(),
+            wires: if self.settings.wireframes {
+                super::overlay::segments(&self.content.loaded.probes)
+            } else {
+                Vec::new()
+            },
         }
     }
 

@@ -48,7 +48,7 @@ pub enum Command {
 }
 
 /// The settings `set` knows.
-pub const SETTINGS: [&str; 13] = [
+pub const SETTINGS: [&str; 14] = [
     "mapping",
     "per-vertex",
     "blend",
@@ -58,6 +58,7 @@ pub const SETTINGS: [&str; 13] = [
     "background-blur",
     "freeze",
     "parallax",
+    "wireframes",
     "exposure",
     "tonemap",
     "env-yaw",
