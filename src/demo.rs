@@ -178,16 +178,7 @@ pub fn run(a: Args, quiet: bool) -> Result<()> {
     let mut rows = Vec::new();
     let mut results = Vec::new();
     for (s, img) in shots.iter().zip(&images).skip(1) {
-        let c = compare_images(
-            reference,
-            img,
-            Space::Srgb,
-            0.05,
-            Some(0.5),
-            ["RAY TRACED", s.title, "ERROR"],
-        );
-        let diff = format!("diff_{}", s.file);
-        mirrorball_io::write_image(&c.figure, &dir.join(&diff), &wopts)?;
+        let (diff, c) = against_traced(reference, img, s.title, s.file, &dir)?;
         results.push(json!({
             "image": s.file, "compare": diff, "title": s.title,
             "stats": stats_json(&c.stats), "flip": c.flip,
@@ -220,6 +211,29 @@ pub fn run(a: Args, quiet: bool) -> Result<()> {
         eprintln!("wrote {}", dir.join("index.html").display());
     }
     Ok(())
+}
+
+/// `img` against the ray-traced `reference` on display values, with the demo's threshold
+/// (0.05) and heat scale (0 to 0.5); the figure is written to `dir/diff_FILE`. Returns the
+/// figure's name and the comparison.
+pub(crate) fn against_traced(
+    reference: &Image,
+    img: &Image,
+    title: &str,
+    file: &str,
+    dir: &Path,
+) -> Result<(String, crate::compare::Comparison)> {
+    let c = compare_images(
+        reference,
+        img,
+        Space::Srgb,
+        0.05,
+        Some(0.5),
+        ["RAY TRACED", title, "ERROR"],
+    );
+    let diff = format!("diff_{file}");
+    mirrorball_io::write_image(&c.figure, &dir.join(&diff), &WriteOptions::default())?;
+    Ok((diff, c))
 }
 
 /// Refuses to run when anything the demo writes in `dir` is the environment it is given.

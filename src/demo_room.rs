@@ -3,7 +3,6 @@
 //! room. Four pictures beside ray tracing, with heat maps: the environment at infinity, the
 //! probe read at infinite distance, the probe read with parallax correction, ray traced.
 
-use crate::compare::{compare_images, Space};
 use anyhow::Result;
 use mirrorball_core::Image;
 use mirrorball_cpu::{Background, RenderOptions};
@@ -230,16 +229,7 @@ pub fn run(dir: &Path, size: (u32, u32), env: Option<&str>, spp: u32, quiet: boo
     let reference = &images[0];
     let (mut rows, mut results) = (Vec::new(), Vec::new());
     for (s, img) in shots.iter().zip(&images).skip(1) {
-        let c = compare_images(
-            reference,
-            img,
-            Space::Srgb,
-            0.05,
-            Some(0.5),
-            ["RAY TRACED", s.title, "ERROR"],
-        );
-        let diff = format!("diff_{}", s.file);
-        mirrorball_io::write_image(&c.figure, &dir.join(&diff), &WriteOptions::default())?;
+        let (diff, c) = super::demo::against_traced(reference, img, s.title, s.file, dir)?;
         let on_mirror = on_object(&scene, mirror, img, reference);
         results.push(json!({
             "image": s.file, "compare": diff, "title": s.title,

@@ -4,7 +4,7 @@
 
 mod common;
 
-use common::{bad, ok};
+use common::{bad, files_mean_abs, ok};
 use std::path::Path;
 
 /// A textured box room, a mirror sphere off its centre, a camera inside; `probe` is the
@@ -151,24 +151,14 @@ fn a_room_probe_corrects_the_reflection() {
             "box",
         ],
     );
-    let read = |n: &str| mirrorball_io::read_image(&d.join(n), 1 << 20).unwrap();
-    let mean = |a: &mirrorball_core::Image, b: &mirrorball_core::Image| {
-        let n = a.texels().len() as f64;
-        a.texels()
-            .iter()
-            .zip(b.texels())
-            .map(|(x, y)| ((*x - *y).truncate().abs().element_sum() / 3.0) as f64)
-            .sum::<f64>()
-            / n
-    };
-    let truth = read("traced.exr");
+    let mean = |a: &str, b: &str| files_mean_abs(d, a, b);
     let (fixed, infinite) = (
-        mean(&read("fixed.exr"), &truth),
-        mean(&read("infinite.exr"), &truth),
+        mean("fixed.exr", "traced.exr"),
+        mean("infinite.exr", "traced.exr"),
     );
     eprintln!("whole image against ray tracing: corrected {fixed:.2e}, uncorrected {infinite:.2e}");
     assert!(infinite > 4.0 * fixed, "{fixed} {infinite}");
-    assert_eq!(mean(&read("fixed.exr"), &read("boxed.exr")), 0.0);
+    assert_eq!(mean("fixed.exr", "boxed.exr"), 0.0);
     bad(
         &[
             "render",
@@ -280,16 +270,7 @@ fn the_gpu_reads_the_probes_as_the_cpu_does() {
         "gpu_none.exr",
         &["--gpu", "--msaa", "1", "--probe-proxy", "none"],
     );
-    let read = |n: &str| mirrorball_io::read_image(&d.join(n), 1 << 20).unwrap();
-    let mean = |a: &str, b: &str| {
-        let (a, b) = (read(a), read(b));
-        a.texels()
-            .iter()
-            .zip(b.texels())
-            .map(|(x, y)| ((*x - *y).truncate().abs().element_sum() / 3.0) as f64)
-            .sum::<f64>()
-            / a.texels().len() as f64
-    };
+    let mean = |a: &str, b: &str| files_mean_abs(d, a, b);
     let (fixed, none, apart) = (
         mean("gpu.exr", "cpu.exr"),
         mean("gpu_none.exr", "cpu_none.exr"),

@@ -23,17 +23,7 @@ fn read(d: &Path, name: &str) -> Image {
     mirrorball_io::read_image(&d.join(name), u64::MAX).unwrap()
 }
 
-/// The mean absolute difference of the colours of two images.
-fn mean_abs(a: &Image, b: &Image) -> f64 {
-    assert_eq!((a.width(), a.height()), (b.width(), b.height()));
-    let sum: f64 = a
-        .texels()
-        .iter()
-        .zip(b.texels())
-        .map(|(x, y)| ((*x - *y).truncate().abs().element_sum() / 3.0) as f64)
-        .sum();
-    sum / a.texels().len() as f64
-}
+use mirrorball_testkit::rgb_mean_abs as mean_abs;
 
 #[test]
 fn every_convention_reads_back_what_it_wrote() {

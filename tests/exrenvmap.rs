@@ -9,31 +9,13 @@
 mod common;
 
 use common::engines::{needs, succeed};
-use common::ok;
-use mirrorball_core::Image;
+use common::{files_mean_abs, ok};
 use std::path::Path;
 use std::process::Command;
 
 /// The lat-long's height and the cube's face size of every map compared.
 const LL: &str = "256";
 const FACE: &str = "128";
-
-fn mean_abs(d: &Path, a: &str, b: &str) -> f64 {
-    let a = mirrorball_io::read_image(&d.join(a), 1 << 24).unwrap();
-    let b = mirrorball_io::read_image(&d.join(b), 1 << 24).unwrap();
-    assert_eq!((a.width(), a.height()), (b.width(), b.height()));
-    rgb_mean_abs(&a, &b)
-}
-
-fn rgb_mean_abs(a: &Image, b: &Image) -> f64 {
-    let sum: f64 = a
-        .texels()
-        .iter()
-        .zip(b.texels())
-        .map(|(x, y)| ((*x - *y).truncate().abs().element_sum() / 3.0) as f64)
-        .sum();
-    sum / a.texels().len() as f64
-}
 
 fn convert(args: &[&str], d: &Path) {
     let mut all = vec!["convert", "-q"];
@@ -97,8 +79,8 @@ fn exrenvmap_reads_and_writes_what_mirrorball_does() {
         d,
     );
     let (right, wrong) = (
-        mean_abs(d, "ref.exr", "back.exr"),
-        mean_abs(d, "ref.exr", "back_wrong.exr"),
+        files_mean_abs(d, "ref.exr", "back.exr"),
+        files_mean_abs(d, "ref.exr", "back_wrong.exr"),
     );
     eprintln!("exrenvmap's cube read back: mean {right:.2e} (as a KTX-table strip: {wrong:.2e})");
     assert!(right < 2e-3 && wrong > 10.0 * right, "{right} {wrong}");
@@ -124,8 +106,8 @@ fn exrenvmap_reads_and_writes_what_mirrorball_does() {
     );
     convert(&[src, "gl_cube.exr", "--to", "vstrip", "--size", FACE], d);
     let (same, gl) = (
-        mean_abs(d, "mb_cube.exr", "exr_cube.exr"),
-        mean_abs(d, "gl_cube.exr", "exr_cube.exr"),
+        files_mean_abs(d, "mb_cube.exr", "exr_cube.exr"),
+        files_mean_abs(d, "gl_cube.exr", "exr_cube.exr"),
     );
     eprintln!(
         "mirrorball's openexr strip against exrenvmap's: mean {same:.2e} (KTX strip: {gl:.2e})"
@@ -141,7 +123,7 @@ fn exrenvmap_reads_and_writes_what_mirrorball_does() {
         &["exr_ll.exr", "back2.exr", "--to", "latlong", "--size", LL],
         d,
     );
-    let back = mean_abs(d, "ref.exr", "back2.exr");
+    let back = files_mean_abs(d, "ref.exr", "back2.exr");
     eprintln!("exrenvmap's lat-long of mirrorball's strip read back: mean {back:.2e}");
     assert!(back < 2e-3, "{back}");
 }

@@ -62,6 +62,12 @@ pub fn bad(args: &[&str], dir: &Path, name: &str, what: &str) -> String {
     err
 }
 
+/// The mean absolute RGB difference of the images `a` and `b` in `dir`.
+pub fn files_mean_abs(dir: &Path, a: &str, b: &str) -> f64 {
+    let read = |n: &str| mirrorball_io::read_image(&dir.join(n), 1 << 26).expect("an image");
+    mirrorball_testkit::rgb_mean_abs(&read(a), &read(b))
+}
+
 /// The files in `dir`, sorted.
 pub fn files_in(dir: &Path) -> Vec<PathBuf> {
     let mut v: Vec<_> = std::fs::read_dir(dir)

@@ -86,6 +86,18 @@ pub fn analytic_env(height: u32) -> Environment {
     Environment::new(map, Orientation::default())
 }
 
+/// The mean absolute difference of the colours (R, G, B) of two images of one size.
+pub fn rgb_mean_abs(a: &Image, b: &Image) -> f64 {
+    assert_eq!((a.width(), a.height()), (b.width(), b.height()));
+    let sum: f64 = a
+        .texels()
+        .iter()
+        .zip(b.texels())
+        .map(|(x, y)| ((*x - *y).truncate().abs().element_sum() / 3.0) as f64)
+        .sum();
+    sum / a.texels().len() as f64
+}
+
 /// `objects` (name, world-space mesh, material) in a scene of their own, with the default
 /// camera and a black environment: set both with [`posed`].
 pub fn scene_of(objects: Vec<(String, Mesh, Material)>) -> RenderScene {
