@@ -20,7 +20,7 @@ pub(super) struct Content {
     /// The renderer has the lighting of the material model.
     pub(super) lighting_ready: bool,
     /// The cube maps of the scene's local probes, ray traced when the renderer is made.
-    pub(super) probe_maps: Vec<mirrorball_core::EnvMap>,
+    pub(super) probe_maps: mirrorball_cpu::LocalProbeMaps,
 }
 
 /// The scene and the environment (turned by the viewer's yaw) on the GPU; the renderer makes
@@ -36,7 +36,7 @@ pub(super) fn make_renderer(
     content.matcap_ready = false;
     content.lighting_ready = false;
     // the scene's local probes, ray traced in the environment as the viewer turns it
-    content.probe_maps.clear();
+    content.probe_maps = Default::default();
     if !content.loaded.probes.is_empty() {
         let mut turned = content.loaded.clone();
         turned.environment = content.environment.clone();
@@ -45,7 +45,12 @@ pub(super) fn make_renderer(
             ..Default::default()
         };
         content.probe_maps = mirrorball_cpu::local_probe_maps(&turned, &opts)?;
-        r.set_local_probes(gpu, &content.loaded.probes, &content.probe_maps, parallax)?;
+        r.set_local_probes(
+            gpu,
+            &content.loaded.probes,
+            &content.probe_maps.cubes,
+            parallax,
+        )?;
     }
     Ok(r)
 }
@@ -213,8 +218,12 @@ impl App {
                 let c = &self.content;
                 if !c.loaded.probes.is_empty() {
                     let p = self.settings.parallax;
-                    win.renderer
-                        .set_local_probes(&win.gpu, &c.loaded.probes, &c.probe_maps, p)?;
+                    win.renderer.set_local_probes(
+                        &win.gpu,
+                        &c.loaded.probes,
+                        &c.probe_maps.cubes,
+                        p,
+                    )?;
                 }
             }
         }

@@ -294,7 +294,7 @@ pub fn run(args: Args, quiet: bool) -> Result<()> {
             matcap_ready: false,
             matcap_note: None,
             lighting_ready: false,
-            probe_maps: Vec::new(),
+            probe_maps: Default::default(),
         },
         args,
         settings,

@@ -36,4 +36,4 @@ mod surface;
 
 pub use error::RenderError;
 pub use options::{Background, RenderOptions, MAX_DEPTH};
-pub use render::{local_probe_maps, probe, render, ProbeSpec, Rendered};
+pub use render::{local_probe_maps, probe, render, LocalProbeMaps, ProbeSpec, Rendered};

@@ -3,7 +3,8 @@
 //! - With a map mapping (cube, sphere, dynamic cube, matcap): the split sum from the scene's
 //!   baked lighting, the prefiltered chain at the material's roughness (trilinear between its
 //!   levels) times the DFG table's albedo, plus the irradiance (cube or SH9) times the diffuse
-//!   colour.
+//!   colour. Inside local probes (cube mapping), the same from each probe's own lighting, the
+//!   chain read in the parallax-corrected direction, blended by the probes' weights.
 //! - With direct mapping: the same split sum with both integrals taken from the source map at
 //!   each pixel's own direction and roughness ([`Exact`]), no baked map: what is left of the
 //!   difference to the cube mapping is the error of baking alone.
@@ -78,6 +79,9 @@ impl Frame<'_> {
         let ms = self.opts.multiscatter;
         let r = r.normalize_or_zero();
         let (spec, irr) = match &self.light {
+            Light::Baked(l) if !self.local.lighting.is_empty() => {
+                self.local_lighting(sp.position, n, r, (p.roughness, p.specular), l)
+            }
             Light::Baked(l) => (
                 if p.specular {
                     l.specular(r, p.roughness)

@@ -11,6 +11,8 @@
 //! perspective-correct interpolation of a rasterizer. Sphere mapping interpolates the sphere
 //! map's `(s, t)`; cube and direct mapping interpolate the world-space reflection vector.
 
+#[path = "local.rs"]
+mod local;
 #[path = "pbr.rs"]
 mod pbr;
 
@@ -19,6 +21,7 @@ use crate::sampler::{pixel_offset, Rng};
 use crate::surface::{epsilon, plane_weights, surface, SurfacePoint};
 use crate::RenderError;
 use glam::{Mat3, Vec2, Vec3, Vec4};
+pub use local::{local_probe_maps, LocalProbeMaps};
 use mirrorball_core::reflect::{matcap_uv, reflect, sphere_map_st};
 use mirrorball_core::{
     check_map_size, map_texels, memory, EnvMap, Environment, Filter, Image, Projection, SizeError,
@@ -49,9 +52,9 @@ struct Frame<'a> {
     vertex_data: Vec<Vec<Vec3>>,
     /// Per object, its own cube map seen from its centre (empty unless `probe_at_centre`).
     probes: Vec<EnvMap>,
-    /// Per local probe of the scene, its cube map (empty unless the mapping is a cube one
-    /// and the scene has probes).
-    local: Vec<EnvMap>,
+    /// The scene's local probes' maps (empty unless the mapping is a cube one and the
+    /// scene has probes).
+    local: LocalProbeMaps,
     /// What `pbr` objects are lit by.
     light: Light,
     /// The blurred environment of [`Background::Blur`].
@@ -204,7 +207,7 @@ pub fn probe(
         eye_from_world: Mat3::IDENTITY,
         vertex_data: Vec::new(),
         probes: Vec::new(),
-        local: Vec::new(),
+        local: LocalProbeMaps::default(),
         light: Light::Traced,
         blurred: None,
         eps: epsilon(scene),
@@ -238,56 +241,6 @@ pub fn probe(
         }
         (sum / n.max(1) as f32).extend(1.0)
     }))
-}
-
-/// The cube map of each local probe of the scene, ray traced from its position in the scene
-/// without its reflective objects (the ones the probes light), with its mip chain.
-fn local_probes(scene: &RenderScene, opts: &RenderOptions) -> Result<Vec<EnvMap>, RenderError> {
-    local_probe_maps(scene, opts)
-}
-
-/// The cube maps of the scene's local probes as the renderers read them (`opts.probe_size` a
-/// face, `opts.max_depth` bounces, within `opts.max_texels` and the memory limit): each ray
-/// traced from its probe's position in the scene without its reflective objects, with its
-/// mip chain. The GPU renderer uploads these (`SceneRenderer::set_local_probes`).
-pub fn local_probe_maps(
-    scene: &RenderScene,
-    opts: &RenderOptions,
-) -> Result<Vec<EnvMap>, RenderError> {
-    if scene.probes.is_empty() {
-        return Ok(Vec::new());
-    }
-    let size = opts.probe_size;
-    check_map_size("a local probe", Projection::Cube, size, opts.max_texels)?;
-    let one = map_texels(Projection::Cube, size);
-    let texels = (one + one / 3).saturating_mul(scene.probes.len() as u64);
-    let what = format!("the cube maps of {} local probes", scene.probes.len());
-    if texels > opts.max_texels {
-        return Err(RenderError::Size(SizeError::TooLarge {
-            what,
-            size,
-            texels,
-            limit: opts.max_texels,
-        }));
-    }
-    memory::reserve(&what, memory::texel_bytes(texels, 16))
-        .map_err(|e| RenderError::Size(SizeError::Memory(e)))?;
-    let matte = scene.without_mirrors();
-    scene
-        .probes
-        .iter()
-        .map(|p| {
-            let spec = ProbeSpec {
-                at: p.position,
-                projection: Projection::Cube,
-                size,
-                spp: 1,
-                max_depth: opts.max_depth,
-                max_texels: opts.max_texels,
-            };
-            probe(&matte, &spec, &|_| {}).map(EnvMap::with_mips)
-        })
-        .collect()
 }
 
 /// One cube map per object, seen from the centre of its bounds with the object itself left
@@ -386,9 +339,9 @@ impl<'a> Frame<'a> {
             Vec::new()
         };
         let local = if opts.mapping == Mapping::Cube && probes.is_empty() {
-            local_probes(scene, opts)?
+            local_probe_maps(scene, opts)?
         } else {
-            Vec::new()
+            LocalProbeMaps::default()
         };
         let mut frame = Frame {
             scene,
@@ -505,7 +458,7 @@ impl<'a> Frame<'a> {
         let q = self.reflection_at(ray, hit, sp, sp.weights);
         match &self.lookup {
             Lookup::Direct => self.env.lookup(q).truncate(),
-            Lookup::Cube { map, .. } if !self.local.is_empty() => {
+            Lookup::Cube { map, .. } if !self.local.cubes.is_empty() => {
                 self.local_colour(sp.position, q.normalize_or_zero(), map)
             }
             Lookup::Cube { map, texel_angle } => {
@@ -540,34 +493,6 @@ impl<'a> Frame<'a> {
             }
             Lookup::Raytrace => unreachable!("ray-traced hits are shaded by Frame::trace"),
         }
-    }
-
-    /// The reflection `r` at `p` from the scene's local probes: each probe's cube map read
-    /// in the direction of the ray's hit on its proxy, the probes averaged by their weights
-    /// at `p`, and `global` (the environment's cube map) in `r` for what their weights leave
-    /// (see mirrorball_scene::local_probe). No allocation: the weights are summed, then used.
-    fn local_colour(&self, p: Vec3, r: Vec3, global: &EnvMap) -> Vec3 {
-        let probes = &self.scene.probes;
-        let sum: f32 = probes.iter().map(|q| q.weight(p)).sum();
-        let scale = if sum > 1.0 { 1.0 / sum } else { 1.0 };
-        let mut colour = Vec3::ZERO;
-        for (probe, map) in probes.iter().zip(&self.local) {
-            let w = probe.weight(p) * scale;
-            if w > 0.0 {
-                let d = probe.lookup_dir(p, r, self.opts.parallax);
-                colour += w * map
-                    .sample_lod(d.as_dvec3(), Filter::Bilinear, 0.0)
-                    .truncate();
-            }
-        }
-        let rest = 1.0 - (sum * scale).min(1.0);
-        if rest > 0.0 {
-            colour += rest
-                * global
-                    .sample_lod(r.as_dvec3(), Filter::Bilinear, 0.0)
-                    .truncate();
-        }
-        colour
     }
 
     /// Ray-traced shading of `hit`, without recursion: the path is followed bounce by

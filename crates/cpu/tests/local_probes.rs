@@ -4,7 +4,9 @@
 use glam::{Mat4, Vec3, Vec4};
 use mirrorball_core::{EnvMap, Environment, Image, Orientation, Projection};
 use mirrorball_cpu::{render, RenderOptions};
-use mirrorball_scene::{primitives, Camera, LocalProbe, Mapping, Material, Proxy, RenderScene};
+use mirrorball_scene::{
+    primitives, Blend, Camera, LocalProbe, Mapping, Material, Proxy, RenderScene,
+};
 use mirrorball_testkit::scene_of;
 use std::sync::Arc;
 
@@ -42,6 +44,16 @@ fn matte(texture: &Arc<Image>) -> Material {
 /// A room (`room`'s walls), a mirror sphere of radius `r` at `at`, a camera looking at it
 /// from `eye`, 96 x 96, and the room's probe at `probe_at`.
 fn scene(room: Proxy, at: Vec3, r: f32, eye: Vec3, probe_at: Vec3) -> RenderScene {
+    scene_with(room, (at, r, Material::default()), eye, probe_at)
+}
+
+/// [`scene`] with a sphere of another material.
+fn scene_with(
+    room: Proxy,
+    (at, r, ball_material): (Vec3, f32, Material),
+    eye: Vec3,
+    probe_at: Vec3,
+) -> RenderScene {
     let texture = wall_texture();
     let walls = match room {
         Proxy::Box { min, max } => primitives::cube().transformed(
@@ -54,7 +66,7 @@ fn scene(room: Proxy, at: Vec3, r: f32, eye: Vec3, probe_at: Vec3) -> RenderScen
         .transformed(&(Mat4::from_translation(at) * Mat4::from_scale(Vec3::splat(r))));
     let mut s = scene_of(vec![
         ("room".into(), walls, matte(&texture)),
-        ("mirror".into(), ball, Material::default()),
+        ("mirror".into(), ball, ball_material),
     ]);
     s.camera = Camera {
         eye,
@@ -275,4 +287,60 @@ fn blended_probes_hand_over_without_a_jump() {
         "blended steps: {s:?}"
     );
     assert!(s[s.len() - 1] < h[h.len() - 1] / 4.0);
+}
+
+/// A rough metal sphere (GGX, perceptual roughness 0.3) at three places off the centre of the
+/// box room: the split sum from the probe's own baked lighting, its chain read in the
+/// parallax-corrected direction, against a Monte Carlo path traced through the room; and the
+/// same lighting read in the reflection's own direction.
+#[test]
+fn a_rough_sphere_is_lit_by_the_probe_where_the_walls_are() {
+    let room = Proxy::Box {
+        min: Vec3::new(-3.0, -1.0, -4.0),
+        max: Vec3::new(3.0, 3.0, 4.0),
+    };
+    let centre = Vec3::new(0.0, 1.0, 0.0);
+    let rough = Material {
+        blend: Blend::Pbr,
+        metallic: 1.0,
+        roughness: 0.3,
+        ..Material::default()
+    };
+    let r = 0.45;
+    for towards in [
+        Vec3::new(0.5, 0.2, -0.8),
+        Vec3::new(-0.9, -0.3, 0.3),
+        Vec3::new(0.2, 0.6, 0.9),
+    ] {
+        let at = centre + towards.normalize() * 2.2;
+        let back = (centre - at).normalize();
+        let eye = at + (back + Vec3::Z).normalize() * 1.6 + Vec3::new(0.0, 0.25, 0.0);
+        let mut s = scene_with(room, (at, r, rough.clone()), eye, centre);
+        (s.camera.width, s.camera.height) = (48, 48);
+        let truth = RenderOptions {
+            mapping: Mapping::Raytrace,
+            spp: 400,
+            ..RenderOptions::default()
+        };
+        let cube = |parallax| RenderOptions {
+            mapping: Mapping::Cube,
+            probe_size: 128,
+            parallax,
+            ..RenderOptions::default()
+        };
+        let truth = render(&s, &truth, &|_| {}).unwrap().image;
+        let fixed = render(&s, &cube(true), &|_| {}).unwrap().image;
+        let infinite = render(&s, &cube(false), &|_| {}).unwrap().image;
+        let pixels = mirror_pixels(&s.camera, at, r);
+        assert!(pixels.len() > 500, "{} sphere pixels", pixels.len());
+        let (e_fixed, e_infinite) = (
+            mean_on(&fixed, &truth, &pixels),
+            mean_on(&infinite, &truth, &pixels),
+        );
+        eprintln!(
+            "rough sphere {:.2} from the probe: corrected {e_fixed:.2e}, uncorrected {e_infinite:.2e}",
+            (at - centre).length()
+        );
+        assert!(e_infinite > 3.0 * e_fixed, "{e_infinite} against {e_fixed}");
+    }
 }

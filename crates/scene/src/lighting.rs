@@ -185,6 +185,39 @@ impl RenderScene {
         Ok(Lighting::from_parts(levels, irradiance, sh))
     }
 
+    /// The baked lighting of each of the scene's local probes from its cube map (`cubes`, in
+    /// the order of [`RenderScene::probes`], world space): a chain on the linear schedule at the
+    /// smaller of the scene's chain size and the probe's face (no level of a material's own
+    /// roughness: every renderer reads the chain's two levels about it), the irradiance cube
+    /// and SH9. The `pbr` objects inside a probe's influence read it as they read the
+    /// environment's [`RenderScene::lighting`]. Empty when no object uses the material model.
+    pub fn probe_lighting(
+        &self,
+        cubes: &[mirrorball_core::EnvMap],
+        progress: &(dyn Fn(u64) + Sync),
+    ) -> Result<Vec<Arc<Lighting>>, SceneError> {
+        if !self.uses_pbr() {
+            return Ok(Vec::new());
+        }
+        let o = mirrorball_core::Orientation::default();
+        self.probes
+            .iter()
+            .zip(cubes)
+            .map(|(probe, cube)| {
+                let opts = LightingOptions {
+                    size: self.lighting.opts.size.min(cube.face_size(0).0),
+                    ..self.lighting.opts
+                };
+                Lighting::bake(cube, o, &opts, &[], progress)
+                    .map(Arc::new)
+                    .map_err(|source| SceneError::Lighting {
+                        spec: format!("seen by the local probe {}", probe.name),
+                        source,
+                    })
+            })
+            .collect()
+    }
+
     /// What the lighting is made from: the environment's texels and orientation, the sizes.
     pub fn lighting_key(&self) -> u64 {
         self.lighting_key_in(&self.environment)
