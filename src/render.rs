@@ -168,7 +168,13 @@ fn render_gpu(a: &Args, scene: &RenderScene, opts: &RenderOptions, quiet: bool) 
     if opts.mapping == Mapping::Cube && !scene.probes.is_empty() {
         // the local probes, ray traced as the CPU renderer traces them
         let maps = mirrorball_cpu::local_probe_maps(scene, opts)?;
-        renderer.set_local_probes(&gpu, &scene.probes, &maps.cubes, opts.parallax)?;
+        renderer.set_local_probes(
+            &gpu,
+            &scene.probes,
+            &maps.cubes,
+            &maps.lighting,
+            opts.parallax,
+        )?;
     }
     if let Background::Blur(r) = opts.background {
         renderer.set_background(&gpu, Some(&scene.lighting(&|_| {})?.background(r)))?;

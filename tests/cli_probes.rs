@@ -281,3 +281,61 @@ fn the_gpu_reads_the_probes_as_the_cpu_does() {
     assert!(none <= 1.0 / 255.0, "{none}");
     assert!(apart > 3.0 * fixed, "{apart} {fixed}");
 }
+
+/// The room with a rough metal ball and a rough blue dielectric one (the material model), lit
+/// by the probe's baked lighting on both renderers, with the irradiance cube and with SH9.
+#[test]
+fn the_gpu_lights_rough_objects_from_the_probes_as_the_cpu_does() {
+    if common::gpu().is_none() {
+        return;
+    }
+    let tmp = tempfile::tempdir().unwrap();
+    let d = tmp.path();
+    setup(d);
+    let probe = "position = [0, 1, 0]\nbox = { min = [-3, -1, -4], max = [3, 3, 4] }";
+    let scene = room(probe).replace(
+        "scale = 0.6\n",
+        "scale = 0.6\n[object.material]\nblend = \"pbr\"\nmetallic = 1.0\nroughness = 0.3\n\n\
+         [[object]]\nname = \"blue\"\nmesh = \"sphere:64\"\ntranslate = [-0.4, 0.5, -1.4]\n\
+         scale = 0.45\n[object.material]\nblend = \"pbr\"\ncolor = [0.2, 0.35, 0.8]\n\
+         roughness = 0.5\n",
+    );
+    std::fs::write(d.join("room.toml"), scene).unwrap();
+    let base = [
+        "render",
+        "-q",
+        "--scene",
+        "room.toml",
+        "--mapping",
+        "cube",
+        "--probe-size",
+        "64",
+        "--size",
+        "128x96",
+    ];
+    let render = |out: &str, extra: &[&str]| {
+        ok(&[&base[..], extra, &["-o", out]].concat(), d);
+    };
+    let gpu = ["--gpu", "--msaa", "1"];
+    render("cpu.exr", &[]);
+    render("gpu.exr", &gpu);
+    render("cpu_sh.exr", &["--diffuse", "sh"]);
+    render("gpu_sh.exr", &[&gpu[..], &["--diffuse", "sh"]].concat());
+    render(
+        "gpu_none.exr",
+        &[&gpu[..], &["--probe-proxy", "none"]].concat(),
+    );
+    let mean = |a: &str, b: &str| files_mean_abs(d, a, b);
+    let (cube, sh, apart) = (
+        mean("gpu.exr", "cpu.exr"),
+        mean("gpu_sh.exr", "cpu_sh.exr"),
+        mean("gpu.exr", "gpu_none.exr"),
+    );
+    eprintln!(
+        "rough objects, GPU against CPU: irradiance cube {cube:.2e}, SH9 {sh:.2e}; \
+         corrected against uncorrected on the GPU {apart:.2e}"
+    );
+    assert!(cube <= 1.0 / 255.0, "{cube}");
+    assert!(sh <= 1.0 / 255.0, "{sh}");
+    assert!(apart > 3.0 * cube, "{apart} {cube}");
+}

@@ -49,6 +49,7 @@ pub(super) fn make_renderer(
             gpu,
             &content.loaded.probes,
             &content.probe_maps.cubes,
+            &content.probe_maps.lighting,
             parallax,
         )?;
     }
@@ -222,6 +223,7 @@ impl App {
                         &win.gpu,
                         &c.loaded.probes,
                         &c.probe_maps.cubes,
+                        &c.probe_maps.lighting,
                         p,
                     )?;
                 }

@@ -87,6 +87,8 @@ impl Layouts {
                 // the local probes (crate::local_probes)
                 tex_entry(13, wgpu::TextureViewDimension::CubeArray),
                 uniform(14, wgpu::ShaderStages::FRAGMENT),
+                tex_entry(15, wgpu::TextureViewDimension::CubeArray),
+                tex_entry(16, wgpu::TextureViewDimension::CubeArray),
             ],
         });
         let sky = dev.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {

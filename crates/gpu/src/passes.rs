@@ -262,6 +262,7 @@ impl SceneRenderer {
                 (s, &white.white_cube)
             }
         };
+        let probe_lighting = maps.local.as_ref().and_then(|l| l.lighting.as_ref());
         let entries = [
             wgpu::BindGroupEntry {
                 binding: 0,
@@ -339,6 +340,18 @@ impl SceneRenderer {
                     .map_or(&white.no_probes, |l| &l.uniforms)
                     .as_entire_binding(),
             },
+            wgpu::BindGroupEntry {
+                binding: 15,
+                resource: wgpu::BindingResource::TextureView(
+                    probe_lighting.map_or(&white.white_cube_array, |l| &l.0),
+                ),
+            },
+            wgpu::BindGroupEntry {
+                binding: 16,
+                resource: wgpu::BindingResource::TextureView(
+                    probe_lighting.map_or(&white.white_cube_array, |l| &l.1),
+                ),
+            },
         ];
         Ok(gpu.device.create_bind_group(&wgpu::BindGroupDescriptor {
             label: Some("mirrorball object"),
@@ -373,12 +386,17 @@ impl SceneRenderer {
             let local = self.maps.local.is_some()
                 && skip.is_none()
                 && matches!(opts.mapping, Lookup::Cube | Lookup::CubeEyeSpace);
+            let lit = self
+                .maps
+                .local
+                .as_ref()
+                .is_some_and(|l| l.lighting.is_some());
             let key = PipelineKey {
                 format: target.format,
                 samples: target.samples,
                 mapping: opts.mapping,
                 per_vertex: opts.per_vertex,
-                shading: o.shading.with_local_probes(local),
+                shading: o.shading.with_local_probes(local, lit),
                 cull,
             };
             let p = self.pipelines.reflect(gpu, &self.layouts, key);

@@ -25,7 +25,7 @@ pub(crate) struct Shading {
     pub(crate) sh: bool,
     /// The material model has no diffuse layer (metallic 1, no texture).
     metal: bool,
-    /// A mirror of the blends reads the scene's local probes (cube mapping).
+    /// The object reads the scene's local probes (cube mapping).
     local: bool,
 }
 
@@ -56,10 +56,11 @@ impl Shading {
     }
 
     /// The same shading reading the scene's local probes where `on` and it is a mirror of
-    /// the blends (the material model and matte surfaces do not read them).
-    pub(crate) fn with_local_probes(self, on: bool) -> Shading {
+    /// the blends, or the material model when `lit` (the probes' lighting is set); matte
+    /// surfaces do not read them.
+    pub(crate) fn with_local_probes(self, on: bool, lit: bool) -> Shading {
         Shading {
-            local: on && (1..=4).contains(&self.blend),
+            local: on && ((1..=4).contains(&self.blend) || (self.blend >= 5 && lit)),
             ..self
         }
     }

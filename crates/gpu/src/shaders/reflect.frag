@@ -11,7 +11,8 @@
 // metallic-roughness texture; EXACT_LEVEL reads the level made for the object's roughness
 // instead of the chain, DIFFUSE_SH the SH9 instead of the irradiance cube, METAL leaves the
 // diffuse layer out (metallic 1). LOCAL_PROBES (cube mapping) reads the scene's local probes
-// with parallax correction (crates/gpu/src/local_probes.rs), as the CPU renderer does.
+// with parallax correction (crates/gpu/src/local_probes.rs), as the CPU renderer does: their
+// cube maps for mirrors, their baked lighting for the material model.
 
 #if defined(SPHERE) || defined(CUBE_EYE) || defined(MATCAP)
 #define EYE_SPACE
@@ -71,13 +72,16 @@ layout(set = 1, binding = 11) uniform LightingBlock {
 layout(set = 1, binding = 12) uniform texture2D metalRoughMap;
 layout(set = 1, binding = 13) uniform textureCubeArray localProbes;
 layout(set = 1, binding = 14) uniform ProbeBlock {
-    vec4 probe_info;        // x: probes, y: 1 for parallax correction
+    vec4 probe_info;        // x: probes, y: 1 for parallax correction, z: levels, w: mips
     vec4 probe_pos[8];
     vec4 shape_min[8];      // a box's min corner, or a sphere's centre and radius (w)
     vec4 shape_max[8];      // a box's max corner; w: 1 for a sphere
     vec4 infl_min[8];
     vec4 infl_max[8];       // w: the blend distance
+    vec4 probe_sh[72];      // probe k's SH9 (irradiance form) at 9k..9k+8
 };
+layout(set = 1, binding = 15) uniform textureCubeArray probeChains;
+layout(set = 1, binding = 16) uniform textureCubeArray probeIrradiance;
 
 const float PI = 3.14159265358979;
 
@@ -193,6 +197,83 @@ vec3 local_env(vec3 p, vec3 r) {
 }
 #endif
 
+#if defined(LOCAL_PROBES) && defined(MATERIAL_MODEL)
+// level l of probe k's chain: layer k * levels + l, at its mip
+vec3 probe_level(int k, vec3 d, float l) {
+    vec4 at = vec4(d, float(k) * probe_info.z + l);
+    return textureLod(samplerCubeArray(probeChains, linearSampler), at, min(l, probe_info.w - 1.0)).rgb;
+}
+
+// probe k's GGX-filtered radiance about d: its chain's two levels about the roughness
+vec3 probe_prefiltered(int k, vec3 d, float roughness) {
+    float top = probe_info.z - 1.0;
+    float l = roughness * top;
+    float lk = min(floor(l), top);
+    float t = l - lk;
+    vec3 a = probe_level(k, d, lk);
+    if (t <= 0.0 || lk + 1.0 > top) {
+        return a;
+    }
+    return mix(a, probe_level(k, d, lk + 1.0), t);
+}
+
+// probe k's cosine-weighted radiance over pi about n
+vec3 probe_irradiance(int k, vec3 n) {
+#ifdef DIFFUSE_SH
+    float x = n.x, y = n.y, z = n.z;
+    int b = 9 * k;
+    vec3 e = probe_sh[b].rgb + probe_sh[b + 1].rgb * y + probe_sh[b + 2].rgb * z
+        + probe_sh[b + 3].rgb * x + probe_sh[b + 4].rgb * (x * y) + probe_sh[b + 5].rgb * (y * z)
+        + probe_sh[b + 6].rgb * (3.0 * z * z - 1.0) + probe_sh[b + 7].rgb * (x * z)
+        + probe_sh[b + 8].rgb * (x * x - y * y);
+    return max(e, vec3(0.0));
+#else
+    return textureLod(samplerCubeArray(probeIrradiance, linearSampler), vec4(n, float(k)), 0.0).rgb;
+#endif
+}
+
+// the split sum's two integrals at p from the probes' lighting, the chain read in the
+// parallax-corrected direction of r, blended by weight, the environment's lighting for what
+// the weights leave (Frame::local_lighting)
+void local_lighting(vec3 p, vec3 n, vec3 r, float roughness, out vec3 spec, out vec3 irr) {
+    int count = int(probe_info.x);
+    float sum = 0.0;
+    for (int k = 0; k < count; k++) {
+        sum += probe_weight(k, p);
+    }
+    float scale = sum > 1.0 ? 1.0 / sum : 1.0;
+    spec = vec3(0.0);
+    irr = vec3(0.0);
+    for (int k = 0; k < count; k++) {
+        float w = probe_weight(k, p) * scale;
+        if (w > 0.0) {
+#ifdef PBR
+            spec += w * probe_prefiltered(k, probe_dir(k, p, r), roughness);
+#endif
+            irr += w * probe_irradiance(k, n);
+        }
+    }
+    float rest = 1.0 - min(sum * scale, 1.0);
+    if (rest > 0.0) {
+#ifdef PBR
+        spec += rest * prefiltered(r, roughness);
+#endif
+        irr += rest * irradiance_at(n);
+    }
+}
+#endif
+
+#ifdef LOCAL_PROBES
+// the shaded point in world space
+vec3 world_point() {
+#ifdef CUBE_EYE
+    return (ViewInverse * vec4(frame_view, 1.0)).xyz;
+#else
+    return CameraEye.xyz + frame_view;
+#endif
+}
+#endif
+
 layout(location = 0) out vec4 frag_color;
 
 void main() {
@@ -230,12 +311,27 @@ void main() {
     float comp_d = ms ? 1.0 + 0.04 * (1.0 / single - 1.0) : 1.0;
     vec3 spec_albedo = (f0 * ab.x + vec3(ab.y)) * comp;
     float wd = max(1.0 - (0.04 * ab.x + ab.y) * comp_d, 0.0);
+#ifdef LOCAL_PROBES
+    vec3 spec_l, irr_l;
+    local_lighting(world_point(), n, normalize(reflect(e, n)), roughness, spec_l, irr_l);
+    vec3 outc = spec_l * spec_albedo;
+#ifndef METAL
+    outc += irr_l * color * (1.0 - metallic) * wd;
+#endif
+#else
     vec3 outc = prefiltered(reflect(e, n), roughness) * spec_albedo;
 #ifndef METAL
     outc += irradiance_at(n) * color * (1.0 - metallic) * wd;
 #endif
+#endif
+#else
+#ifdef LOCAL_PROBES
+    vec3 spec_l, irr_l;
+    local_lighting(world_point(), n, n, 0.0, spec_l, irr_l);
+    vec3 outc = irr_l * color;
 #else
     vec3 outc = irradiance_at(n) * color;
+#endif
 #endif
 #else
 #ifndef NO_FRAME
@@ -282,13 +378,7 @@ void main() {
     vec3 r = reflect(e, n);
 #endif
 #ifdef LOCAL_PROBES
-    // the shaded point in world space
-#ifdef CUBE_EYE
-    vec3 p = (ViewInverse * vec4(frame_view, 1.0)).xyz;
-#else
-    vec3 p = CameraEye.xyz + frame_view;
-#endif
-    env = local_env(p, normalize(r));
+    env = local_env(world_point(), normalize(r));
 #else
     env = textureLod(samplerCube(cubeMap, linearSampler), r, 0.0).rgb;
 #endif
