@@ -205,7 +205,7 @@ pub fn run(a: Args, quiet: bool) -> Result<()> {
     html.push_str("<p>Rough and diffuse surfaces, prefiltered against Monte Carlo: <a href=\"balls.html\">the material balls</a>. A local probe with parallax correction in a room: <a href=\"room.html\">the room</a>.</p>\n");
     html.push_str("<p>Made by <code>mirrorball demo</code>; the scene is <a href=\"scene.toml\">scene.toml</a>.</p></body></html>\n");
     crate::demo_balls::run(&dir, a.size.0, a.env.as_deref(), a.balls_spp, quiet)?;
-    crate::demo_room::run(&dir, a.size, a.env.as_deref(), a.spp, quiet)?;
+    crate::demo_room::run(&dir, a.size, a.env.as_deref(), (a.spp, a.balls_spp), quiet)?;
     write_text(&dir.join("index.html"), &html)?;
     if !quiet {
         eprintln!("wrote {}", dir.join("index.html").display());

@@ -1,7 +1,8 @@
 //! The demo's room page: a tiled box room with a window to the sky, a mirror sphere and a
 //! rough gold sphere off its centre and a matte table, lit by one local probe whose box is the
 //! room. Four pictures beside ray tracing, with heat maps: the environment at infinity, the
-//! probe read at infinite distance, the probe read with parallax correction, ray traced.
+//! probe read at infinite distance, the probe read with parallax correction, ray traced; the
+//! errors on the mirror sphere, and on the rough sphere against a many-path truth.
 
 use anyhow::Result;
 use mirrorball_core::Image;
@@ -154,6 +155,45 @@ fn on_object(scene: &RenderScene, k: u32, a: &Image, b: &Image) -> f64 {
     sum / n.max(1) as f64
 }
 
+/// The rough gold sphere's error against a Monte Carlo truth of `spp` paths a pixel, each of
+/// `shots` rendered at a quarter of the page's size (no fewer than 96 x 72): a path traced at
+/// the demo's few samples is mostly noise on a rough surface. Returns the size and the errors.
+fn rough_errors(
+    scene: &RenderScene,
+    shots: &[Shot],
+    spp: u32,
+    quiet: bool,
+) -> Result<((u32, u32), Vec<f64>)> {
+    let mut small = scene.clone();
+    let c = &mut small.camera;
+    (c.width, c.height) = ((c.width / 4).max(96), (c.height / 4).max(72));
+    let size = (c.width, c.height);
+    let mut no_probes = small.clone();
+    no_probes.probes.clear();
+    let rough = (0..small.len() as u32)
+        .find(|&k| small.name(k) == "rough gold sphere")
+        .unwrap_or(0);
+    if !quiet {
+        eprintln!(
+            "room: the rough sphere's truth, {}x{} at {spp} paths a pixel",
+            size.0, size.1
+        );
+    }
+    let truth = RenderOptions {
+        mapping: Mapping::Raytrace,
+        spp,
+        ..shots[0].opts.clone()
+    };
+    let truth = mirrorball_cpu::render(&no_probes, &truth, &|_| {})?.image;
+    let mut errors = Vec::new();
+    for s in &shots[1..] {
+        let sc = if s.probes { &small } else { &no_probes };
+        let img = mirrorball_cpu::render(sc, &s.opts, &|_| {})?.image;
+        errors.push(on_object(&small, rough, &img, &truth));
+    }
+    Ok((size, errors))
+}
+
 struct Shot {
     file: &'static str,
     title: &'static str,
@@ -162,8 +202,15 @@ struct Shot {
     probes: bool,
 }
 
-/// Renders the room page into `dir` (which holds the demo's checker.png).
-pub fn run(dir: &Path, size: (u32, u32), env: Option<&str>, spp: u32, quiet: bool) -> Result<()> {
+/// Renders the room page into `dir` (which holds the demo's checker.png); the rough sphere's
+/// truth takes `rough_spp` paths a pixel.
+pub fn run(
+    dir: &Path,
+    size: (u32, u32),
+    env: Option<&str>,
+    (spp, rough_spp): (u32, u32),
+    quiet: bool,
+) -> Result<()> {
     let path = dir.join("room.toml");
     super::demo::write_text(
         &path,
@@ -238,21 +285,28 @@ pub fn run(dir: &Path, size: (u32, u32), env: Option<&str>, spp: u32, quiet: boo
         }));
         rows.push((s, diff, on_mirror, c.stats.mean_abs, c.flip));
     }
+    let (small, rough) = rough_errors(&scene, &shots, rough_spp, quiet)?;
+    for (r, e) in results.iter_mut().zip(&rough) {
+        r["rough_sphere_mean_abs_linear"] = json!(e);
+    }
     let gain = rows[1].2 / rows[2].2.max(1e-12);
+    let rough_gain = rough[1] / rough[2].max(1e-12);
     super::demo::write_text(
         &dir.join("room.json"),
         &serde_json::to_string_pretty(&json!({
             "against": "room_raytraced.png", "results": results,
             "mirror_error_uncorrected_over_corrected": gain,
+            "rough_sphere_truth": {"size": [small.0, small.1], "spp": rough_spp},
+            "rough_error_uncorrected_over_corrected": rough_gain,
         }))?,
     )?;
     let mut html = String::new();
-    let _ = write!(html, "<!doctype html>\n<html lang=\"en\"><head><meta charset=\"utf-8\"><title>mirrorball: a local probe in a room</title>\n<style>body{{font-family:sans-serif;background:#1e1e1e;color:#ddd;max-width:1400px;margin:2em auto;padding:0 1em}}img{{max-width:100%}}table{{border-collapse:collapse}}td,th{{padding:4px 10px;border-bottom:1px solid #444;text-align:right}}td:first-child,th:first-child{{text-align:left}}figure{{margin:2em 0}}</style></head><body>\n<h1>Reflections that know where the walls are</h1>\n<p>A room with a window to the sky, {}x{}, {} samples per pixel, lit by one local probe (256 a face) whose box is the room's walls. The mirror sphere's error against ray tracing falls {gain:.1} times from the probe read at infinite distance to the parallax-corrected one. The rough gold sphere is lit by the environment's prefiltered chain in every picture: rough surfaces do not read local probes yet.</p>\n", size.0, size.1, spp);
-    html.push_str("<table><tr><th>method</th><th>mirror sphere: mean abs (linear)</th><th>picture: mean abs (sRGB)</th><th>FLIP</th></tr>\n");
-    for (s, _, m, st, flip) in &rows {
+    let _ = write!(html, "<!doctype html>\n<html lang=\"en\"><head><meta charset=\"utf-8\"><title>mirrorball: a local probe in a room</title>\n<style>body{{font-family:sans-serif;background:#1e1e1e;color:#ddd;max-width:1400px;margin:2em auto;padding:0 1em}}img{{max-width:100%}}table{{border-collapse:collapse}}td,th{{padding:4px 10px;border-bottom:1px solid #444;text-align:right}}td:first-child,th:first-child{{text-align:left}}figure{{margin:2em 0}}</style></head><body>\n<h1>Reflections that know where the walls are</h1>\n<p>A room with a window to the sky, {}x{}, {} samples per pixel, lit by one local probe (256 a face) whose box is the room's walls. The mirror sphere's error against ray tracing falls {gain:.1} times from the probe read at infinite distance to the parallax-corrected one. The rough gold sphere is lit by the probe's own prefiltered chain, read in the corrected direction: its error against a path tracer falls {rough_gain:.1} times (measured at {}x{} against {rough_spp} paths a pixel, as a few paths are mostly noise on a rough surface).</p>\n", size.0, size.1, spp, small.0, small.1);
+    html.push_str("<table><tr><th>method</th><th>mirror sphere: mean abs (linear)</th><th>rough gold sphere: mean abs (linear)</th><th>picture: mean abs (sRGB)</th><th>FLIP</th></tr>\n");
+    for ((s, _, m, st, flip), r) in rows.iter().zip(&rough) {
         let _ = writeln!(
             html,
-            "<tr><td>{}</td><td>{m:.4}</td><td>{st:.4}</td><td>{flip:.4}</td></tr>",
+            "<tr><td>{}</td><td>{m:.4}</td><td>{r:.4}</td><td>{st:.4}</td><td>{flip:.4}</td></tr>",
             s.title.to_lowercase()
         );
     }
@@ -265,8 +319,8 @@ pub fn run(dir: &Path, size: (u32, u32), env: Option<&str>, spp: u32, quiet: boo
     super::demo::write_text(&dir.join("room.html"), &html)?;
     if !quiet {
         eprintln!(
-            "room: mirror sphere {:.4} uncorrected, {:.4} corrected ({gain:.1}x)",
-            rows[1].2, rows[2].2
+            "room: mirror sphere {:.4} uncorrected, {:.4} corrected ({gain:.1}x); rough sphere {:.4} uncorrected, {:.4} corrected ({rough_gain:.1}x)",
+            rows[1].2, rows[2].2, rough[1], rough[2]
         );
     }
     Ok(())
