@@ -229,3 +229,57 @@ fn a_chain_from_prefilter_lights_pbr_objects() {
     );
     assert!(!d.join("x.png").exists());
 }
+
+/// A chain read from a file (faces halving to 1 x 1, past the baked chain's 16) on the GPU: its
+/// levels at their own mips, so a rough sphere lit by it matches the CPU's.
+#[test]
+fn the_gpu_reads_a_chain_file_as_the_cpu_does() {
+    if common::gpu().is_none() {
+        return;
+    }
+    let tmp = tempfile::tempdir().unwrap();
+    let d = tmp.path();
+    let run = |args: &[&str]| {
+        let out = bin().args(args).current_dir(d).output().unwrap();
+        assert!(
+            out.status.success(),
+            "{args:?}: {}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+    };
+    run(&[
+        "prefilter",
+        "-q",
+        "builtin:sky",
+        "-o",
+        "chain.ktx2",
+        "--size",
+        "64",
+    ]);
+    let base = [
+        "render",
+        "-q",
+        "--blend",
+        "pbr",
+        "--metallic",
+        "1",
+        "--mesh",
+        "sphere:64",
+        "--size",
+        "96x96",
+        "--lighting",
+        "chain.ktx2",
+        "--no-cache",
+    ];
+    // 0.9 reads levels 5 and 6 of seven, 2 x 2 and 1 x 1 faces
+    for roughness in ["0.5", "0.9"] {
+        let with = |extra: &[&str], out: &str| {
+            run(&[&base[..], &["--roughness", roughness, "-o", out], extra].concat());
+        };
+        with(&[], "cpu.exr");
+        with(&["--gpu", "--msaa", "1"], "gpu.exr");
+        let mean = common::files_mean_abs(d, "cpu.exr", "gpu.exr");
+        eprintln!("roughness {roughness}: GPU against CPU {mean:.2e}");
+        assert!(mean < 4e-3, "roughness {roughness}: {mean}");
+    }
+}

@@ -2,9 +2,10 @@
 //! shaders read it, the same maps the CPU renderer's split sum reads.
 //!
 //! - The prefiltered chain as one cube array: layer `k` (faces `6k` to `6k + 5`) holds level
-//!   `k` at the mip level whose size is that level's (the chain's faces halve down to
-//!   [`MIN_FACE`] and stay there, so levels past that share its mip); a lookup reads two
-//!   layers at their mips and blends them, as `Lighting::specular` does.
+//!   `k` at the mip level whose size is that level's (a baked chain's faces halve down to
+//!   [`MIN_FACE`](mirrorball_core::ibl::MIN_FACE) and stay there, so levels past that share its mip; a chain read from a file
+//!   halves to 1 x 1); a lookup reads two layers at their mips and blends them, as
+//!   `Lighting::specular` does.
 //! - The level made for an object's own roughness, when the lighting has one, as a cube of its
 //!   own (read instead of the chain, as on the CPU).
 //! - The irradiance cube, the SH9 in the irradiance form (each coefficient times its basis
@@ -13,7 +14,7 @@
 use crate::upload::{map_format, texel_bytes, view_as};
 use crate::{Gpu, GpuError, SceneRenderer};
 use mirrorball_core::ibl::brdf::{Dfg, DFG_SIZE};
-use mirrorball_core::ibl::{Diffuse, Lighting, MIN_FACE, SH_CONSTANTS};
+use mirrorball_core::ibl::{Diffuse, Lighting, SH_CONSTANTS};
 use mirrorball_core::{EnvMap, Image};
 use wgpu::util::DeviceExt;
 
@@ -103,6 +104,15 @@ pub(crate) fn cube_view(tex: &wgpu::Texture, array: bool) -> wgpu::TextureView {
     }
 }
 
+/// The mips of a chain's cube array: its faces halve from level to level down to the
+/// smallest and stay there ([`MIN_FACE`](mirrorball_core::ibl::MIN_FACE) for a baked chain, 1 x 1 for a full mip chain read
+/// from a file), so level `k` lies at mip `min(k, mips - 1)`.
+pub(crate) fn chain_mips(levels: &[EnvMap]) -> u32 {
+    let n = levels[0].face_size(0).0;
+    let smallest = levels.iter().map(|l| l.face_size(0).0).min().unwrap_or(n);
+    (n / smallest.clamp(1, n)).ilog2() + 1
+}
+
 /// Uploads one cube map level (a single-level cube texture).
 fn upload_cube(gpu: &Gpu, map: &EnvMap, label: &str) -> wgpu::TextureView {
     let n = map.face_size(0).0;
@@ -129,7 +139,7 @@ impl PbrMaps {
                 limit: max,
             });
         }
-        let mips = (n / MIN_FACE.min(n)).ilog2() + 1;
+        let mips = chain_mips(levels);
         let tex = texture(
             gpu,
             "mirrorball prefiltered chain",

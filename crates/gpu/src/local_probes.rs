@@ -11,7 +11,7 @@
 
 use crate::lighting::{cube_view, texture, write_faces};
 use crate::{Gpu, GpuError, SceneRenderer};
-use mirrorball_core::ibl::{Lighting, MIN_FACE, SH_CONSTANTS};
+use mirrorball_core::ibl::{Lighting, SH_CONSTANTS};
 use mirrorball_core::{EnvMap, Projection};
 use mirrorball_scene::{LocalProbe, Proxy};
 use std::sync::Arc;
@@ -89,11 +89,15 @@ fn upload_lighting(
     let levels = first.specular_levels().len();
     let n = first.specular_levels()[0].face_size(0).0;
     let m = first.irradiance_map().face_size(0).0;
-    let same = lighting.iter().all(|l| {
-        l.specular_levels().len() == levels
-            && l.specular_levels()[0].face_size(0).0 == n
-            && l.irradiance_map().face_size(0).0 == m
-    });
+    let faces = |l: &Lighting| -> Vec<u32> {
+        l.specular_levels()
+            .iter()
+            .map(|m| m.face_size(0).0)
+            .collect()
+    };
+    let same = lighting
+        .iter()
+        .all(|l| faces(l) == faces(first) && l.irradiance_map().face_size(0).0 == m);
     if !same {
         return Err(GpuError::TooLarge {
             what: "the local probes' lighting".into(),
@@ -101,7 +105,7 @@ fn upload_lighting(
             limit: MAX_PROBES as u32,
         });
     }
-    let mips = (n / MIN_FACE.min(n)).ilog2() + 1;
+    let mips = crate::lighting::chain_mips(first.specular_levels());
     let layers = 6 * (levels * lighting.len()) as u32;
     let chains = texture(gpu, "mirrorball local probe chains", n, layers, mips);
     let irr = texture(
