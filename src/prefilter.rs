@@ -487,7 +487,7 @@ const IRRADIANCE_NOTE: &str = "(1/pi) * integral of L(l) max(0, n.l) dl: the rad
 Lambertian surface facing n reflects; faces +X -X +Y -Y +Z -Z, rows top first";
 
 /// The schedule as JSON, for a file's metadata: each level's size, roughness and alpha.
-fn schedule_json(schedule: Schedule, alphas: &[f64], size: u32) -> String {
+pub(crate) fn schedule_json(schedule: Schedule, alphas: &[f64], size: u32) -> String {
     let levels: Vec<serde_json::Value> = alphas
         .iter()
         .enumerate()

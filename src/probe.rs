@@ -4,7 +4,12 @@ use crate::progress::Progress;
 use crate::scene_input::{self, SceneArgs};
 use anyhow::Result;
 use glam::Vec3;
-use mirrorball_io::{Layout, WriteOptions};
+use mirrorball_core::ibl::{self, PrefilterOptions, Schedule};
+use mirrorball_core::EnvMap;
+use mirrorball_io::ktx2::Texture;
+use mirrorball_io::{GpuFormat, Layout, OutputSet, WriteOptions};
+use mirrorball_scene::{LocalProbe, Proxy};
+use std::path::Path;
 
 /// Arguments of `mirrorball probe`.
 #[derive(clap::Args, Debug)]
@@ -17,10 +22,16 @@ Examples:
   mirrorball probe --scene room.toml --at 0,1,0 --to cube --size 256 -o 'probe/{face}.hdr'
   mirrorball probe --mesh teapot --at 0,0,3 --to sphere --size 512 -o ball.png
   mirrorball probe --scene room.toml --all -o 'probes/{name}/{face}.exr'
+  mirrorball probe --scene room.toml --all -o 'probes/{name}.ktx2'
 
 With --all, every [[probe]] of the scene is ray traced from its position in the scene
 without its reflective objects (what `render --mapping cube` reads with parallax
-correction), and written where {name} is the probe's name; all the files, or none.")]
+correction), and written where {name} is the probe's name; all the files, or none.
+
+A .ktx2, .ktx or .dds output holds the probe's prefiltered chain on the linear schedule the
+renderers read (level 0 the probe itself, the last level roughness 1), with the keys
+mirrorball.prefilter and, with --all, mirrorball.probe (its position, proxy and influence);
+a scene's [[probe]] reads it back with file = \"probes/room.ktx2\".")]
 pub struct Args {
     #[command(flatten)]
     pub scene: SceneArgs,
@@ -46,9 +57,12 @@ pub struct Args {
     /// Output file, or a {face} pattern with --to cube.
     #[arg(short, long)]
     pub output: String,
-    /// Exposure in stops for the output.
+    /// Exposure in stops for the output (image outputs).
     #[arg(long, default_value_t = 0.0, allow_hyphen_values = true)]
     pub exposure: f32,
+    /// Texel format of .ktx2, .ktx and .dds outputs: rgba16f, rgba32f, b10g11r11 or rgb9e5.
+    #[arg(long, default_value = "rgba16f")]
+    pub format: GpuFormat,
 }
 
 /// Runs the probe.
@@ -66,9 +80,18 @@ pub fn run(a: Args, quiet: bool) -> Result<()> {
             a.to.name()
         ));
     }
-    if a.to == Layout::Faces && !mirrorball_io::has_faces(&a.output) {
+    let texture = is_texture(&a.output);
+    if a.to == Layout::Faces && !mirrorball_io::has_faces(&a.output) && !texture {
         return crate::common::usage(format!(
-            "{}: --to cube writes six files; the output must contain {{face}}",
+            "{}: --to cube writes six files; the output must contain {{face}} (or be a .ktx2, \
+             .ktx or .dds cube map)",
+            a.output
+        ));
+    }
+    if texture && (a.to != Layout::Faces || a.exposure != 0.0) {
+        return crate::common::usage(format!(
+            "{}: a texture output holds the probe's prefiltered chain: a cube map (--to cube) \
+             of its own radiance (no --exposure)",
             a.output
         ));
     }
@@ -106,7 +129,13 @@ pub fn run(a: Args, quiet: bool) -> Result<()> {
         exposure: a.exposure,
         ..WriteOptions::default()
     };
-    let written = mirrorball_io::write_env(&map, &a.output, a.to, &wopts)?;
+    let written = if texture {
+        let mut set = OutputSet::new();
+        set.texture(&chain_texture(map, None, &a, quiet)?, Path::new(&a.output))?;
+        set.commit()?
+    } else {
+        mirrorball_io::write_env(&map, &a.output, a.to, &wopts)?
+    };
     if !quiet {
         for p in written {
             eprintln!("wrote {}", p.display());
@@ -114,6 +143,57 @@ pub fn run(a: Args, quiet: bool) -> Result<()> {
     }
     folders.keep();
     Ok(())
+}
+
+fn is_texture(output: &str) -> bool {
+    mirrorball_io::format_from_path(Path::new(output)).is_ok_and(|f| f.is_texture())
+}
+
+/// A probe's cube map as a texture holding its prefiltered chain on the linear schedule (the
+/// renderers' own, level 0 the probe itself), keyed `mirrorball.prefilter`, and with a
+/// scene's `probe` its placing under `mirrorball.probe`.
+fn chain_texture(
+    map: EnvMap,
+    probe: Option<&LocalProbe>,
+    a: &Args,
+    quiet: bool,
+) -> Result<Texture> {
+    let (size, levels) = (a.size, ibl::full_chain(a.size));
+    let opts = PrefilterOptions {
+        size,
+        levels,
+        schedule: Schedule::Linear,
+        orientation: Default::default(),
+    };
+    let bar = Progress::new(ibl::prefilter_rows(size, levels), "prefiltering", quiet);
+    let out = ibl::prefilter_owned(map, &opts, &|n| bar.inc(n))?;
+    bar.finish();
+    let mut tex = Texture::from_cube(&out.map, a.format);
+    let schedule = crate::prefilter::schedule_json(Schedule::Linear, &out.alphas, size);
+    tex.set_text("mirrorball.prefilter", &schedule);
+    if let Some(p) = probe {
+        tex.set_text("mirrorball.probe", &probe_json(p));
+    }
+    Ok(tex)
+}
+
+/// A probe's placing as JSON, for the file's metadata (world space, +Y up).
+fn probe_json(p: &LocalProbe) -> String {
+    let v = |v: glam::Vec3| v.to_array();
+    let proxy = match p.proxy {
+        Proxy::Box { min, max } => serde_json::json!({"box": {"min": v(min), "max": v(max)}}),
+        Proxy::Sphere { centre, radius } => {
+            serde_json::json!({"sphere": {"centre": v(centre), "radius": radius}})
+        }
+    };
+    serde_json::json!({
+        "name": p.name,
+        "position": v(p.position),
+        "proxy": proxy,
+        "influence": {"min": v(p.influence.0), "max": v(p.influence.1)},
+        "blend_distance": p.blend_distance,
+    })
+    .to_string()
 }
 
 /// A probe's name as a file name: letters, digits, `-` and `_` kept, the rest `_`.
@@ -166,7 +246,11 @@ fn all_probes(a: &Args, quiet: bool) -> Result<()> {
         };
         let map = mirrorball_cpu::probe(&matte, &spec, &|n| bar.inc(n))?;
         bar.finish();
-        set.env(&map, out, a.to, &wopts)?;
+        if is_texture(out) {
+            set.texture(&chain_texture(map, Some(p), a, quiet)?, Path::new(out))?;
+        } else {
+            set.env(&map, out, a.to, &wopts)?;
+        }
     }
     for p in set.commit()? {
         if !quiet {

@@ -339,3 +339,149 @@ fn the_gpu_lights_rough_objects_from_the_probes_as_the_cpu_does() {
     assert!(sh <= 1.0 / 255.0, "{sh}");
     assert!(apart > 3.0 * cube, "{apart} {cube}");
 }
+
+/// `probe --all` to a .ktx2 writes each probe's prefiltered chain with its placing; a scene
+/// whose `[[probe]]` names that file renders from it what the traced probe gives (mirror and
+/// rough ball), a file captured elsewhere gives another picture, and bad files are refused.
+#[test]
+fn probe_files_hold_the_chain_and_are_read_back() {
+    let tmp = tempfile::tempdir().unwrap();
+    let d = tmp.path();
+    setup(d);
+    let probe = |at: &str, file: &str| {
+        format!("name = \"room\"\nposition = {at}\n{file}box = {{ min = [-3, -1, -4], max = [3, 3, 4] }}")
+    };
+    let rough =
+        "[[object]]\nname = \"blue\"\nmesh = \"sphere:64\"\ntranslate = [-0.4, 0.5, -1.4]\n\
+                 scale = 0.45\n[object.material]\nblend = \"pbr\"\ncolor = [0.2, 0.35, 0.8]\n\
+                 metallic = 1.0\nroughness = 0.4\n\n[[probe]]";
+    let scene = |probe: String| room(&probe).replace("[[probe]]", rough);
+    let write = |name: &str, text: String| std::fs::write(d.join(name), text).unwrap();
+    write("traced.toml", scene(probe("[0, 1, 0]", "")));
+    write("moved.toml", scene(probe("[2, 1, 2]", "")));
+    write(
+        "file.toml",
+        scene(probe("[0, 1, 0]", "file = \"p/room.ktx2\"\n")),
+    );
+    write(
+        "file2.toml",
+        scene(probe("[0, 1, 0]", "file = \"p2/room.ktx2\"\n")),
+    );
+    let capture = |scene: &str, out: &str| {
+        let args = [
+            "probe", "-q", "--scene", scene, "--all", "--size", "64", "-o", out,
+        ];
+        ok(&args, d);
+    };
+    capture("traced.toml", "p/{name}.ktx2");
+    capture("moved.toml", "p2/{name}.ktx2");
+    let tex = mirrorball_io::read_ktx2(&d.join("p/room.ktx2"), 1 << 24).unwrap();
+    let cube = tex.to_cube().expect("a cube map");
+    // 64 halving to 1 x 1: the chain on the linear schedule
+    assert_eq!(cube.levels().len(), 7);
+    assert!(tex
+        .text("mirrorball.prefilter")
+        .unwrap()
+        .contains("\"linear\""));
+    let placing = tex.text("mirrorball.probe").expect("the probe's placing");
+    assert!(
+        placing.contains("\"box\"") && placing.contains("\"room\""),
+        "{placing}"
+    );
+    let render = |scene: &str, out: &str| {
+        let args = [
+            "render",
+            "-q",
+            "--scene",
+            scene,
+            "--mapping",
+            "cube",
+            "--probe-size",
+            "64",
+            "-o",
+            out,
+        ];
+        ok(&args, d);
+    };
+    render("traced.toml", "traced.exr");
+    render("file.toml", "file.exr");
+    render("file2.toml", "file2.exr");
+    let (same, other) = (
+        files_mean_abs(d, "traced.exr", "file.exr"),
+        files_mean_abs(d, "file.exr", "file2.exr"),
+    );
+    eprintln!("read back from the file: {same:.2e} off the traced probe; a probe captured elsewhere: {other:.2e}");
+    assert!(same < 2e-4, "{same}");
+    assert!(other > 30.0 * same.max(1e-5), "{other} {same}");
+    if common::gpu().is_some() {
+        // the file's chain halves to 1 x 1, past the baked chain's 16 texels; at 64 x 48 the
+        // silhouettes' pixels, where the two rasterize differently, are most of the difference
+        let on = |extra: &[&str], out: &str| {
+            let args = [
+                "render",
+                "-q",
+                "--scene",
+                "file.toml",
+                "--mapping",
+                "cube",
+                "--probe-size",
+                "64",
+                "--size",
+                "128x96",
+                "-o",
+                out,
+            ];
+            ok(&[&args[..], extra].concat(), d);
+        };
+        on(&[], "cpu.exr");
+        on(&["--gpu", "--msaa", "1"], "gpu.exr");
+        let gpu = files_mean_abs(d, "cpu.exr", "gpu.exr");
+        eprintln!("the file's probe on the GPU: {gpu:.2e} off the CPU");
+        assert!(gpu <= 1.0 / 255.0, "{gpu}");
+    }
+    // the probe's file is an input: never overwritten
+    bad(
+        &[
+            "render",
+            "-q",
+            "--scene",
+            "file.toml",
+            "--mapping",
+            "cube",
+            "-o",
+            "p/room.ktx2",
+        ],
+        d,
+        "p/room.ktx2",
+        "input",
+    );
+    std::fs::write(
+        d.join("p/cut.ktx2"),
+        &std::fs::read(d.join("p/room.ktx2")).unwrap()[..900],
+    )
+    .unwrap();
+    for (file, what) in [
+        ("p/missing.ktx2", "cannot read"),
+        ("wall.png", "a probe is a cube map"),
+        ("p/cut.ktx2", "truncated"),
+    ] {
+        let text = scene(probe("[0, 1, 0]", &format!("file = \"{file}\"\n")));
+        write("bad.toml", text);
+        bad(
+            &[
+                "render",
+                "-q",
+                "--scene",
+                "bad.toml",
+                "--mapping",
+                "cube",
+                "-o",
+                "x.png",
+            ],
+            d,
+            file,
+            what,
+        );
+        assert!(!d.join("x.png").exists());
+    }
+}

@@ -7,6 +7,7 @@ use crate::{RenderError, RenderOptions};
 use glam::Vec3;
 use mirrorball_core::ibl::Lighting;
 use mirrorball_core::{check_map_size, map_texels, memory, EnvMap, Filter, Projection, SizeError};
+use mirrorball_core::{resample, ResampleOptions};
 use mirrorball_scene::RenderScene;
 use std::sync::Arc;
 
@@ -22,8 +23,9 @@ pub struct LocalProbeMaps {
 
 /// The maps of the scene's local probes as the renderers read them (`opts.probe_size` a face,
 /// `opts.max_depth` bounces, within `opts.max_texels` and the memory limit): each cube map ray
-/// traced from its probe's position in the scene without its reflective objects, with its mip
-/// chain, and, when the scene has `pbr` objects, the lighting baked from it. The GPU renderer
+/// traced from its probe's position in the scene without its reflective objects, or read from
+/// the probe's file (resampled to that face), with its mip chain, and, when the scene has
+/// `pbr` objects, the lighting: the file's chain, or one baked from the cube map. The GPU renderer
 /// uploads these (`SceneRenderer::set_local_probes`).
 pub fn local_probe_maps(
     scene: &RenderScene,
@@ -48,22 +50,32 @@ pub fn local_probe_maps(
     memory::reserve(&what, memory::texel_bytes(texels, 16))
         .map_err(|e| RenderError::Size(SizeError::Memory(e)))?;
     let matte = scene.without_mirrors();
-    let cubes = scene
-        .probes
-        .iter()
-        .map(|p| {
-            let spec = ProbeSpec {
-                at: p.position,
-                projection: Projection::Cube,
-                size,
-                spp: 1,
-                max_depth: opts.max_depth,
-                max_texels: opts.max_texels,
-            };
-            probe(&matte, &spec, &|_| {}).map(EnvMap::with_mips)
-        })
-        .collect::<Result<Vec<_>, _>>()?;
-    let lighting = scene.probe_lighting(&cubes, &|_| {})?;
+    let (mut cubes, mut chains) = (Vec::new(), Vec::new());
+    for p in &scene.probes {
+        let (cube, chain) = match p.read_file(opts.max_texels)? {
+            // a file's cube at the probes' face, so that they all have one size
+            Some(f) if f.cube.face_size(0).0 == size => (f.cube, f.chain),
+            Some(f) => {
+                let o = ResampleOptions::default();
+                let cube = resample(&f.cube, Projection::Cube, size, &o, &|_| {});
+                (cube.with_mips(), f.chain)
+            }
+            None => {
+                let spec = ProbeSpec {
+                    at: p.position,
+                    projection: Projection::Cube,
+                    size,
+                    spp: 1,
+                    max_depth: opts.max_depth,
+                    max_texels: opts.max_texels,
+                };
+                (probe(&matte, &spec, &|_| {})?.with_mips(), None)
+            }
+        };
+        cubes.push(cube);
+        chains.push(chain);
+    }
+    let lighting = scene.probe_lighting(&cubes, chains, &|_| {})?;
     Ok(LocalProbeMaps { cubes, lighting })
 }
 

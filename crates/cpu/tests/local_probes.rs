@@ -84,6 +84,7 @@ fn scene_with(
         proxy: room,
         influence: room.bounds(),
         blend_distance: 0.0,
+        file: None,
     }];
     s
 }
@@ -230,6 +231,7 @@ fn sweep(blend_distance: f32) -> Vec<Vec3> {
                 proxy: room,
                 influence: (min, Vec3::new(1.0, max.y, max.z)),
                 blend_distance,
+                file: None,
             };
             let b = LocalProbe {
                 name: "east".into(),

@@ -67,6 +67,7 @@ mod model;
 pub mod obj;
 pub mod primitives;
 mod probe_file;
+mod probe_maps;
 pub mod ray;
 mod render_scene;
 mod scene;
@@ -91,6 +92,7 @@ pub use material::{Blend, Material, ADD_DEFAULT, MIX_DEFAULT};
 pub use mesh::{Mesh, MAX_COORDINATE};
 pub use model::{load_mesh, load_model, load_model_with, Model, Part, MODEL_EXTENSIONS};
 pub use primitives::{builtin_mesh, builtin_triangles};
+pub use probe_maps::ProbeFile;
 pub use ray::{Hit, Ray};
 pub use render_scene::{
     builtin_map, load_environment, Overrides, RenderObject, RenderScene, DEFAULT_ENVIRONMENT,

@@ -43,6 +43,45 @@ impl LightingCell {
     }
 }
 
+/// The levels of `tex` (read from `context`), a chain made by `mirrorball prefilter` on the
+/// linear schedule the renderers read: refused when it is not a cube map, has no
+/// `mirrorball.prefilter` key or was made on another schedule.
+pub(crate) fn chain_levels(
+    tex: &mirrorball_io::ktx2::Texture,
+    context: &str,
+) -> Result<Vec<mirrorball_core::EnvMap>, SceneError> {
+    let invalid = |message: String| SceneError::Invalid {
+        context: context.to_string(),
+        message,
+    };
+    let Some(chain) = tex.to_cube() else {
+        return Err(invalid("not a cube map".into()));
+    };
+    match tex.text("mirrorball.prefilter") {
+        None => {
+            return Err(invalid(
+                "has no mirrorball.prefilter key: the roughness of its levels is not known \
+                 (make it with mirrorball prefilter)"
+                    .into(),
+            ))
+        }
+        Some(t) if !t.contains("\"schedule\":\"linear\"") => {
+            return Err(invalid(
+                "was prefiltered on another schedule than the linear one the renderers read \
+                 (mirrorball prefilter --schedule linear)"
+                    .into(),
+            ))
+        }
+        Some(_) => {}
+    }
+    chain
+        .levels()
+        .iter()
+        .map(|l| mirrorball_core::EnvMap::new(mirrorball_core::Projection::Cube, l.clone()))
+        .collect::<Result<Vec<_>, _>>()
+        .map_err(|e| invalid(e.to_string()))
+}
+
 /// The largest cache file read: 4 GiB.
 const MAX_CACHE_BYTES: u64 = 1 << 32;
 
@@ -142,36 +181,7 @@ impl RenderScene {
     /// irradiance cube and SH9 made from the environment.
     fn lighting_from_file(&self, path: &Path, env: &Environment) -> Result<Lighting, SceneError> {
         let tex = mirrorball_io::read_ktx2(path, mirrorball_core::DEFAULT_MAX_TEXELS)?;
-        let invalid = |message: String| SceneError::Invalid {
-            context: path.display().to_string(),
-            message,
-        };
-        let Some(chain) = tex.to_cube() else {
-            return Err(invalid("not a cube map".into()));
-        };
-        match tex.text("mirrorball.prefilter") {
-            None => {
-                return Err(invalid(
-                    "has no mirrorball.prefilter key: the roughness of its levels is not known \
-                     (make it with mirrorball prefilter)"
-                        .into(),
-                ))
-            }
-            Some(t) if !t.contains("\"schedule\":\"linear\"") => {
-                return Err(invalid(
-                    "was prefiltered on another schedule than the linear one the renderers read \
-                     (mirrorball prefilter --schedule linear)"
-                        .into(),
-                ))
-            }
-            Some(_) => {}
-        }
-        let levels = chain
-            .levels()
-            .iter()
-            .map(|l| mirrorball_core::EnvMap::new(mirrorball_core::Projection::Cube, l.clone()))
-            .collect::<Result<Vec<_>, _>>()
-            .map_err(|e| invalid(e.to_string()))?;
+        let levels = chain_levels(&tex, &path.display().to_string())?;
         let o = env.orientation();
         let size = self.lighting.opts.irradiance_size;
         let irradiance =
@@ -185,35 +195,50 @@ impl RenderScene {
         Ok(Lighting::from_parts(levels, irradiance, sh))
     }
 
-    /// The baked lighting of each of the scene's local probes from its cube map (`cubes`, in
-    /// the order of [`RenderScene::probes`], world space): a chain on the linear schedule at the
-    /// smaller of the scene's chain size and the probe's face (no level of a material's own
-    /// roughness: every renderer reads the chain's two levels about it), the irradiance cube
-    /// and SH9. The `pbr` objects inside a probe's influence read it as they read the
-    /// environment's [`RenderScene::lighting`]. Empty when no object uses the material model.
+    /// The lighting of each of the scene's local probes from its cube map (`cubes`, in the
+    /// order of [`RenderScene::probes`], world space), or from the chain its file holds
+    /// (`chains`, [`LocalProbe::read_file`](crate::LocalProbe::read_file)): a baked chain is
+    /// on the linear schedule at the smaller of the scene's chain size and the probe's face
+    /// (no level of a material's own roughness: every renderer reads the chain's two levels
+    /// about it); the irradiance cube and SH9 come from the cube map. The `pbr` objects
+    /// inside a probe's influence read it as they read the environment's
+    /// [`RenderScene::lighting`]. Empty when no object uses the material model.
     pub fn probe_lighting(
         &self,
         cubes: &[mirrorball_core::EnvMap],
+        chains: Vec<Option<Vec<mirrorball_core::EnvMap>>>,
         progress: &(dyn Fn(u64) + Sync),
     ) -> Result<Vec<Arc<Lighting>>, SceneError> {
         if !self.uses_pbr() {
             return Ok(Vec::new());
         }
         let o = mirrorball_core::Orientation::default();
+        let wrap = |name: &str| {
+            let spec = format!("seen by the local probe {name}");
+            move |source| SceneError::Lighting { spec, source }
+        };
         self.probes
             .iter()
             .zip(cubes)
-            .map(|(probe, cube)| {
-                let opts = LightingOptions {
-                    size: self.lighting.opts.size.min(cube.face_size(0).0),
-                    ..self.lighting.opts
+            .zip(chains.into_iter().chain(std::iter::repeat(None)))
+            .map(|((probe, cube), chain)| {
+                let lighting = match chain {
+                    Some(levels) => {
+                        let size = self.lighting.opts.irradiance_size;
+                        let irradiance = mirrorball_core::ibl::irradiance(cube, size, &o, &|_| {})
+                            .map_err(wrap(&probe.name))?;
+                        let sh = mirrorball_core::ibl::sh(cube, &o);
+                        Lighting::from_parts(levels, irradiance, sh)
+                    }
+                    None => {
+                        let opts = LightingOptions {
+                            size: self.lighting.opts.size.min(cube.face_size(0).0),
+                            ..self.lighting.opts
+                        };
+                        Lighting::bake(cube, o, &opts, &[], progress).map_err(wrap(&probe.name))?
+                    }
                 };
-                Lighting::bake(cube, o, &opts, &[], progress)
-                    .map(Arc::new)
-                    .map_err(|source| SceneError::Lighting {
-                        spec: format!("seen by the local probe {}", probe.name),
-                        source,
-                    })
+                Ok(Arc::new(lighting))
             })
             .collect()
     }

@@ -93,6 +93,10 @@ pub struct LocalProbe {
     pub influence: (Vec3, Vec3),
     /// How far inside the influence box the weight reaches 1 (0: a step at the faces).
     pub blend_distance: f32,
+    /// The file its maps are read from instead of being ray traced (a KTX2 prefiltered chain
+    /// or any cube map; a `{face}` pattern names six faces), resolved against the scene
+    /// file's folder; see [`LocalProbe::read_file`].
+    pub file: Option<String>,
 }
 
 impl LocalProbe {
@@ -157,6 +161,7 @@ mod tests {
             proxy: Proxy::Box { min, max },
             influence: (min, max),
             blend_distance: 0.5,
+            file: None,
         }
     }
 

@@ -17,6 +17,7 @@ pub(crate) struct ProbeSpec {
     sphere: Option<SphereSpec>,
     influence: Option<BoxSpec>,
     blend_distance: Option<f32>,
+    file: Option<String>,
 }
 
 #[derive(Deserialize)]
@@ -33,10 +34,12 @@ struct SphereSpec {
     radius: f32,
 }
 
-/// The probes of `specs`, checked; `line_of` gives the line of a byte offset of the file.
+/// The probes of `specs`, checked; `line_of` gives the line of a byte offset of the file, and
+/// their files are resolved against `base`, the scene file's folder.
 pub(crate) fn probes(
     specs: &[ProbeSpec],
     file: &str,
+    base: &std::path::Path,
     line_of: &dyn Fn(usize) -> usize,
 ) -> Result<Vec<LocalProbe>, SceneError> {
     specs
@@ -49,7 +52,7 @@ pub(crate) fn probes(
                 line_of(s.position.span().start),
                 k + 1
             );
-            probe(s, name, &context)
+            probe(s, name, &context, base)
         })
         .collect()
 }
@@ -94,7 +97,12 @@ fn corners(b: &BoxSpec, what: &str, context: &str) -> Result<(Vec3, Vec3), Scene
     Ok((min, max))
 }
 
-fn probe(s: &ProbeSpec, name: String, context: &str) -> Result<LocalProbe, SceneError> {
+fn probe(
+    s: &ProbeSpec,
+    name: String,
+    context: &str,
+    base: &std::path::Path,
+) -> Result<LocalProbe, SceneError> {
     let position = *s.position.get_ref();
     finite(&position, "position", context)?;
     let position = Vec3::from(position);
@@ -152,11 +160,17 @@ fn probe(s: &ProbeSpec, name: String, context: &str) -> Result<LocalProbe, Scene
             format!("blend_distance must be 0 or more (it is {blend_distance})"),
         ));
     }
+    let file = match s.file.as_deref() {
+        Some("") => return Err(bad(context, "file is empty".to_string())),
+        Some(f) => Some(base.join(f).to_string_lossy().into_owned()),
+        None => None,
+    };
     Ok(LocalProbe {
         name,
         position,
         proxy,
         influence,
         blend_distance,
+        file,
     })
 }

@@ -159,8 +159,14 @@ pub fn parse_with(text: &str, path: &Path, opts: &LoadOptions) -> Result<Scene, 
         image_size: Some(image_size),
         environment: None,
         inputs,
-        probes: crate::probe_file::probes(&spec.probe, &file, &|o| line_of(text, o))?,
+        probes: crate::probe_file::probes(&spec.probe, &file, &base, &|o| line_of(text, o))?,
     };
+    for f in scene.probes.iter().filter_map(|p| p.file.as_deref()) {
+        match mirrorball_io::expand_faces(f) {
+            Some(faces) => scene.inputs.extend(faces),
+            None => scene.inputs.push(f.into()),
+        }
+    }
     if let Some(e) = &spec.environment {
         scene.environment = Some(environment(e, &base, text, &file)?);
     }
