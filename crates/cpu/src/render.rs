@@ -18,7 +18,7 @@ mod pbr;
 
 use crate::options::{Background, RenderOptions, MAX_DEPTH};
 use crate::sampler::{pixel_offset, Rng};
-use crate::surface::{epsilon, plane_weights, surface, SurfacePoint};
+use crate::surface::{plane_weights, surface, SurfacePoint};
 use crate::RenderError;
 use glam::{Mat3, Vec2, Vec3, Vec4};
 pub use local::{local_probe_maps, LocalProbeMaps};
@@ -59,7 +59,6 @@ struct Frame<'a> {
     light: Light,
     /// The blurred environment of [`Background::Blur`].
     blurred: Option<EnvMap>,
-    eps: f32,
 }
 
 /// One surface of the path [`Frame::trace`] follows.
@@ -210,7 +209,6 @@ pub fn probe(
         local: LocalProbeMaps::default(),
         light: Light::Traced,
         blurred: None,
-        eps: epsilon(scene),
     };
     let spp = spp.max(1);
     Ok(EnvMap::from_fn(to, size, progress, |face, i, j, w, h| {
@@ -358,7 +356,6 @@ impl<'a> Frame<'a> {
                 Background::Blur(r) => Some(scene.lighting(&|_| {})?.background(r)),
                 _ => None,
             },
-            eps: epsilon(scene),
         };
         if opts.per_vertex {
             frame.vertex_data = frame.per_vertex_data();
@@ -523,10 +520,9 @@ impl<'a> Frame<'a> {
                 if depth >= self.opts.max_depth {
                     break self.env.lookup(q).truncate();
                 }
-                let origin = sp.position + sp.geometric * self.eps;
-                let next = Ray::new(origin, q.normalize_or_zero());
+                let next = sp.spawn(q.normalize_or_zero());
                 REFLECTION_RAYS.with(|c| c.set(c.get() + 1));
-                match self.scene.intersect(&next, 0.0) {
+                match self.next_hit(&next, &sp, &hit) {
                     None => break self.env.lookup(next.dir).truncate(),
                     Some(h2) => (ray, hit, depth) = (next, h2, depth + 1),
                 }
@@ -539,6 +535,22 @@ impl<'a> Frame<'a> {
                 Step::Scale(w) => env * w,
             })
         })
+    }
+
+    /// The closest hit of `ray`, spawned at `sp` (the surface of `from`): a ray leaving a
+    /// triangle's plane cannot meet that triangle again, so a hit on it (the rounding of the
+    /// triangle test, at a distance about the origin's own offset) is passed over; a ray
+    /// heading under the facet does meet it.
+    fn next_hit(&self, ray: &Ray, sp: &SurfacePoint, from: &Hit) -> Option<Hit> {
+        let leaves = ray.dir.dot(sp.geometric) > 0.0;
+        let mut t_min = 0.0;
+        loop {
+            let h = self.scene.intersect(ray, t_min)?;
+            if !leaves || (h.object, h.triangle) != (from.object, from.triangle) {
+                return Some(h);
+            }
+            t_min = h.t;
+        }
     }
 
     /// The mip level of a cube lookup from the spread of the reflected rays of the

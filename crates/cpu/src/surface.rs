@@ -1,5 +1,6 @@
 //! What the CPU renderer reads at a hit of a [`RenderScene`]: the surface with its normals
-//! turned towards the incoming ray, ray offsets, and ray differentials on a triangle's plane.
+//! turned towards the incoming ray, the rays leaving it, and ray differentials on a
+//! triangle's plane.
 
 use glam::{Vec2, Vec3};
 use mirrorball_scene::{Hit, Ray, RenderScene};
@@ -19,15 +20,23 @@ pub struct SurfacePoint {
     pub weights: [f32; 3],
     /// True when the normals were flipped (the ray hit the back of the triangle).
     pub flipped: bool,
+    /// The point as its triangle's barycentric combination, and its error bound: where rays
+    /// leaving the surface start ([`SurfacePoint::spawn`]).
+    point: Vec3,
+    error: Vec3,
 }
 
-/// A distance to move ray origins off surfaces: 1e-4 of the scene's size.
-pub(crate) fn epsilon(scene: &RenderScene) -> f32 {
-    let b = scene.bounds();
-    if b.is_empty() {
-        1e-4
-    } else {
-        (b.radius() * 1e-4).max(1e-6)
+impl SurfacePoint {
+    /// The ray leaving the surface in direction `dir`: its origin just off the surface on
+    /// the side the surface was seen from, by the hit point's own rounding error
+    /// (mirrorball_scene::ray::offset_origin), whatever the size of the rest of the scene.
+    /// A reflection about a shading normal can point under the facet (`dir` against
+    /// `geometric`): that ray then meets the facet itself, as it would from the exact point.
+    #[inline]
+    pub(crate) fn spawn(&self, dir: Vec3) -> Ray {
+        let n = self.geometric;
+        let origin = mirrorball_scene::ray::offset_origin(self.point, self.error, n, n);
+        Ray::new(origin, dir)
     }
 }
 
@@ -43,6 +52,8 @@ pub(crate) fn surface(scene: &RenderScene, ray: &Ray, hit: &Hit) -> SurfacePoint
         uv: s.uv,
         weights: hit.weights(),
         flipped: !s.front_face,
+        point: s.point,
+        error: s.error,
     }
 }
 

@@ -22,6 +22,11 @@ pub struct Surface {
     pub uv: Vec2,
     /// True when the ray arrived at the front of the triangle (against its geometric normal).
     pub front_face: bool,
+    /// The hit point as the barycentric combination of the triangle's vertices, where rays
+    /// leaving the surface start ([`crate::ray::offset_origin`]).
+    pub point: Vec3,
+    /// The bound of `point`'s absolute rounding error, per axis.
+    pub error: Vec3,
 }
 
 impl Surface {
@@ -53,12 +58,19 @@ impl Mesh {
         } else {
             self.uvs[a] * w[0] + self.uvs[b] * w[1] + self.uvs[c] * w[2]
         };
+        // the point from its weights (summing to 1 within rounding, so it lies on the
+        // triangle's plane up to the rounding of the sum) and that rounding's bound
+        let (pa, pb, pc) = (p[a] * w[0], p[b] * w[1], p[c] * w[2]);
+        let point = pa + pb + pc;
+        let error = (pa.abs() + pb.abs() + pc.abs()) * crate::ray::gamma(7);
         Surface {
             position: ray.at(hit.t),
             normal,
             geometric_normal,
             uv,
             front_face: geometric_normal.dot(ray.dir) <= 0.0,
+            point,
+            error,
         }
     }
 }

@@ -41,6 +41,67 @@ impl Ray {
     }
 }
 
+/// `n u / (1 - n u)` for the unit roundoff `u = 2^-24` of `f32`: the bound of the relative
+/// error of `n` rounded operations.
+#[inline]
+pub fn gamma(n: u32) -> f32 {
+    let nu = n as f32 * (f32::EPSILON * 0.5);
+    nu / (1.0 - nu)
+}
+
+/// The next `f32` above `x` (`x` itself for infinities and NaN).
+#[inline]
+fn next_up(x: f32) -> f32 {
+    if !x.is_finite() {
+        return x;
+    }
+    let b = x.to_bits();
+    if x == 0.0 {
+        f32::from_bits(1)
+    } else if x > 0.0 {
+        f32::from_bits(b + 1)
+    } else {
+        f32::from_bits(b - 1)
+    }
+}
+
+/// The next `f32` below `x`.
+#[inline]
+fn next_down(x: f32) -> f32 {
+    -next_up(-x)
+}
+
+/// The origin of a ray leaving the surface point `p` in direction `dir`, where `p` is within
+/// `error` (per axis, absolute) of the surface and `n` is the surface's geometric normal:
+/// `p` moved along `n`, to the side `dir` goes, by the error bound's extent along `n`, then
+/// one float further on each moved axis, so that the origin lies on that side of the surface
+/// whatever the rounding (the error-bound method of Pharr, Jakob and Humphreys, "Physically
+/// Based Rendering", 3rd ed., 3.9). It depends only on the point and its triangle, not on the
+/// size of the rest of the scene.
+#[inline]
+pub fn offset_origin(p: Vec3, error: Vec3, n: Vec3, dir: Vec3) -> Vec3 {
+    let d = n.abs().dot(error);
+    let mut offset = n * d;
+    if dir.dot(n) < 0.0 {
+        offset = -offset;
+    }
+    let o = p + offset;
+    let away = |x: f32, by: f32| {
+        if by > 0.0 {
+            next_up(x)
+        } else if by < 0.0 {
+            next_down(x)
+        } else {
+            x
+        }
+    };
+    Vec3::new(
+        away(o.x, offset.x),
+        away(o.y, offset.y),
+        away(o.z, offset.z),
+    )
+}
+
 /// The closest intersection of a ray with a scene's triangles.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Hit {
@@ -134,6 +195,42 @@ mod tests {
             let h2 = intersect_triangle(&r, a, c - a, d - a, 0.0, 9.0);
             assert!(h1.is_some() || h2.is_some(), "crack at {s}");
         }
+    }
+
+    /// Rays reflected off a shallow convex fold of two triangles, far from the origin, near
+    /// their shared edge: spawned at the offset origin none meets the other triangle, though
+    /// from the interpolated point itself some do.
+    #[test]
+    fn offset_origins_clear_the_neighbouring_triangle() {
+        let at = Vec3::new(1000.0, -700.0, 300.0);
+        // the edge along z; face A in the plane y = 0 (x < 0), face B tilted 2 degrees down
+        let (a0, a1, a2) = (at, at + Vec3::Z, at + Vec3::new(-1.0, 0.0, 0.5));
+        let tilt = 2f32.to_radians();
+        let b2 = at + Vec3::new(tilt.cos(), -tilt.sin(), 0.5);
+        let (mut clear, mut control) = (0, 0);
+        for k in 0..2000 {
+            // hits on A within a hair of the edge, seen from above at a grazing angle
+            let s = (k as f32 + 0.5) / 2000.0;
+            let target = a0 + (a1 - a0) * (0.2 + 0.6 * s) + Vec3::new(-1e-4 * s, 0.0, 0.0);
+            let dir = Vec3::new(0.9, -0.15, 0.1 * (s - 0.5)).normalize();
+            let ray = Ray::new(target - dir * 3.0, dir);
+            let Some((t, u, v)) = intersect_triangle(&ray, a0, a1 - a0, a2 - a0, 0.0, 9.0) else {
+                continue;
+            };
+            let w = [1.0 - u - v, u, v];
+            let (pa, pb, pc) = (a0 * w[0], a1 * w[1], a2 * w[2]);
+            let point = pa + pb + pc;
+            let error = (pa.abs() + pb.abs() + pc.abs()) * gamma(7);
+            let n = Vec3::Y;
+            let r = ray.dir - 2.0 * ray.dir.dot(n) * n;
+            let spawned = Ray::new(offset_origin(point, error, n, r), r);
+            let hits_b = |o: &Ray| intersect_triangle(o, a0, a1 - a0, b2 - a0, 0.0, 9.0).is_some();
+            assert!(t > 0.0);
+            clear += hits_b(&spawned) as u32;
+            control += hits_b(&Ray::new(point, r)) as u32;
+        }
+        assert_eq!(clear, 0, "{clear} spawned rays met the neighbour");
+        assert!(control > 0, "the control never meets the neighbour");
     }
 
     #[test]
