@@ -235,9 +235,13 @@ pub fn resample(
     })
 }
 
-/// Interpolating a lat-long source, a row at a time: the directions of the row's texel
-/// centres, then their lat-long coordinates in a loop the compiler can vectorise, then the
-/// bilinear taps. The result is the same texel for texel as the general path.
+/// Rows of [`latlong_rows`]'s bands, and texels of its spans.
+const BAND: usize = 8;
+const SPAN: usize = 64;
+
+/// Interpolating a lat-long source, a span of a row at a time: the directions of the span's
+/// texel centres, then their lat-long coordinates in a loop the compiler can vectorise, then
+/// the bilinear taps. The result is the same texel for texel as the general path.
 fn latlong_rows(
     src: &EnvMap,
     to: Projection,
@@ -250,51 +254,67 @@ fn latlong_rows(
     let (width, height) = to.image_size(size);
     let fh = to.face_size(size).1;
     let n = width as usize;
-    let mut data = vec![Vec4::ZERO; n * height as usize];
-    data.par_chunks_mut(n).enumerate().for_each(|(row, out)| {
-        let row = row as u32;
+    // texels `i0..i0 + out.len()` of row `row`
+    let span = |row: u32, i0: usize, out: &mut [Vec4]| {
         let (face, j) = ((row / fh) as u8, row % fh);
-        let (mut x, mut y, mut z) = (vec![0f32; n], vec![0f32; n], vec![0f32; n]);
-        let mut valid = vec![false; n];
+        let m = out.len();
+        let (mut x, mut y, mut z) = ([0f32; SPAN], [0f32; SPAN], [0f32; SPAN]);
+        let mut valid = [false; SPAN];
         if to == Projection::Cube && identity {
             // cube texel centres straight from the face table, in single precision
             let b = (2.0 * (j as f64 + 0.5) / fh as f64 - 1.0) as f32;
-            for i in 0..n {
+            for k in 0..m {
+                let i = i0 + k;
                 let a = (2.0 * (i as f64 + 0.5) / width as f64 - 1.0) as f32;
                 let d = crate::cube::face_ab_to_dir_f32(face, a, b);
-                let k = 1.0 / (1.0 + a * a + b * b).sqrt();
-                (x[i], y[i], z[i], valid[i]) = (d[0] * k, d[1] * k, d[2] * k, true);
+                let q = 1.0 / (1.0 + a * a + b * b).sqrt();
+                (x[k], y[k], z[k], valid[k]) = (d[0] * q, d[1] * q, d[2] * q, true);
+            }
+        } else {
+            for k in 0..m {
+                let i = (i0 + k) as u32;
+                let c = TexCoord::centre(face, i, j, width, fh);
+                if let Some(d) = centre_dir(c, i, j) {
+                    let s = if identity {
+                        d
+                    } else {
+                        orient.source_dir(d).normalize()
+                    };
+                    (x[k], y[k], z[k], valid[k]) = (s.x as f32, s.y as f32, s.z as f32, true);
+                }
             }
         }
-        for i in 0..n {
-            if to == Projection::Cube && identity {
-                break;
-            }
-            let c = TexCoord::centre(face, i as u32, j, width, fh);
-            if let Some(d) = centre_dir(c, i as u32, j) {
-                let s = if identity {
-                    d
-                } else {
-                    orient.source_dir(d).normalize()
-                };
-                (x[i], y[i], z[i], valid[i]) = (s.x as f32, s.y as f32, s.z as f32, true);
-            }
+        let (mut u, mut v) = ([0f32; SPAN], [0f32; SPAN]);
+        for k in 0..m {
+            (u[k], v[k]) = crate::latlong::dir_to_uv_f32(x[k], y[k], z[k]);
         }
-        let (mut u, mut v) = (vec![0f32; n], vec![0f32; n]);
-        for i in 0..n {
-            (u[i], v[i]) = crate::latlong::dir_to_uv_f32(x[i], y[i], z[i]);
-        }
-        for i in 0..n {
-            if valid[i] {
-                let mut t = src.sample_latlong_uv(u[i], v[i]);
+        for k in 0..m {
+            if valid[k] {
+                let mut t = src.sample_latlong_uv(u[k], v[k]);
                 if to.is_disc() && t.w <= 0.0 {
                     t.w = 1.0;
                 }
-                out[i] = t;
+                out[k] = t;
             }
         }
-        progress(1);
-    });
+    };
+    let mut data = vec![Vec4::ZERO; n * height as usize];
+    // bands of rows, a span of columns at a time across the band: the source texels a span
+    // reads stay in cache for the band's next row, even where rows sweep across the source
+    // (cube faces about the poles)
+    data.par_chunks_mut(n * BAND)
+        .enumerate()
+        .for_each(|(band, out)| {
+            let rows = out.len() / n;
+            for i0 in (0..n).step_by(SPAN) {
+                let i1 = (i0 + SPAN).min(n);
+                for r in 0..rows {
+                    let row = (band * BAND + r) as u32;
+                    span(row, i0, &mut out[r * n + i0..r * n + i1]);
+                }
+            }
+            progress(rows as u64);
+        });
     let img = Image::from_texels(width, height, data).expect("size matches");
     EnvMap::new(to, img).expect("shape matches the projection")
 }

@@ -151,8 +151,12 @@ impl EnvMap {
         }
         let texels = img.texels();
         let (ax, ay) = ((fx - x0) as f32, (fy - y0) as f32);
-        let c0 = i0.rem_euclid(sw) as usize;
-        let c1 = (i0 + 1).rem_euclid(sw) as usize;
+        // u is in [0, 1], so i0 is in [-1, sw - 1]: the wrap without a division
+        let (c0, c1) = if (0..sw - 1).contains(&i0) {
+            (i0 as usize, i0 as usize + 1)
+        } else {
+            (i0.rem_euclid(sw) as usize, (i0 + 1).rem_euclid(sw) as usize)
+        };
         let r0 = j0 as usize * sw as usize;
         let r1 = r0 + sw as usize;
         let top = texels[r0 + c0] + (texels[r0 + c1] - texels[r0 + c0]) * ax;
