@@ -1,11 +1,49 @@
 //! The process's allocator: the system's, with every allocation counted for the memory budget
 //! (`mirrorball_core::memory`), so that a large buffer is refused before it is asked for when
 //! what the process already holds and the buffer together would pass `--max-memory`.
+//!
+//! On Linux, large buffers (images, maps) come straight from the kernel ([`tune`]) and are
+//! marked for transparent huge pages: a 2048 x 1024 float image is then 16 page faults
+//! instead of 8,192.
 
 use std::alloc::{GlobalAlloc, Layout, System};
 
 /// The system allocator, reporting every allocation and free to the memory budget.
 pub struct Counting;
+
+/// Buffers at least this large are asked to be backed by huge pages.
+#[cfg(target_os = "linux")]
+const HUGE: usize = 4 << 20;
+
+/// Sets glibc's threshold for serving allocations by `mmap` to 1 MiB and keeps it there
+/// (glibc otherwise raises it to the size of the last large block freed, then serves blocks
+/// that large from its heap and zeroes them by hand). Called first thing in `main`.
+pub fn tune() {
+    #[cfg(all(target_os = "linux", target_env = "gnu"))]
+    // SAFETY: mallopt only sets a tunable of the allocator; called before any thread starts.
+    unsafe {
+        libc::mallopt(libc::M_MMAP_THRESHOLD, 1 << 20);
+    }
+}
+
+/// Asks the kernel for huge pages under the `size` bytes at `p` (a hint; errors are ignored).
+#[inline]
+fn advise(p: *mut u8, size: usize) {
+    #[cfg(target_os = "linux")]
+    if size >= HUGE {
+        let page = 4096usize;
+        let start = (p as usize).next_multiple_of(page);
+        let end = (p as usize + size) & !(page - 1);
+        if end > start {
+            // SAFETY: the range lies inside the block just allocated; madvise only hints.
+            unsafe {
+                libc::madvise(start as *mut libc::c_void, end - start, libc::MADV_HUGEPAGE);
+            }
+        }
+    }
+    #[cfg(not(target_os = "linux"))]
+    let _ = (p, size);
+}
 
 // SAFETY: every call is passed to the system allocator unchanged; the counters are atomics.
 unsafe impl GlobalAlloc for Counting {
@@ -13,6 +51,7 @@ unsafe impl GlobalAlloc for Counting {
         let p = System.alloc(layout);
         if !p.is_null() {
             mirrorball_core::memory::note_alloc(layout.size());
+            advise(p, layout.size());
         }
         p
     }
@@ -21,6 +60,7 @@ unsafe impl GlobalAlloc for Counting {
         let p = System.alloc_zeroed(layout);
         if !p.is_null() {
             mirrorball_core::memory::note_alloc(layout.size());
+            advise(p, layout.size());
         }
         p
     }
@@ -35,6 +75,7 @@ unsafe impl GlobalAlloc for Counting {
         if !p.is_null() {
             mirrorball_core::memory::note_free(layout.size());
             mirrorball_core::memory::note_alloc(new_size);
+            advise(p, new_size);
         }
         p
     }

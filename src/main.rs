@@ -88,6 +88,7 @@ fn quiet_headless_wayland() {
 }
 
 fn main() -> ExitCode {
+    alloc::tune();
     quiet_headless_wayland();
     let cli = Cli::parse();
     mirrorball_core::memory::set_max_memory(cli.max_memory);

@@ -228,6 +228,17 @@ fn decode_scanline(
     line: &mut [u8],
     width: usize,
 ) -> Result<(), LineError> {
+    walk_scanline::<true>(data, pos, line, width)
+}
+
+/// The scanline at `*pos` walked, checked as [`decode_scanline`] checks it and written to
+/// `line` when `WRITE` (else `line` may be empty): `*pos` is left where the next one starts.
+fn walk_scanline<const WRITE: bool>(
+    data: &[u8],
+    pos: &mut usize,
+    line: &mut [u8],
+    width: usize,
+) -> Result<(), LineError> {
     let head = data.get(*pos..*pos + 4);
     let is_rle = RLE_WIDTHS.contains(&width) && matches!(head, Some(&[2, 2, hi, _]) if hi < 128);
     if is_rle {
@@ -237,8 +248,12 @@ fn decode_scanline(
             return Err(LineError::Width(coded));
         }
         *pos += 4;
-        for plane in line.chunks_exact_mut(width) {
-            rgbe::decode_channel(data, pos, plane)?;
+        for c in 0..4 {
+            if WRITE {
+                rgbe::decode_channel(data, pos, &mut line[c * width..(c + 1) * width])?;
+            } else {
+                rgbe::skip_channel(data, pos, width)?;
+            }
         }
         return Ok(());
     }
@@ -261,16 +276,20 @@ fn decode_scanline(
             if x.checked_add(n).is_none_or(|end| end > width) {
                 return Err(LineError::Corrupt("a run overruns the scanline"));
             }
-            for c in 0..4 {
-                let plane = &mut line[c * width..(c + 1) * width];
-                let v = plane[x - 1];
-                plane[x..x + n].fill(v);
+            if WRITE {
+                for c in 0..4 {
+                    let plane = &mut line[c * width..(c + 1) * width];
+                    let v = plane[x - 1];
+                    plane[x..x + n].fill(v);
+                }
             }
             x += n;
             shift += 8;
         } else {
-            for c in 0..4 {
-                line[c * width + x] = t[c];
+            if WRITE {
+                for c in 0..4 {
+                    line[c * width + x] = t[c];
+                }
             }
             x += 1;
             shift = 0;
@@ -364,15 +383,17 @@ pub fn read_stream(
     decode(&h, &data, path)
 }
 
-/// Decodes the scanlines in `data` (the bytes after the header), one line at a time straight
-/// into its row of texels (no plane buffer of the whole image).
+/// Decodes the scanlines in `data` (the bytes after the header): one pass finds where each
+/// line starts, checking every packet (no bytes written), then the lines are decoded straight
+/// into their rows of texels in parallel, each through a line buffer of its thread (no plane
+/// buffer of the whole image).
 fn decode(h: &Header, data: &[u8], path: &Path) -> Result<Image, IoError> {
     let (w, ht) = (h.width, h.height);
-    let mut line = vec![0u8; 4 * w];
-    let mut texels = vec![Vec4::ZERO; w * ht];
+    let mut starts = Vec::with_capacity(ht);
     let mut pos = 0;
     for j in 0..ht {
-        decode_scanline(data, &mut pos, &mut line, w).map_err(|e| {
+        starts.push(pos);
+        walk_scanline::<false>(data, &mut pos, &mut [], w).map_err(|e| {
             let at = format!("scanline {} of {ht}", j + 1);
             match e {
                 LineError::EndsEarly => IoError::truncated(path, format!("{at} ends early")),
@@ -385,16 +406,33 @@ fn decode(h: &Header, data: &[u8], path: &Path) -> Result<Image, IoError> {
                 ),
             }
         })?;
-        let row = if h.bottom_up { ht - 1 - j } else { j };
-        let row = &mut texels[row * w..(row + 1) * w];
-        let (r, rest) = line.split_at(w);
-        let (g, rest) = rest.split_at(w);
-        let (b, e) = rest.split_at(w);
-        for (i, t) in row.iter_mut().enumerate() {
-            let k = if h.right_to_left { w - 1 - i } else { i };
-            *t = rgbe::decode(r[k], g[k], b[k], e[k]);
-        }
     }
+    let mut texels = vec![Vec4::ZERO; w * ht];
+    const ROWS: usize = 16;
+    let decoded = texels
+        .par_chunks_mut(w * ROWS)
+        .enumerate()
+        .try_for_each(|(band, rows)| {
+            let mut line = vec![0u8; 4 * w];
+            for (r, row) in rows.chunks_exact_mut(w).enumerate() {
+                let row_index = band * ROWS + r;
+                let j = if h.bottom_up {
+                    ht - 1 - row_index
+                } else {
+                    row_index
+                };
+                decode_scanline(data, &mut starts[j].clone(), &mut line, w).map_err(|_| ())?;
+                let (r, rest) = line.split_at(w);
+                let (g, rest) = rest.split_at(w);
+                let (b, e) = rest.split_at(w);
+                for (i, t) in row.iter_mut().enumerate() {
+                    let k = if h.right_to_left { w - 1 - i } else { i };
+                    *t = rgbe::decode(r[k], g[k], b[k], e[k]);
+                }
+            }
+            Ok::<(), ()>(())
+        });
+    decoded.map_err(|()| IoError::corrupt(path, "internal error: a checked scanline failed"))?;
     Image::from_texels(w as u32, ht as u32, texels)
         .ok_or_else(|| IoError::corrupt(path, "internal error: texel count"))
 }

@@ -100,6 +100,24 @@ pub enum RunError {
 #[inline]
 pub fn decode_channel(data: &[u8], pos: &mut usize, dst: &mut [u8]) -> Result<(), RunError> {
     let w = dst.len();
+    walk_channel::<true>(data, pos, dst, w)
+}
+
+/// Steps over one run-length coded channel of `w` bytes at `data[*pos..]`, checking it as
+/// [`decode_channel`] does but writing nothing: where the next one starts.
+#[inline]
+pub fn skip_channel(data: &[u8], pos: &mut usize, w: usize) -> Result<(), RunError> {
+    walk_channel::<false>(data, pos, &mut [], w)
+}
+
+/// The packets of a channel of `w` bytes, written to `dst` when `WRITE`.
+#[inline(always)]
+fn walk_channel<const WRITE: bool>(
+    data: &[u8],
+    pos: &mut usize,
+    dst: &mut [u8],
+    w: usize,
+) -> Result<(), RunError> {
     let mut x = 0;
     let mut p = *pos;
     while x < w {
@@ -116,7 +134,9 @@ pub fn decode_channel(data: &[u8], pos: &mut usize, dst: &mut [u8]) -> Result<()
             if x + n > w {
                 return Err(RunError::Overrun);
             }
-            dst[x..x + n].fill(value);
+            if WRITE {
+                dst[x..x + n].fill(value);
+            }
             x += n;
         } else {
             let n = count as usize;
@@ -129,7 +149,9 @@ pub fn decode_channel(data: &[u8], pos: &mut usize, dst: &mut [u8]) -> Result<()
             let Some(src) = data.get(p..p + n) else {
                 return Err(RunError::Truncated);
             };
-            dst[x..x + n].copy_from_slice(src);
+            if WRITE {
+                dst[x..x + n].copy_from_slice(src);
+            }
             p += n;
             x += n;
         }
