@@ -2,18 +2,23 @@
 //! (`mirrorball_core::memory`), so that a large buffer is refused before it is asked for when
 //! what the process already holds and the buffer together would pass `--max-memory`.
 //!
-//! On Linux, large buffers (images, maps) come straight from the kernel ([`tune`]) and are
-//! marked for transparent huge pages: a 2048 x 1024 float image is then 16 page faults
-//! instead of 8,192.
+//! On Linux, large buffers (images, maps) come straight from the kernel ([`tune`]), and those
+//! of 4 to 64 MB are marked for transparent huge pages: a 2048 x 1024 float image is then 16
+//! page faults instead of 8,192.
 
 use std::alloc::{GlobalAlloc, Layout, System};
 
 /// The system allocator, reporting every allocation and free to the memory budget.
 pub struct Counting;
 
-/// Buffers at least this large are asked to be backed by huge pages.
+/// Buffers from this size up to [`HUGE_MAX`] are asked to be backed by huge pages. Larger ones
+/// are not: the kernel compacting memory for hundreds of megabytes of huge pages made an
+/// 8192 x 4096 conversion slower (read 0.9 s against 0.6 s), while for a 2048 x 1024 one the
+/// huge pages of its 4-32 MB buffers save a quarter of the time.
 #[cfg(target_os = "linux")]
 const HUGE: usize = 4 << 20;
+#[cfg(target_os = "linux")]
+const HUGE_MAX: usize = 64 << 20;
 
 /// Sets glibc's threshold for serving allocations by `mmap` to 1 MiB and keeps it there
 /// (glibc otherwise raises it to the size of the last large block freed, then serves blocks
@@ -30,7 +35,7 @@ pub fn tune() {
 #[inline]
 fn advise(p: *mut u8, size: usize) {
     #[cfg(target_os = "linux")]
-    if size >= HUGE {
+    if (HUGE..=HUGE_MAX).contains(&size) {
         let page = 4096usize;
         let start = (p as usize).next_multiple_of(page);
         let end = (p as usize + size) & !(page - 1);
