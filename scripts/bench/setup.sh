@@ -5,8 +5,10 @@
 #
 # apt: libfilament-tools (cmgen), openexr (exrenvmap), openimageio-tools (oiiotool, iinfo,
 #      idiff), hyperfine, libegl1 + libgl1-mesa-dri (Mesa llvmpipe through EGL, for
-#      render_llvmpipe.py), linux-perf (perf, for rays.sh).
-# venv scripts/bench/.venv: py360convert skylibs numpy imageio moderngl (with glcontext), and
+#      render_llvmpipe.py), linux-perf (perf, for rays.sh), libllvm19 (Mitsuba 3's llvm_ad_rgb
+#      variant, for the path tracing comparison: LLVM 15 cannot compile its kernels).
+# venv scripts/bench/.venv: py360convert skylibs numpy imageio moderngl (with glcontext), mitsuba
+#      (run with DRJIT_LIBLLVM_PATH=/usr/lib/x86_64-linux-gnu/libLLVM-19.so), and
 #      opencv-python-headless when it installs (py360convert then uses cv2.remap instead of
 #      scipy).
 # Then writes the test inputs (scripts/bench/data/) with make_input.py.
@@ -17,7 +19,7 @@ BENCH="$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)"
 SUDO=""
 if [ "$(id -u)" != 0 ]; then SUDO="sudo"; fi
 
-APT_PKGS=(libfilament-tools openexr openimageio-tools hyperfine libegl1 libgl1-mesa-dri linux-perf)
+APT_PKGS=(libfilament-tools openexr openimageio-tools hyperfine libegl1 libgl1-mesa-dri linux-perf libllvm19)
 missing=()
 for p in "${APT_PKGS[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
@@ -45,6 +47,7 @@ if [ "${PIN:-0}" = 1 ]; then
     echo "warning: opencv-python-headless did not install; py360convert will use scipy" >&2
 else
   "$PIP" install py360convert skylibs numpy imageio moderngl
+  "$PIP" install mitsuba || echo "warning: mitsuba did not install; no path tracing comparison" >&2
   "$PIP" install opencv-python-headless ||
     echo "warning: opencv-python-headless did not install; py360convert will use scipy" >&2
 fi
@@ -52,7 +55,7 @@ fi
 import importlib.metadata as md
 import py360convert.utils as pu
 for p in ["py360convert", "skylibs", "numpy", "scipy", "imageio", "opencv-python-headless",
-          "moderngl", "glcontext"]:
+          "moderngl", "glcontext", "mitsuba"]:
     try:
         print("%-24s %s" % (p, md.version(p)))
     except md.PackageNotFoundError:

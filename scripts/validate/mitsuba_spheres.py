@@ -7,8 +7,14 @@ is an area emitter of that radiance with a black surface; the mirrors are perfec
 EXR written with `--to-convention mitsuba`.
 
     python3 mitsuba_spheres.py ENV.exr OUT.exr [--half-size H] [--spp N] [--size W] [--variant V]
+
+The llvm_ad_rgb variant needs LLVM 16 or later (Debian `libllvm19`, with
+DRJIT_LIBLLVM_PATH=/usr/lib/x86_64-linux-gnu/libLLVM-19.so; LLVM 15 aborts compiling its
+kernels). --time prints the CPU and wall seconds of the render call alone (scene loading and
+Python's start excluded), after one untimed warm-up render that compiles the kernels.
 """
 import argparse
+import time
 
 import mitsuba as mi
 
@@ -20,6 +26,7 @@ p.add_argument("--spp", type=int, default=64)
 p.add_argument("--size", type=int, default=512)
 p.add_argument("--max-depth", type=int, default=10, help="Mitsuba's path length (default 10)")
 p.add_argument("--variant", default="scalar_rgb")
+p.add_argument("--time", action="store_true", help="print the render call's CPU and wall time")
 a = p.parse_args()
 
 mi.set_variant(a.variant)
@@ -64,4 +71,13 @@ scene = mi.load_dict(
         },
     }
 )
-mi.util.write_bitmap(a.out, mi.render(scene))
+if a.time:
+    mi.render(scene, spp=a.spp)
+    cpu, wall = time.process_time(), time.perf_counter()
+    image = mi.render(scene, spp=a.spp)
+    if hasattr(image, "numpy"):
+        image.numpy()  # the JIT variants evaluate lazily
+    print(f"render: {time.process_time() - cpu:.3f} CPU s, {time.perf_counter() - wall:.3f} wall s")
+else:
+    image = mi.render(scene)
+mi.util.write_bitmap(a.out, image)
