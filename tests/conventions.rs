@@ -470,3 +470,73 @@ fn mitsuba_shows_a_map_written_for_it_as_mirrorball_does() {
         "{errors:?}"
     );
 }
+
+/// Blender 3.4's Cycles (Debian `blender`) renders its world from a lat-long written
+/// `--to-convention blender` through a camera at the origin: in three view directions it
+/// shows what mirrorball's render of its own lat-long shows, and the map mirrorball reads
+/// itself, given to Blender as it is, does not.
+#[test]
+fn blender_shows_a_map_written_for_it_as_mirrorball_does() {
+    let missing = (!common::engines::has("blender")).then_some("blender");
+    if needs("Blender", missing).is_none() {
+        return;
+    }
+    let tmp = tempfile::tempdir().unwrap();
+    let d = tmp.path();
+    let grid = ["convert", "-q", "builtin:grid"];
+    let ll = ["--to", "latlong", "--size", "512"];
+    ok(
+        &[
+            &grid[..],
+            &["for_blender.exr"],
+            &ll,
+            &["--to-convention", "blender"],
+        ]
+        .concat(),
+        d,
+    );
+    ok(&[&grid[..], &["plain.exr"], &ll].concat(), d);
+    let script = Path::new(env!("CARGO_MANIFEST_DIR")).join("scripts/validate/blender_world.py");
+    for dir in [
+        [1.0, 0.0, 0.0],
+        [0.0, 0.0, -1.0],
+        [0.3, 0.8, -0.5],
+        [-1.0, 0.2, 0.4],
+    ] {
+        let [x, y, z] = dir.map(|v: f32| v.to_string());
+        let scene = format!(
+            "[camera]\neye = [0, 0, 0]\ntarget = [{x}, {y}, {z}]\nfov = 60\nwidth = 128\n\
+             height = 96\n\n[environment]\nfile = \"plain.exr\"\n\n[[object]]\n\
+             name = \"out of sight\"\nmesh = \"sphere:8\"\ntranslate = [{}, {}, {}]\n\
+             scale = 0.01\n",
+            -50.0 * dir[0],
+            -50.0 * dir[1],
+            -50.0 * dir[2]
+        );
+        std::fs::write(d.join("view.toml"), scene).unwrap();
+        ok(
+            &["render", "-q", "--scene", "view.toml", "-o", "ours.exr"],
+            d,
+        );
+        let ours = read(d, "ours.exr");
+        let mut errors = Vec::new();
+        for map in ["for_blender", "plain"] {
+            let out = format!("{map}_blender.exr");
+            succeed(
+                Command::new("blender")
+                    .args(["-b", "--factory-startup", "-P"])
+                    .arg(&script)
+                    .args(["--", &format!("{map}.exr"), &out, &x, &y, &z]),
+                d,
+            );
+            errors.push(mean_abs(&ours, &read(d, &out)));
+        }
+        eprintln!(
+            "looking at ({x}, {y}, {z}): Blender against mirrorball {:.2e}; the map not written \
+             for Blender {:.2e}",
+            errors[0], errors[1]
+        );
+        assert!(errors[0] < 0.015, "{dir:?}: {errors:?}");
+        assert!(errors[1] > 8.0 * errors[0], "{dir:?}: {errors:?}");
+    }
+}
