@@ -15,6 +15,8 @@
 mod local;
 #[path = "pbr.rs"]
 mod pbr;
+#[path = "raster.rs"]
+mod raster;
 
 use crate::options::{Background, RenderOptions, MAX_DEPTH};
 use crate::sampler::{pixel_offset, Rng};
@@ -29,6 +31,7 @@ use mirrorball_core::{
 };
 use mirrorball_scene::{Blend, Hit, Mapping, Ray, RenderScene};
 use pbr::Light;
+use raster::{Projected, BAND};
 use rayon::prelude::*;
 
 /// The map a mapping reads, made once per render.
@@ -115,33 +118,51 @@ pub fn render(
         opts.trilinear && matches!(opts.mapping, Mapping::Cube | Mapping::DynamicCube);
     let rays = camera.primary_rays();
     let (w, h) = (camera.width, camera.height);
+    let offset = |i: u32, j: u32, s: u32| {
+        if opts.centred {
+            (0.5, 0.5)
+        } else {
+            pixel_offset(i, j, s, opts.spp, opts.seed)
+        }
+    };
+    // primary visibility rasterized (the ray caster's hits, bit for bit: crate::raster)
+    let projected = Projected::new(scene, &rays, w, h);
+    let spp = opts.spp as usize;
     let mut data = vec![Vec4::ZERO; w as usize * h as usize];
-    data.par_chunks_mut(w as usize)
+    data.par_chunks_mut(w as usize * BAND as usize)
         .enumerate()
-        .for_each(|(j, row)| {
-            let j = j as u32;
-            for (i, out) in row.iter_mut().enumerate() {
-                let i = i as u32;
-                let mut sum = Vec3::ZERO;
-                for s in 0..opts.spp {
-                    let (ox, oy) = if opts.centred {
-                        (0.5, 0.5)
-                    } else {
-                        pixel_offset(i, j, s, opts.spp, opts.seed)
-                    };
-                    let (px, py) = (i as f32 + ox, j as f32 + oy);
-                    let ray = rays.ray(px, py);
-                    // the neighbours' rays, for the footprint of trilinear lookups only
-                    let diff =
-                        differentials.then(|| [rays.ray(px + 1.0, py), rays.ray(px, py + 1.0)]);
-                    let mut rng = Rng::new(i, j, s, opts.seed);
-                    sum += frame.primary(&ray, diff.as_ref(), &mut rng);
+        .for_each(|(band, rows)| {
+            let band = band as u32;
+            let seen = projected
+                .as_ref()
+                .map(|p| (p, p.band(band, (w, h, opts.spp), &offset)));
+            for (r, row) in rows.chunks_mut(w as usize).enumerate() {
+                let j = band * BAND + r as u32;
+                for (i, out) in row.iter_mut().enumerate() {
+                    let mut sum = Vec3::ZERO;
+                    for s in 0..opts.spp {
+                        let (ox, oy) = offset(i as u32, j, s);
+                        let (px, py) = (i as f32 + ox, j as f32 + oy);
+                        let ray = rays.ray(px, py);
+                        let hit = match &seen {
+                            Some((p, seen)) => {
+                                let at = (r * w as usize + i) * spp + s as usize;
+                                p.hit(scene, &ray, seen[at])
+                            }
+                            None => scene.intersect(&ray, 0.0),
+                        };
+                        // the neighbours' rays, for the footprint of trilinear lookups only
+                        let diff =
+                            differentials.then(|| [rays.ray(px + 1.0, py), rays.ray(px, py + 1.0)]);
+                        let mut rng = Rng::new(i as u32, j, s, opts.seed);
+                        sum += frame.primary(&ray, hit, diff.as_ref(), &mut rng);
+                    }
+                    *out = (sum / opts.spp as f32).extend(1.0);
                 }
-                *out = (sum / opts.spp as f32).extend(1.0);
+                progress(1);
             }
             let n = REFLECTION_RAYS.with(|c| c.replace(0));
             reflections.fetch_add(n, std::sync::atomic::Ordering::Relaxed);
-            progress(1);
         });
     let done = std::time::Instant::now();
     Ok(Rendered {
@@ -410,8 +431,9 @@ impl<'a> Frame<'a> {
         }
     }
 
-    fn primary(&self, ray: &Ray, diff: Option<&[Ray; 2]>, rng: &mut Rng) -> Vec3 {
-        match self.scene.intersect(ray, 0.0) {
+    /// The colour of a camera sample whose ray finds `hit` first.
+    fn primary(&self, ray: &Ray, hit: Option<Hit>, diff: Option<&[Ray; 2]>, rng: &mut Rng) -> Vec3 {
+        match hit {
             None => self.background(ray.dir),
             Some(hit) => self.shade(ray, &hit, diff, rng),
         }
