@@ -4,7 +4,7 @@
 //! `max(1, N >> k)` texels across (and the same aspect). A cube map stores its six faces stacked
 //! top to bottom in one `N` x `6N` image, in face order +X, -X, +Y, -Y, +Z, -Z.
 
-use crate::{Image, Projection};
+use crate::{Image, ImageRef, Projection};
 use glam::Vec4;
 use rayon::prelude::*;
 use std::fmt;
@@ -181,13 +181,18 @@ impl EnvMap {
 
     /// Face `face` of `level` as its own image (the whole image for non-cube maps).
     pub fn face(&self, level: usize, face: u8) -> Image {
+        self.face_view(level, face).to_image()
+    }
+
+    /// Face `face` of `level` borrowed, with no copy (the whole image for non-cube maps).
+    pub fn face_view(&self, level: usize, face: u8) -> ImageRef<'_> {
         let img = &self.levels[level];
         match self.projection {
             Projection::Cube => {
                 let n = img.width();
-                img.crop(0, face as u32 * n, n, n)
+                img.rows(face as u32 * n, n)
             }
-            _ => img.clone(),
+            _ => img.view(),
         }
     }
 

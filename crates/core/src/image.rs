@@ -7,6 +7,13 @@
 
 use glam::Vec4;
 
+/// `n` texels of zero, from zeroed memory: a large buffer comes from the kernel already zero
+/// and its pages are first touched by whoever fills them (in parallel, where the filling is),
+/// not by a serial pass writing zeros over them.
+pub fn zeroed_texels(n: usize) -> Vec<Vec4> {
+    bytemuck::zeroed_vec(n)
+}
+
 /// A linear-light RGBA image, top row first.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Image {
@@ -21,7 +28,11 @@ impl Image {
         Image {
             width,
             height,
-            data: vec![value; width as usize * height as usize],
+            data: if value == Vec4::ZERO {
+                zeroed_texels(width as usize * height as usize)
+            } else {
+                vec![value; width as usize * height as usize]
+            },
         }
     }
 
@@ -37,7 +48,7 @@ impl Image {
     /// An image whose texel `(i, j)` is `f(i, j)`, evaluated in parallel rows.
     pub fn from_fn(width: u32, height: u32, f: impl Fn(u32, u32) -> Vec4 + Sync) -> Self {
         use rayon::prelude::*;
-        let mut data = vec![Vec4::ZERO; width as usize * height as usize];
+        let mut data = zeroed_texels(width as usize * height as usize);
         if width > 0 {
             data.par_chunks_mut(width as usize)
                 .enumerate()
@@ -149,6 +160,71 @@ impl Image {
 
     /// Every texel's colour multiplied by `factor` (alpha unchanged).
     pub fn scaled(&self, factor: f32) -> Image {
+        self.view().scaled(factor)
+    }
+
+    /// The image borrowed as an [`ImageRef`].
+    pub fn view(&self) -> ImageRef<'_> {
+        ImageRef {
+            width: self.width,
+            height: self.height,
+            data: &self.data,
+        }
+    }
+
+    /// Rows `y..y + h` borrowed as an image of their own (a cube face of a stacked cube, with
+    /// no copy). Panics when they do not fit.
+    pub fn rows(&self, y: u32, h: u32) -> ImageRef<'_> {
+        assert!(y + h <= self.height, "rows out of range");
+        let w = self.width as usize;
+        ImageRef {
+            width: self.width,
+            height: h,
+            data: &self.data[y as usize * w..(y + h) as usize * w],
+        }
+    }
+}
+
+/// An image borrowed: the width, the height and the texels, top row first, of an [`Image`]
+/// or of a band of its rows.
+#[derive(Clone, Copy, Debug)]
+pub struct ImageRef<'a> {
+    width: u32,
+    height: u32,
+    data: &'a [Vec4],
+}
+
+impl<'a> ImageRef<'a> {
+    /// Width in texels.
+    pub fn width(&self) -> u32 {
+        self.width
+    }
+
+    /// Height in texels.
+    pub fn height(&self) -> u32 {
+        self.height
+    }
+
+    /// The texels, top row first.
+    pub fn texels(&self) -> &'a [Vec4] {
+        self.data
+    }
+
+    /// Texel `(i, j)`. Panics when out of range.
+    #[inline]
+    pub fn get(&self, i: u32, j: u32) -> Vec4 {
+        self.data[j as usize * self.width as usize + i as usize]
+    }
+
+    /// Row `j`. Panics when out of range.
+    #[inline]
+    pub fn row(&self, j: u32) -> &'a [Vec4] {
+        let w = self.width as usize;
+        &self.data[j as usize * w..(j as usize + 1) * w]
+    }
+
+    /// A copy with red, green and blue multiplied by `factor` (alpha kept).
+    pub fn scaled(&self, factor: f32) -> Image {
         let s = Vec4::new(factor, factor, factor, 1.0);
         Image {
             width: self.width,
@@ -156,11 +232,37 @@ impl Image {
             data: self.data.iter().map(|&t| t * s).collect(),
         }
     }
+
+    /// An owned copy.
+    pub fn to_image(&self) -> Image {
+        Image {
+            width: self.width,
+            height: self.height,
+            data: self.data.to_vec(),
+        }
+    }
+}
+
+impl<'a> From<&'a Image> for ImageRef<'a> {
+    fn from(img: &'a Image) -> Self {
+        img.view()
+    }
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn rows_borrow_the_texels_a_crop_copies() {
+        let img = Image::from_fn(3, 8, |i, j| Vec4::new(i as f32, j as f32, 0.0, 1.0));
+        let band = img.rows(2, 3);
+        assert_eq!((band.width(), band.height()), (3, 3));
+        assert_eq!(band.to_image(), img.crop(0, 2, 3, 3));
+        assert_eq!(band.get(1, 2), img.get(1, 4));
+        assert_eq!(band.row(0), img.row(2));
+        assert_eq!(band.scaled(2.0).get(2, 0), Vec4::new(4.0, 4.0, 0.0, 1.0));
+    }
 
     #[test]
     fn crop_paste_round_trip() {

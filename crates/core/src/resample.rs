@@ -128,7 +128,7 @@ pub(crate) fn fill_map(
 ) -> EnvMap {
     let (width, height) = to.image_size(size);
     let (fw, fh) = to.face_size(size);
-    let mut data = vec![Vec4::ZERO; width as usize * height as usize];
+    let mut data = crate::image::zeroed_texels(width as usize * height as usize);
     data.par_chunks_mut(width as usize)
         .enumerate()
         .for_each(|(row, out)| {
@@ -298,7 +298,7 @@ fn latlong_rows(
             }
         }
     };
-    let mut data = vec![Vec4::ZERO; n * height as usize];
+    let mut data = crate::image::zeroed_texels(n * height as usize);
     // bands of rows, a span of columns at a time across the band: the source texels a span
     // reads stay in cache for the band's next row, even where rows sweep across the source
     // (cube faces about the poles)

@@ -128,7 +128,7 @@ pub fn render(
     // primary visibility rasterized (the ray caster's hits, bit for bit: crate::raster)
     let projected = Projected::new(scene, &rays, w, h);
     let spp = opts.spp as usize;
-    let mut data = vec![Vec4::ZERO; w as usize * h as usize];
+    let mut data = mirrorball_core::zeroed_texels(w as usize * h as usize);
     data.par_chunks_mut(w as usize * BAND as usize)
         .enumerate()
         .for_each(|(band, rows)| {

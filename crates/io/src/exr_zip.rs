@@ -15,7 +15,7 @@
 
 use crate::metadata::Tags;
 use half::f16;
-use mirrorball_core::Image;
+use mirrorball_core::ImageRef;
 use rayon::prelude::*;
 use std::io::{self, Write};
 use std::sync::atomic::{AtomicUsize, Ordering};
@@ -56,7 +56,7 @@ const LEVEL: u32 = 1;
 /// Writes `img` (colours times `factor`) as a scanline EXR file: R, G, B and, unless
 /// `opaque`, A; `f16` samples when `half`. `progress` hears the fraction of blocks coded.
 pub fn write(
-    img: &Image,
+    img: ImageRef<'_>,
     factor: f32,
     (half, opaque, coding): (bool, bool, Coding),
     tags: &Tags,
@@ -106,7 +106,7 @@ pub fn write(
 
 /// The samples of `rows`, line by line, each channel's row in turn, little-endian.
 fn samples(
-    img: &Image,
+    img: ImageRef<'_>,
     factor: f32,
     half: bool,
     channels: &[(&str, usize)],

@@ -32,7 +32,7 @@
 use crate::error::IoError;
 use crate::rgbe::{self, RunError};
 use glam::Vec4;
-use mirrorball_core::Image;
+use mirrorball_core::{Image, ImageRef};
 use rayon::prelude::*;
 use std::io::{self, BufRead, Cursor, Read, Write};
 use std::path::Path;
@@ -407,7 +407,7 @@ fn decode(h: &Header, data: &[u8], path: &Path) -> Result<Image, IoError> {
             }
         })?;
     }
-    let mut texels = vec![Vec4::ZERO; w * ht];
+    let mut texels = mirrorball_core::zeroed_texels(w * ht);
     const ROWS: usize = 16;
     let decoded = texels
         .par_chunks_mut(w * ROWS)
@@ -459,7 +459,7 @@ fn encode_row(row: &[Vec4], factor: f32) -> Vec<u8> {
 /// Writes `img` as a Radiance HDR file, colours multiplied by `factor` (alpha dropped), the
 /// layout and convention of `tags` named in header lines.
 pub fn write(
-    img: &Image,
+    img: ImageRef<'_>,
     factor: f32,
     tags: &crate::metadata::Tags,
     out: &mut impl Write,
@@ -581,7 +581,7 @@ mod tests {
         for (w, rle) in [(7, false), (8, true), (40, true)] {
             let img = Image::new(w, 1, Vec4::ONE);
             let mut out = Vec::new();
-            write(&img, 1.0, &Default::default(), &mut out).unwrap();
+            write(img.view(), 1.0, &Default::default(), &mut out).unwrap();
             let text = format!("\n-Y 1 +X {w}\n");
             let at = out
                 .windows(text.len())

@@ -24,7 +24,7 @@ use image::codecs::jpeg::{JpegDecoder, JpegEncoder};
 use image::codecs::png::{CompressionType, FilterType, PngDecoder, PngEncoder};
 use image::{ColorType, ExtendedColorType, ImageDecoder, ImageEncoder, ImageError, Limits};
 use mirrorball_core::srgb;
-use mirrorball_core::Image;
+use mirrorball_core::{Image, ImageRef};
 use rayon::prelude::*;
 use std::io::{self, BufRead, Cursor, Read, Seek, Write};
 use std::path::Path;
@@ -377,7 +377,7 @@ fn decode(
         .read_image(&mut bytes)
         .map_err(|e| decode_error(path, kind, e))?;
     let (wu, hu) = (w as usize, h as usize);
-    let mut texels = vec![Vec4::ZERO; wu * hu];
+    let mut texels = mirrorball_core::zeroed_texels(wu * hu);
     if wu == 0 {
         return Image::from_texels(w, h, texels)
             .ok_or_else(|| IoError::corrupt(path, "internal error: texel count"));
@@ -419,7 +419,7 @@ fn decode(
 }
 
 /// Display bytes of `img`: `channels` 3 (RGB) or 4 (RGBA), 8-bit, or 16-bit native-endian.
-fn encode_bytes(img: &Image, factor: f32, tm: Tonemap, channels: usize, wide: bool) -> Vec<u8> {
+fn encode_bytes(img: ImageRef<'_>, factor: f32, tm: Tonemap, channels: usize, wide: bool) -> Vec<u8> {
     let w = img.width() as usize;
     let bytes_per = if wide { 2 } else { 1 };
     let mut out = vec![0u8; w * img.height() as usize * channels * bytes_per];
@@ -458,7 +458,7 @@ fn encode_bytes(img: &Image, factor: f32, tm: Tonemap, channels: usize, wide: bo
 
 /// Writes `img` as PNG, 8 or 16 bits, with alpha unless every texel is opaque.
 pub fn write_png(
-    img: &Image,
+    img: ImageRef<'_>,
     factor: f32,
     tm: Tonemap,
     sixteen: bool,
@@ -481,7 +481,7 @@ pub fn write_png(
 
 /// Writes `img` as an 8-bit RGB JPEG of `quality` (1..=100), dropping alpha.
 pub fn write_jpeg(
-    img: &Image,
+    img: ImageRef<'_>,
     factor: f32,
     tm: Tonemap,
     quality: u8,
@@ -540,9 +540,9 @@ mod tests {
             ],
         )
         .unwrap();
-        let b = encode_bytes(&img, 1.0, Tonemap::None, 4, false);
+        let b = encode_bytes(img.view(), 1.0, Tonemap::None, 4, false);
         assert_eq!(b, vec![188, 0, 255, 128, 255, 0, 0, 255]);
-        let b = encode_bytes(&img, 0.5, Tonemap::None, 3, false);
+        let b = encode_bytes(img.view(), 0.5, Tonemap::None, 3, false);
         assert_eq!(b[..3], [srgb::encode8(0.25), 0, srgb::encode8(0.5)]);
     }
 }

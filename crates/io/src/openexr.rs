@@ -23,7 +23,7 @@ use exr::meta::attribute::ChannelDescription;
 use exr::prelude::traits::{ReadChannels, ReadLayers, ReadSpecificChannel, WritableImage};
 use exr::prelude::{self as x, f16};
 use glam::Vec4;
-use mirrorball_core::Image;
+use mirrorball_core::{Image, ImageRef};
 use std::fmt;
 use std::fs::File;
 use std::io::{BufReader, Cursor, Read, Seek, Write};
@@ -408,7 +408,7 @@ fn read_from<R: Read + Seek>(
     // the pixels with the size of the layer actually read: (width, height, texels)
     type Pixels = (usize, usize, Vec<Vec4>);
     let create = |res: x::Vec2<usize>| -> Pixels {
-        (res.width(), res.height(), vec![Vec4::ZERO; res.area()])
+        (res.width(), res.height(), mirrorball_core::zeroed_texels(res.area()))
     };
     let (w, h, texels) = match channels {
         Channels::Rgb => {
@@ -465,7 +465,7 @@ fn read_from<R: Read + Seek>(
 /// Writes `img` as an RGBA EXR file, colours multiplied by `factor`, `f16` samples when
 /// `half`, with `tags` as attributes (and OpenEXR's `envmap` where [`Tags::exr_envmap`] says).
 pub fn write(
-    img: &Image,
+    img: ImageRef<'_>,
     factor: f32,
     (half, compression): (bool, ExrCompression),
     tags: &Tags,
@@ -499,7 +499,7 @@ pub fn write(
 
 /// Whether every alpha of `img` is 1 within 1e-5 (resampling leaves alpha within rounding of
 /// 1 where the source was opaque): such maps are written without alpha.
-fn is_opaque(img: &Image) -> bool {
+fn is_opaque(img: ImageRef<'_>) -> bool {
     img.texels().iter().all(|t| (t.w - 1.0).abs() <= 1e-5)
 }
 
@@ -507,7 +507,7 @@ fn is_opaque(img: &Image) -> bool {
 /// back as 1): a quarter less
 /// to compress, and no alpha channel for files that have none to give.
 fn encode(
-    img: &Image,
+    img: ImageRef<'_>,
     factor: f32,
     (half, compression): (bool, ExrCompression),
     tags: &Tags,

@@ -20,7 +20,7 @@ use crate::read::{expand_faces, FACE_PLACEHOLDER};
 pub(crate) use crate::staged::{commit_all, Staged};
 use crate::tonemap::{exposure_factor, Tonemap};
 use crate::{hdr, ktx2, ldr};
-use mirrorball_core::{Convention, EnvMap, Image, Projection};
+use mirrorball_core::{Convention, EnvMap, Image, ImageRef, Projection};
 use rayon::prelude::*;
 use std::fs::{self, File};
 use std::io::{BufWriter, Write};
@@ -120,7 +120,7 @@ pub(crate) fn checked_texture_bytes(
             ..WriteOptions::default()
         };
         for img in tex.levels.iter().flatten() {
-            check_representable(img, 1.0, largest(format, &opts), path)?;
+            check_representable(img.view(), 1.0, largest(format, &opts), path)?;
         }
     }
     texture_bytes(tex, format, path)
@@ -187,7 +187,7 @@ pub type OnProgress<'a> = &'a (dyn Fn(f64) + Sync);
 
 /// Encodes `img` in `format` into `out`, telling `progress` how far it is.
 fn encode(
-    img: &Image,
+    img: ImageRef<'_>,
     format: Format,
     opts: &WriteOptions,
     path: &Path,
@@ -274,7 +274,7 @@ pub(crate) fn largest(format: Format, opts: &WriteOptions) -> (f32, &'static str
 /// largest value the format holds (`(largest, its name, alpha kept)`). Such a file would hold
 /// infinities or clamped values that mirrorball itself refuses or misreads.
 pub(crate) fn check_representable(
-    img: &Image,
+    img: ImageRef<'_>,
     factor: f32,
     (limit, name, alpha): (f32, &'static str, bool),
     path: &Path,
@@ -301,7 +301,7 @@ pub(crate) fn check_representable(
 }
 
 pub(crate) fn stage_image(
-    img: &Image,
+    img: ImageRef<'_>,
     path: &Path,
     opts: &WriteOptions,
     progress: OnProgress,
@@ -314,7 +314,7 @@ pub(crate) fn stage_image(
 /// Exposure applies to every format, the tone map to PNG and JPEG; HDR stores negative values
 /// and NaN as 0.
 pub fn write_image(img: &Image, path: &Path, opts: &WriteOptions) -> Result<(), IoError> {
-    stage_image(img, path, opts, &|_| {})?.commit()
+    stage_image(img.view(), path, opts, &|_| {})?.commit()
 }
 
 /// Writes level 0 of `map` in `layout` and returns the paths written. [`Layout::Faces`] needs a
@@ -387,7 +387,7 @@ pub fn write_env_with(
                     let sum: u64 = done.iter().map(|d| d.load(Ordering::Relaxed) as u64).sum();
                     progress(sum as f64 / 6e6);
                 };
-                let staged = stage_image(&map.face(0, k as u8), fp, opts, &face)?;
+                let staged = stage_image(map.face_view(0, k as u8), fp, opts, &face)?;
                 face(1.0);
                 Ok(staged)
             })
@@ -411,7 +411,7 @@ pub fn write_env_with(
     };
     let format = format_from_path(p)?;
     let img = env_to_image(map, layout);
-    Staged::new(p, |out| encode(&img, format, &named, p, out, progress))?.commit()?;
+    Staged::new(p, |out| encode(img.view(), format, &named, p, out, progress))?.commit()?;
     progress(1.0);
     Ok(vec![p.to_path_buf()])
 }
