@@ -66,8 +66,6 @@ fn filtered_checker(x: f64, z: f64, w: f64) -> f64 {
 fn sky(d: DVec3) -> DVec3 {
     let horizon = DVec3::new(0.85, 0.9, 1.0);
     let zenith = DVec3::new(0.18, 0.36, 0.85);
-    let azimuth = d.x.atan2(-d.z); // 0 ahead (-Z), +pi/2 at +X
-    let elevation = d.y.clamp(-1.0, 1.0).asin();
     let mut c = if d.y >= 0.0 {
         let t = d.y.powf(0.5);
         horizon.lerp(zenith, t)
@@ -84,34 +82,43 @@ fn sky(d: DVec3) -> DVec3 {
         let haze = smoothstep(0.0, 0.25, -d.y);
         DVec3::new(0.35, 0.35, 0.38).lerp(ground, haze)
     };
-    // landmarks: 16 degrees wide, up to 14 degrees above the horizon
-    let marks = [
-        (0.0, DVec3::new(0.9, 0.08, 0.05)),
-        (PI / 2.0, DVec3::new(0.1, 0.75, 0.1)),
-        (PI, DVec3::new(0.1, 0.2, 0.95)),
-        (-PI / 2.0, DVec3::new(0.95, 0.8, 0.05)),
-    ];
-    for (a, col) in marks {
-        let mut da = (azimuth - a).abs();
-        if da > PI {
-            da = 2.0 * PI - da;
-        }
-        // edges 0.2 degrees soft (about a texel of a 2048-wide lat-long), so one sample per
-        // texel does not alias them
-        let soft = 0.2f64.to_radians();
-        let inside = |x: f64, lo: f64, hi: f64| {
-            smoothstep(lo - soft, lo, x) * (1.0 - smoothstep(hi, hi + soft, x))
-        };
-        let w = inside(-da, -8f64.to_radians(), 8f64.to_radians())
-            * inside(elevation, -0.5f64.to_radians(), 14f64.to_radians());
-        if w > 0.0 {
-            c = c.lerp(col, w);
+    // landmarks: 16 degrees wide, up to 14 degrees above the horizon, edges 0.2 degrees soft
+    // (about a texel of a 2048-wide lat-long), so one sample per texel does not alias them
+    let soft = 0.2f64.to_radians();
+    let inside =
+        |x: f64, lo: f64, hi: f64| smoothstep(lo - soft, lo, x) * (1.0 - smoothstep(hi, hi + soft, x));
+    // every landmark's weight is 0 (exactly) outside its band of elevation, -0.7 to 14.2
+    // degrees: directions clearly outside it skip the landmarks' arithmetic
+    if d.y > (-0.8f64).to_radians().sin() && d.y < 14.3f64.to_radians().sin() {
+        let azimuth = d.x.atan2(-d.z); // 0 ahead (-Z), +pi/2 at +X
+        let elevation = d.y.clamp(-1.0, 1.0).asin();
+        let marks = [
+            (0.0, DVec3::new(0.9, 0.08, 0.05)),
+            (PI / 2.0, DVec3::new(0.1, 0.75, 0.1)),
+            (PI, DVec3::new(0.1, 0.2, 0.95)),
+            (-PI / 2.0, DVec3::new(0.95, 0.8, 0.05)),
+        ];
+        for (a, col) in marks {
+            let mut da = (azimuth - a).abs();
+            if da > PI {
+                da = 2.0 * PI - da;
+            }
+            let w = inside(-da, -8f64.to_radians(), 8f64.to_radians())
+                * inside(elevation, -0.5f64.to_radians(), 14f64.to_radians());
+            if w > 0.0 {
+                c = c.lerp(col, w);
+            }
         }
     }
     // sun: a 2-degree disc with a soft edge, plus a glow
     let cos_sun = d.dot(sun_direction());
-    let angle = cos_sun.clamp(-1.0, 1.0).acos();
-    let disc = 1.0 - smoothstep(0.9f64.to_radians(), 1.1f64.to_radians(), angle);
+    // the disc is 0 (exactly) past 1.1 degrees: directions clearly outside skip the acos
+    let disc = if cos_sun > 1.2f64.to_radians().cos() {
+        let angle = cos_sun.clamp(-1.0, 1.0).acos();
+        1.0 - smoothstep(0.9f64.to_radians(), 1.1f64.to_radians(), angle)
+    } else {
+        0.0
+    };
     let glow = (cos_sun.max(0.0)).powi(64) * 0.6;
     c + DVec3::new(1.0, 0.95, 0.85) * (disc * 40.0 + glow)
 }
@@ -177,7 +184,7 @@ impl Procedural {
         let k = samples.max(1);
         fill_map(to, size, &|_| {}, |face, i, j, w, h| {
             let centre = TexCoord::centre(face, i, j, w, h);
-            if to.coord_to_dir(centre).is_none() {
+            if to.is_disc() && to.coord_to_dir(centre).is_none() {
                 return Vec4::ZERO;
             }
             let (sum, wsum) = integrate_texel(to, face, i, j, w, h, k, |d| {
