@@ -299,7 +299,7 @@ fn box_taps(o: u32, n_src: u32, n_dst: u32) -> Vec<(u32, f32)> {
     taps
 }
 
-fn downsample_face(src: &Image, w: u32, h: u32, alpha_weighted: bool) -> Image {
+fn downsample_face(src: ImageRef<'_>, w: u32, h: u32, alpha_weighted: bool) -> Image {
     let xt: Vec<_> = (0..w).map(|i| box_taps(i, src.width(), w)).collect();
     let yt: Vec<_> = (0..h).map(|j| box_taps(j, src.height(), h)).collect();
     Image::from_fn(w, h, |i, j| {
@@ -334,7 +334,7 @@ fn downsample(projection: Projection, img: &Image) -> Image {
             let m = (n >> 1).max(1);
             let faces: Vec<Image> = (0..6u32)
                 .into_par_iter()
-                .map(|f| downsample_face(&img.crop(0, f * n, n, n), m, m, false))
+                .map(|f| downsample_face(img.rows(f * n, n), m, m, false))
                 .collect();
             let mut out = Image::new(m, 6 * m, Vec4::ZERO);
             for (k, f) in faces.iter().enumerate() {
@@ -345,7 +345,7 @@ fn downsample(projection: Projection, img: &Image) -> Image {
         p => {
             let w = (img.width() >> 1).max(1);
             let h = (img.height() >> 1).max(1);
-            downsample_face(img, w, h, p.is_disc())
+            downsample_face(img.view(), w, h, p.is_disc())
         }
     }
 }

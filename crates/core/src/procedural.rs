@@ -182,6 +182,9 @@ impl Procedural {
         orientation: &Orientation,
     ) -> EnvMap {
         let k = samples.max(1);
+        if to == Projection::LatLong && k == 1 {
+            return self.render_latlong_centres(size, orientation);
+        }
         fill_map(to, size, &|_| {}, |face, i, j, w, h| {
             let centre = TexCoord::centre(face, i, j, w, h);
             if to.is_disc() && to.coord_to_dir(centre).is_none() {
@@ -191,6 +194,32 @@ impl Procedural {
                 Some(self.eval(orientation.source_dir(d)))
             });
             sum / wsum as f32
+        })
+    }
+}
+
+impl Procedural {
+    /// [`Procedural::render`] into a lat-long at one sample per texel: the same arithmetic as
+    /// the general path (`latlong::uv_to_dir` and the density weight), with the sines and
+    /// cosines of each column's longitude and each row's latitude computed once.
+    fn render_latlong_centres(self, size: u32, orientation: &Orientation) -> EnvMap {
+        let (w, h) = Projection::LatLong.face_size(size);
+        let u = |i: u32| (i as f64 + 0.5) / w as f64;
+        let v = |j: u32| (j as f64 + 0.5) / h as f64;
+        let cols: Vec<(f64, f64)> = (0..w).map(|i| (2.0 * PI * (u(i) - 0.5)).sin_cos()).collect();
+        let rows: Vec<(f64, f64, f64)> = (0..h)
+            .map(|j| {
+                let (st, ct) = (PI * v(j)).sin_cos();
+                (st, ct, crate::latlong::density(0.5, v(j)).max(1e-12))
+            })
+            .collect();
+        fill_map(Projection::LatLong, size, &|_| {}, |_, i, j, _, _| {
+            let (sp, cp) = cols[i as usize];
+            let (st, ct, wgt) = rows[j as usize];
+            let d = DVec3::new(st * sp, ct, -st * cp);
+            let mut sum = Vec4::ZERO;
+            sum += self.eval(orientation.source_dir(d)) * wgt as f32;
+            sum / wgt as f32
         })
     }
 }
@@ -216,6 +245,26 @@ impl FromStr for Procedural {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn one_sample_lat_longs_equal_the_general_path_bit_for_bit() {
+        let orientation = Orientation::default();
+        for p in Procedural::ALL {
+            let fast = p.render(Projection::LatLong, 64, 1, &orientation);
+            let general = fill_map(Projection::LatLong, 64, &|_| {}, |face, i, j, w, h| {
+                let (sum, wsum) = integrate_texel(Projection::LatLong, face, i, j, w, h, 1, |d| {
+                    Some(p.eval(orientation.source_dir(d)))
+                });
+                sum / wsum as f32
+            });
+            let (a, b) = (fast.levels()[0].texels(), general.levels()[0].texels());
+            assert_eq!(a.len(), 128 * 64);
+            let same = a.iter().zip(b).all(|(x, y)| {
+                x.to_array().map(f32::to_bits) == y.to_array().map(f32::to_bits)
+            });
+            assert!(same, "{p}");
+        }
+    }
 
     #[test]
     fn filtered_checker_is_the_checker_when_sharp_and_grey_when_wide() {

@@ -10,8 +10,9 @@
 //! the traversal stack) by `MEDIAN_DEPTH + 32`.
 //!
 //! (Wald, "On fast Construction of SAH-based Bounding Volume Hierarchies", 2007, for the
-//! binning.) The build is single-threaded and deterministic: the same triangles in the same
-//! order give the same tree, bit for bit.
+//! binning.) Subtrees over many triangles build their halves in parallel; the build is
+//! deterministic: the same triangles in the same order give the same tree, bit for bit,
+//! whatever the thread count.
 //!
 //! The binary tree is then collapsed into a 4-wide one for traversal ([`collapse`]): a ray
 //! tests the four child boxes of a node at once in SIMD lanes, which halves the depth and the
@@ -57,89 +58,211 @@ const EMPTY_BIN: Bin = Bin {
 
 /// Builds over triangles given by their bounding boxes.
 pub(crate) fn build(boxes: &[Aabb]) -> Built {
+    build_with(boxes, PARALLEL_BELOW)
+}
+
+/// Subtrees over at least this many triangles build their two halves on two threads.
+const PARALLEL_BELOW: usize = 8192;
+
+/// [`build`], splitting subtrees of at least `parallel` triangles across threads. The tree
+/// is the same whatever `parallel` and the thread count: a node's two children sit side by
+/// side, followed by all of the left child's descendants, then all of the right child's, as
+/// the serial depth-first build lays them out.
+fn build_with(boxes: &[Aabb], parallel: usize) -> Built {
     let centroids: Vec<Vec3> = boxes.iter().map(|b| b.center()).collect();
     let mut order: Vec<u32> = (0..boxes.len() as u32).collect();
-    let mut nodes = Vec::with_capacity((2 * boxes.len() / MAX_LEAF).max(1) + 1);
-    let bounds_of = |range: &[u32]| {
+    if boxes.is_empty() {
+        let root = BuildNode {
+            bounds: Aabb::EMPTY,
+            first: 0,
+            count: 0,
+        };
+        return Built {
+            nodes: vec![root],
+            order,
+        };
+    }
+    let ctx = Ctx {
+        boxes,
+        centroids: &centroids,
+        parallel,
+    };
+    let (root, below) = ctx.subtree(&mut order, 0, 1);
+    let mut nodes = Vec::with_capacity(below.len() + 1);
+    nodes.push(shifted(root, 1));
+    nodes.extend(below.into_iter().map(|n| shifted(n, 1)));
+    Built { nodes, order }
+}
+
+/// `node` with the index of its children moved by `by` (leaves are kept).
+fn shifted(node: BuildNode, by: usize) -> BuildNode {
+    if node.count == 0 {
+        BuildNode {
+            first: node.first + by as u32,
+            ..node
+        }
+    } else {
+        node
+    }
+}
+
+/// What a node becomes: a leaf, or an inner node whose triangles are partitioned at `mid`.
+enum Decision {
+    Leaf(Aabb),
+    Split(Aabb, usize),
+}
+
+struct Ctx<'a> {
+    boxes: &'a [Aabb],
+    centroids: &'a [Vec3],
+    parallel: usize,
+}
+
+impl Ctx<'_> {
+    /// The bounds of the triangles of `range` and the bounds of their centroids.
+    fn bounds_of(&self, range: &[u32]) -> (Aabb, Aabb) {
         let mut b = Aabb::EMPTY;
         let mut c = Aabb::EMPTY;
         for &i in range {
-            b = b.union(&boxes[i as usize]);
-            c.grow(centroids[i as usize]);
+            b = b.union(&self.boxes[i as usize]);
+            c.grow(self.centroids[i as usize]);
         }
         (b, c)
-    };
-    nodes.push(BuildNode {
-        bounds: Aabb::EMPTY,
-        first: 0,
-        count: 0,
-    });
-    let mut max_depth = 0;
-    if boxes.is_empty() {
-        return Built { nodes, order };
     }
-    // (node, start, end, depth): nodes to fill in.
-    let mut work = vec![(0usize, 0usize, boxes.len(), 1usize)];
-    while let Some((node, start, end, depth)) = work.pop() {
-        max_depth = max_depth.max(depth);
-        let (bounds, cbounds) = bounds_of(&order[start..end]);
-        nodes[node].bounds = bounds;
-        let n = end - start;
-        let leaf = BuildNode {
-            bounds,
-            first: start as u32,
-            count: n as u32,
-        };
+
+    /// Decides the node over `range` (at `depth`), partitioning `range` when it splits.
+    fn decide(&self, range: &mut [u32], depth: usize) -> Decision {
+        let (bounds, cbounds) = self.bounds_of(range);
+        let n = range.len();
         if n == 1 {
-            nodes[node] = leaf;
-            continue;
+            return Decision::Leaf(bounds);
         }
         let mid = if depth >= MEDIAN_DEPTH {
             None
         } else {
-            match best_split(boxes, &centroids, &order[start..end], &cbounds) {
+            match best_split(self.boxes, self.centroids, range, &cbounds) {
                 Some((axis, bin, cost)) => {
                     let leaf_cost = n as f32;
                     let split_cost = TRAVERSAL_COST + cost / bounds.area().max(f32::MIN_POSITIVE);
                     if n <= MAX_LEAF && leaf_cost <= split_cost {
-                        nodes[node] = leaf;
-                        continue;
+                        return Decision::Leaf(bounds);
                     }
-                    let m = partition(&centroids, &mut order[start..end], &cbounds, axis, bin);
-                    (m > 0 && m < n).then_some(start + m)
+                    let m = partition(self.centroids, range, &cbounds, axis, bin);
+                    (m > 0 && m < n).then_some(m)
                 }
                 None => None,
             }
         };
-        let mid = match mid {
-            Some(m) => m,
-            None if n <= MAX_LEAF => {
-                nodes[node] = leaf;
-                continue;
-            }
+        match mid {
+            Some(m) => Decision::Split(bounds, m),
+            None if n <= MAX_LEAF => Decision::Leaf(bounds),
             None => {
-                median_split(&centroids, &mut order[start..end], &cbounds);
-                start + n / 2
+                median_split(self.centroids, range, &cbounds);
+                Decision::Split(bounds, n / 2)
             }
+        }
+    }
+
+    /// The node over `range` (whose first triangle is at `at` in the whole order) and its
+    /// descendants, laid out depth first; the indices of children count from the start of
+    /// the returned descendants.
+    fn subtree(&self, range: &mut [u32], at: usize, depth: usize) -> (BuildNode, Vec<BuildNode>) {
+        if range.len() < self.parallel {
+            return self.serial(range, at, depth);
+        }
+        let n = range.len();
+        let (bounds, mid) = match self.decide(range, depth) {
+            Decision::Leaf(bounds) => {
+                let leaf = BuildNode {
+                    bounds,
+                    first: at as u32,
+                    count: n as u32,
+                };
+                return (leaf, Vec::new());
+            }
+            Decision::Split(bounds, mid) => (bounds, mid),
         };
-        let left = nodes.len();
-        nodes.push(BuildNode {
+        let (lo, hi) = range.split_at_mut(mid);
+        let ((l, lb), (r, rb)) = rayon::join(
+            || self.subtree(lo, at, depth + 1),
+            || self.subtree(hi, at + mid, depth + 1),
+        );
+        let (l_at, r_at) = (2, 2 + lb.len());
+        let mut below = Vec::with_capacity(2 + lb.len() + rb.len());
+        below.push(shifted(l, l_at));
+        below.push(shifted(r, r_at));
+        below.extend(lb.into_iter().map(|x| shifted(x, l_at)));
+        below.extend(rb.into_iter().map(|x| shifted(x, r_at)));
+        let node = BuildNode {
+            bounds,
+            first: 0,
+            count: 0,
+        };
+        (node, below)
+    }
+
+    /// [`Ctx::subtree`] on one thread, with a stack of nodes to fill in.
+    fn serial(&self, range: &mut [u32], at: usize, depth: usize) -> (BuildNode, Vec<BuildNode>) {
+        let empty = BuildNode {
             bounds: Aabb::EMPTY,
             first: 0,
             count: 0,
-        });
-        nodes.push(nodes[left]);
-        nodes[node] = BuildNode {
-            bounds,
-            first: left as u32,
-            count: 0,
         };
-        // Right first, so the left subtree is filled in (and laid out) first.
-        work.push((left + 1, mid, end, depth + 1));
-        work.push((left, start, mid, depth + 1));
+        let mut nodes = Vec::with_capacity((2 * range.len() / MAX_LEAF).max(1) + 1);
+        nodes.push(empty);
+        // (node, start, end, depth): nodes to fill in
+        let mut work = vec![(0usize, 0usize, range.len(), depth)];
+        while let Some((node, start, end, depth)) = work.pop() {
+            let mid = match self.decide(&mut range[start..end], depth) {
+                Decision::Leaf(bounds) => {
+                    nodes[node] = BuildNode {
+                        bounds,
+                        first: (at + start) as u32,
+                        count: (end - start) as u32,
+                    };
+                    continue;
+                }
+                Decision::Split(bounds, mid) => {
+                    nodes[node] = BuildNode {
+                        bounds,
+                        first: nodes.len() as u32,
+                        count: 0,
+                    };
+                    start + mid
+                }
+            };
+            let left = nodes.len();
+            nodes.push(empty);
+            nodes.push(empty);
+            // right first, so the left subtree is filled in (and laid out) first
+            work.push((left + 1, mid, end, depth + 1));
+            work.push((left, start, mid, depth + 1));
+        }
+        // children counted from the start of the descendants, one place after the node
+        let below = nodes[1..]
+            .iter()
+            .map(|&n| {
+                if n.count == 0 {
+                    BuildNode {
+                        first: n.first - 1,
+                        ..n
+                    }
+                } else {
+                    n
+                }
+            })
+            .collect();
+        let root = nodes[0];
+        let root = if root.count == 0 {
+            BuildNode {
+                first: root.first - 1,
+                ..root
+            }
+        } else {
+            root
+        };
+        (root, below)
     }
-    debug_assert!(max_depth <= MEDIAN_DEPTH + 33);
-    Built { nodes, order }
 }
 
 /// The bin of a centroid along `axis`.
@@ -301,4 +424,47 @@ pub(crate) fn collapse(built: &Built) -> (Vec<WideNode>, usize) {
         wide[kw] = node;
     }
     (wide, depth)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Boxes of small triangles scattered deterministically, some coinciding.
+    fn boxes(n: usize) -> Vec<Aabb> {
+        let mut x = 12345u32;
+        let mut next = move || {
+            x = x.wrapping_mul(1664525).wrapping_add(1013904223);
+            (x >> 8) as f32 / (1u32 << 24) as f32
+        };
+        (0..n)
+            .map(|k| {
+                let c = if k % 97 == 0 {
+                    Vec3::splat(0.5)
+                } else {
+                    Vec3::new(next(), next() * 0.2, next() * 3.0)
+                };
+                let mut b = Aabb::EMPTY;
+                b.grow(c);
+                b.grow(c + Vec3::new(next(), next(), next()) * 0.01);
+                b
+            })
+            .collect()
+    }
+
+    #[test]
+    fn the_parallel_build_lays_out_the_serial_tree() {
+        let boxes = boxes(20_000);
+        let serial = build_with(&boxes, usize::MAX);
+        assert!(serial.nodes.len() > 5000);
+        for parallel in [2, 64, 5000] {
+            let split = build_with(&boxes, parallel);
+            assert_eq!(split.order, serial.order, "order, parallel below {parallel}");
+            assert_eq!(
+                format!("{:?}", split.nodes),
+                format!("{:?}", serial.nodes),
+                "nodes, parallel below {parallel}"
+            );
+        }
+    }
 }
