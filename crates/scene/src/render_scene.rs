@@ -342,9 +342,13 @@ impl Scene {
                 })?;
             objects.push((x.name.clone(), mesh, material));
         }
-        let (geometry, objects) = assemble(objects)?;
+        // the geometry (its BVH) and the environment are made side by side; an error in the
+        // geometry is reported first, as when they were made one after the other
+        let (assembled, environment) =
+            rayon::join(|| assemble(objects), || self.environment_for(o, &mut inputs));
+        let (geometry, objects) = assembled?;
         let camera = self.camera_for(&geometry.bounds(), o)?;
-        let (environment, warnings, spec) = self.environment_for(o, &mut inputs)?;
+        let (environment, warnings, spec) = environment?;
         if let Some(f) = &o.lighting_file {
             record(&mut inputs, f);
         }
