@@ -20,14 +20,23 @@ const HUGE: usize = 4 << 20;
 #[cfg(target_os = "linux")]
 const HUGE_MAX: usize = 64 << 20;
 
+/// Free memory a heap keeps before it hands some back to the kernel. With the `mmap`
+/// threshold fixed, glibc's default is 128 KiB: the scratch buffers of a render's bands (a few
+/// hundred KiB each, freed band after band) went back to the kernel and came back as fresh
+/// pages to clear, every band.
+#[cfg(all(target_os = "linux", target_env = "gnu"))]
+const TRIM: usize = 64 << 20;
+
 /// Sets glibc's threshold for serving allocations by `mmap` to 1 MiB and keeps it there
 /// (glibc otherwise raises it to the size of the last large block freed, then serves blocks
-/// that large from its heap and zeroes them by hand). Called first thing in `main`.
+/// that large from its heap and zeroes them by hand), and lets a heap keep up to [`TRIM`] of
+/// free memory. Called first thing in `main`.
 pub fn tune() {
     #[cfg(all(target_os = "linux", target_env = "gnu"))]
     // SAFETY: mallopt only sets a tunable of the allocator; called before any thread starts.
     unsafe {
         libc::mallopt(libc::M_MMAP_THRESHOLD, 1 << 20);
+        libc::mallopt(libc::M_TRIM_THRESHOLD, TRIM as libc::c_int);
     }
 }
 

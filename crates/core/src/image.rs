@@ -7,11 +7,14 @@
 
 use glam::Vec4;
 
-/// `n` texels of zero, from zeroed memory: a large buffer comes from the kernel already zero
-/// and its pages are first touched by whoever fills them (in parallel, where the filling is),
-/// not by a serial pass writing zeros over them.
+/// `n` texels of zero, written by every thread: the first touch of a large buffer's pages
+/// (the kernel clearing each fresh page) is shared out instead of falling to one thread
+/// writing zeros before a parallel fill.
 pub fn zeroed_texels(n: usize) -> Vec<Vec4> {
-    bytemuck::zeroed_vec(n)
+    use rayon::prelude::*;
+    let mut data = Vec::with_capacity(n);
+    data.par_extend(rayon::iter::repeat_n(Vec4::ZERO, n));
+    data
 }
 
 /// A linear-light RGBA image, top row first.

@@ -437,12 +437,21 @@ fn decode(h: &Header, data: &[u8], path: &Path) -> Result<Image, IoError> {
         .ok_or_else(|| IoError::corrupt(path, "internal error: texel count"))
 }
 
-/// Encodes one row (colours multiplied by `factor`) as a scanline.
-fn encode_row(row: &[Vec4], factor: f32) -> Vec<u8> {
+/// Encodes one row (colours multiplied by `factor`) as a scanline, and counts the texels whose
+/// colour times `factor` is not finite.
+fn encode_row(row: &[Vec4], factor: f32) -> (Vec<u8>, u64) {
     let w = row.len();
-    let texels: Vec<[u8; 4]> = row.iter().map(|&t| rgbe::encode(t * factor)).collect();
+    let mut bad = 0u64;
+    let texels: Vec<[u8; 4]> = row
+        .iter()
+        .map(|&t| {
+            let c = t * factor;
+            bad += !c.truncate().is_finite() as u64;
+            rgbe::encode(c)
+        })
+        .collect();
     if !RLE_WIDTHS.contains(&w) {
-        return texels.concat();
+        return (texels.concat(), bad);
     }
     let mut out = Vec::with_capacity(4 * w + 4);
     out.extend_from_slice(&[2, 2, (w >> 8) as u8, (w & 0xff) as u8]);
@@ -453,17 +462,19 @@ fn encode_row(row: &[Vec4], factor: f32) -> Vec<u8> {
         }
         rgbe::encode_channel(&plane, &mut out);
     }
-    out
+    (out, bad)
 }
 
 /// Writes `img` as a Radiance HDR file, colours multiplied by `factor` (alpha dropped), the
-/// layout and convention of `tags` named in header lines.
+/// layout and convention of `tags` named in header lines. Returns the number of texels whose
+/// colour times `factor` is not finite (written as 0, or the largest value for infinities):
+/// the caller refuses the file when there are any, unless told to keep them.
 pub fn write(
     img: ImageRef<'_>,
     factor: f32,
     tags: &crate::metadata::Tags,
     out: &mut impl Write,
-) -> io::Result<()> {
+) -> io::Result<u64> {
     write!(
         out,
         "#?RADIANCE\n# written by mirrorball\nFORMAT=32-bit_rle_rgbe\n"
@@ -479,20 +490,22 @@ pub fn write(
     write!(out, "\n-Y {} +X {}\n", img.height(), img.width())?;
     let w = img.width() as usize;
     if w == 0 {
-        return Ok(());
+        return Ok(0);
     }
     // encode bands of rows in parallel, write them in order
     const BAND: usize = 64;
+    let mut bad = 0;
     for band in img.texels().chunks(w * BAND) {
-        let coded: Vec<Vec<u8>> = band
+        let coded: Vec<(Vec<u8>, u64)> = band
             .par_chunks(w)
             .map(|row| encode_row(row, factor))
             .collect();
-        for line in coded {
+        for (line, n) in coded {
             out.write_all(&line)?;
+            bad += n;
         }
     }
-    Ok(())
+    Ok(bad)
 }
 
 #[cfg(test)]

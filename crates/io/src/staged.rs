@@ -13,6 +13,8 @@ pub(crate) struct Staged {
     temp: PathBuf,
     target: PathBuf,
     committed: bool,
+    /// The temporary file while it still has to be synced to disk.
+    unsynced: Option<File>,
 }
 
 impl Drop for Staged {
@@ -24,8 +26,19 @@ impl Drop for Staged {
 }
 
 impl Staged {
-    /// Creates a temporary file beside `target` and fills it with `fill`.
+    /// Creates a temporary file beside `target`, fills it with `fill` and syncs it to disk.
     pub(crate) fn new(
+        target: &Path,
+        fill: impl FnOnce(&mut BufWriter<File>) -> Result<(), IoError>,
+    ) -> Result<Staged, IoError> {
+        let mut staged = Staged::unsynced(target, fill)?;
+        staged.sync()?;
+        Ok(staged)
+    }
+
+    /// [`Staged::new`] without the sync, which [`Staged::commit`] or [`commit_all`] then does
+    /// (the files of a set synced side by side, while their encoding is over).
+    pub(crate) fn unsynced(
         target: &Path,
         fill: impl FnOnce(&mut BufWriter<File>) -> Result<(), IoError>,
     ) -> Result<Staged, IoError> {
@@ -49,22 +62,32 @@ impl Staged {
                 Err(e) => return Err(IoError::write(target, e)),
             }
         };
-        let staged = Staged {
+        let mut staged = Staged {
             temp,
             target: target.to_path_buf(),
             committed: false,
+            unsynced: None,
         };
         let mut out = BufWriter::with_capacity(1 << 20, file);
         fill(&mut out)?;
         let file = out
             .into_inner()
             .map_err(|e| IoError::write(target, e.into_error()))?;
-        file.sync_all().map_err(|e| IoError::write(target, e))?;
+        staged.unsynced = Some(file);
         Ok(staged)
+    }
+
+    /// Syncs the temporary file to disk (once).
+    fn sync(&mut self) -> Result<(), IoError> {
+        if let Some(file) = self.unsynced.take() {
+            file.sync_all().map_err(|e| IoError::write(&self.target, e))?;
+        }
+        Ok(())
     }
 
     /// Renames the temporary file over the target.
     pub(crate) fn commit(mut self) -> Result<(), IoError> {
+        self.sync()?;
         fs::rename(&self.temp, &self.target).map_err(|e| IoError::write(&self.target, e))?;
         self.committed = true;
         Ok(())
@@ -122,7 +145,19 @@ fn remove_stale_temporaries(dir: &Path, name: &str) {
 /// regular file fails the set before anything moves; the files the targets hold are set
 /// aside first, and if a rename fails the new files already in place are removed and the old
 /// ones put back.
-pub(crate) fn commit_all(staged: Vec<Staged>) -> Result<(), IoError> {
+pub(crate) fn commit_all(mut staged: Vec<Staged>) -> Result<(), IoError> {
+    // every file synced before any is renamed, side by side
+    std::thread::scope(|scope| {
+        let syncs: Vec<_> = staged
+            .iter_mut()
+            .filter(|s| s.unsynced.is_some())
+            .map(|s| scope.spawn(move || s.sync()))
+            .collect();
+        syncs
+            .into_iter()
+            .map(|h| h.join().expect("a sync thread does not panic"))
+            .collect::<Result<(), IoError>>()
+    })?;
     for s in &staged {
         if let Ok(m) = fs::symlink_metadata(&s.target) {
             if !m.is_file() {

@@ -199,13 +199,22 @@ fn encode(
         layout: opts.layout,
         convention: Some(opts.convention),
     };
-    if (matches!(format, Format::Hdr | Format::Exr) || format.is_texture())
-        && !opts.allow_non_finite
-    {
+    // (a Radiance HDR file holds any finite colour: its writer counts the others as it goes)
+    if (format == Format::Exr || format.is_texture()) && !opts.allow_non_finite {
         check_representable(img, factor, largest(format, opts), path)?;
     }
     match format {
-        Format::Hdr => hdr::write(img, factor, &tags, out).map_err(|e| IoError::write(path, e)),
+        Format::Hdr => match hdr::write(img, factor, &tags, out) {
+            Err(e) => Err(IoError::write(path, e)),
+            Ok(texels) if texels > 0 && !opts.allow_non_finite => {
+                Err(IoError::Unrepresentable {
+                    path: path.to_path_buf(),
+                    texels,
+                    largest: largest(format, opts).1,
+                })
+            }
+            Ok(_) => Ok(()),
+        },
         Format::Exr => openexr::write(
             img,
             factor,
@@ -307,7 +316,7 @@ pub(crate) fn stage_image(
     progress: OnProgress,
 ) -> Result<Staged, IoError> {
     let format = format_from_path(path)?;
-    Staged::new(path, |out| encode(img, format, opts, path, out, progress))
+    Staged::unsynced(path, |out| encode(img, format, opts, path, out, progress))
 }
 
 /// Writes `img` to `path` in the format its extension names, atomically (see the module notes).
