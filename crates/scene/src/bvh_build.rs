@@ -69,8 +69,6 @@ const PARALLEL_BELOW: usize = 8192;
 /// side, followed by all of the left child's descendants, then all of the right child's, as
 /// the serial depth-first build lays them out.
 fn build_with(boxes: &[Aabb], parallel: usize) -> Built {
-    let centroids: Vec<Vec3> = boxes.iter().map(|b| b.center()).collect();
-    let mut order: Vec<u32> = (0..boxes.len() as u32).collect();
     if boxes.is_empty() {
         let root = BuildNode {
             bounds: Aabb::EMPTY,
@@ -79,19 +77,35 @@ fn build_with(boxes: &[Aabb], parallel: usize) -> Built {
         };
         return Built {
             nodes: vec![root],
-            order,
+            order: Vec::new(),
         };
     }
-    let ctx = Ctx {
-        boxes,
-        centroids: &centroids,
-        parallel,
-    };
-    let (root, below) = ctx.subtree(&mut order, 0, 1);
+    // each triangle's box, centroid and index side by side, moved as the nodes partition them:
+    // every pass over a node's triangles reads memory in order
+    let mut items: Vec<Item> = boxes
+        .iter()
+        .enumerate()
+        .map(|(k, b)| Item {
+            bounds: *b,
+            centroid: b.center(),
+            index: k as u32,
+        })
+        .collect();
+    let ctx = Ctx { parallel };
+    let (root, below) = ctx.subtree(&mut items, 0, 1);
     let mut nodes = Vec::with_capacity(below.len() + 1);
     nodes.push(shifted(root, 1));
     nodes.extend(below.into_iter().map(|n| shifted(n, 1)));
+    let order = items.iter().map(|it| it.index).collect();
     Built { nodes, order }
+}
+
+/// A triangle as the build sees it.
+#[derive(Clone, Copy)]
+struct Item {
+    bounds: Aabb,
+    centroid: Vec3,
+    index: u32,
 }
 
 /// `node` with the index of its children moved by `by` (leaves are kept).
@@ -112,26 +126,24 @@ enum Decision {
     Split(Aabb, usize),
 }
 
-struct Ctx<'a> {
-    boxes: &'a [Aabb],
-    centroids: &'a [Vec3],
+struct Ctx {
     parallel: usize,
 }
 
-impl Ctx<'_> {
+impl Ctx {
     /// The bounds of the triangles of `range` and the bounds of their centroids.
-    fn bounds_of(&self, range: &[u32]) -> (Aabb, Aabb) {
+    fn bounds_of(&self, range: &[Item]) -> (Aabb, Aabb) {
         let mut b = Aabb::EMPTY;
         let mut c = Aabb::EMPTY;
-        for &i in range {
-            b = b.union(&self.boxes[i as usize]);
-            c.grow(self.centroids[i as usize]);
+        for it in range {
+            b = b.union(&it.bounds);
+            c.grow(it.centroid);
         }
         (b, c)
     }
 
     /// Decides the node over `range` (at `depth`), partitioning `range` when it splits.
-    fn decide(&self, range: &mut [u32], depth: usize) -> Decision {
+    fn decide(&self, range: &mut [Item], depth: usize) -> Decision {
         let (bounds, cbounds) = self.bounds_of(range);
         let n = range.len();
         if n == 1 {
@@ -140,14 +152,14 @@ impl Ctx<'_> {
         let mid = if depth >= MEDIAN_DEPTH {
             None
         } else {
-            match best_split(self.boxes, self.centroids, range, &cbounds) {
+            match best_split(range, &cbounds) {
                 Some((axis, bin, cost)) => {
                     let leaf_cost = n as f32;
                     let split_cost = TRAVERSAL_COST + cost / bounds.area().max(f32::MIN_POSITIVE);
                     if n <= MAX_LEAF && leaf_cost <= split_cost {
                         return Decision::Leaf(bounds);
                     }
-                    let m = partition(self.centroids, range, &cbounds, axis, bin);
+                    let m = partition(range, &cbounds, axis, bin);
                     (m > 0 && m < n).then_some(m)
                 }
                 None => None,
@@ -157,7 +169,7 @@ impl Ctx<'_> {
             Some(m) => Decision::Split(bounds, m),
             None if n <= MAX_LEAF => Decision::Leaf(bounds),
             None => {
-                median_split(self.centroids, range, &cbounds);
+                median_split(range, &cbounds);
                 Decision::Split(bounds, n / 2)
             }
         }
@@ -166,7 +178,7 @@ impl Ctx<'_> {
     /// The node over `range` (whose first triangle is at `at` in the whole order) and its
     /// descendants, laid out depth first; the indices of children count from the start of
     /// the returned descendants.
-    fn subtree(&self, range: &mut [u32], at: usize, depth: usize) -> (BuildNode, Vec<BuildNode>) {
+    fn subtree(&self, range: &mut [Item], at: usize, depth: usize) -> (BuildNode, Vec<BuildNode>) {
         if range.len() < self.parallel {
             return self.serial(range, at, depth);
         }
@@ -202,7 +214,7 @@ impl Ctx<'_> {
     }
 
     /// [`Ctx::subtree`] on one thread, with a stack of nodes to fill in.
-    fn serial(&self, range: &mut [u32], at: usize, depth: usize) -> (BuildNode, Vec<BuildNode>) {
+    fn serial(&self, range: &mut [Item], at: usize, depth: usize) -> (BuildNode, Vec<BuildNode>) {
         let empty = BuildNode {
             bounds: Aabb::EMPTY,
             first: 0,
@@ -272,28 +284,29 @@ fn bin_of(c: f32, lo: f32, scale: f32) -> usize {
 }
 
 /// The cheapest binned split: `(axis, first bin of the right side, SAH numerator)`, or `None`
-/// when the centroids all coincide.
-fn best_split(
-    boxes: &[Aabb],
-    centroids: &[Vec3],
-    range: &[u32],
-    cbounds: &Aabb,
-) -> Option<(usize, usize, f32)> {
+/// when the centroids all coincide. The bins of the three axes fill in one pass.
+fn best_split(range: &[Item], cbounds: &Aabb) -> Option<(usize, usize, f32)> {
     let extent = cbounds.extent();
+    // (Also skips a NaN extent.)
+    let live = [0, 1, 2].map(|a| extent[a].partial_cmp(&0.0) == Some(std::cmp::Ordering::Greater));
+    let lo = cbounds.min;
+    let scale = [0, 1, 2].map(|a| if live[a] { BINS as f32 / extent[a] } else { 0.0 });
+    let mut bins = [[EMPTY_BIN; BINS]; 3];
+    for it in range {
+        for axis in 0..3 {
+            if live[axis] {
+                let b = &mut bins[axis][bin_of(it.centroid[axis], lo[axis], scale[axis])];
+                b.bounds = b.bounds.union(&it.bounds);
+                b.count += 1;
+            }
+        }
+    }
     let mut best: Option<(usize, usize, f32)> = None;
     for axis in 0..3 {
-        // (Also skips a NaN extent.)
-        if extent[axis].partial_cmp(&0.0) != Some(std::cmp::Ordering::Greater) {
+        if !live[axis] {
             continue;
         }
-        let lo = cbounds.min[axis];
-        let scale = BINS as f32 / extent[axis];
-        let mut bins = [EMPTY_BIN; BINS];
-        for &i in range {
-            let b = &mut bins[bin_of(centroids[i as usize][axis], lo, scale)];
-            b.bounds = b.bounds.union(&boxes[i as usize]);
-            b.count += 1;
-        }
+        let bins = &bins[axis];
         // right_cost[k]: area * count of bins k..BINS.
         let mut right_cost = [0.0f32; BINS];
         let mut acc = EMPTY_BIN;
@@ -320,18 +333,12 @@ fn best_split(
 
 /// Moves the triangles whose centroid falls in a bin below `bin` along `axis` to the front;
 /// returns how many there are.
-fn partition(
-    centroids: &[Vec3],
-    range: &mut [u32],
-    cbounds: &Aabb,
-    axis: usize,
-    bin: usize,
-) -> usize {
+fn partition(range: &mut [Item], cbounds: &Aabb, axis: usize, bin: usize) -> usize {
     let lo = cbounds.min[axis];
     let scale = BINS as f32 / cbounds.extent()[axis];
     let (mut i, mut j) = (0, range.len());
     while i < j {
-        if bin_of(centroids[range[i] as usize][axis], lo, scale) < bin {
+        if bin_of(range[i].centroid[axis], lo, scale) < bin {
             i += 1;
         } else {
             j -= 1;
@@ -343,7 +350,7 @@ fn partition(
 
 /// Orders the first half of `range` before the second along the longest centroid axis (ties
 /// by index, so the result is deterministic).
-fn median_split(centroids: &[Vec3], range: &mut [u32], cbounds: &Aabb) {
+fn median_split(range: &mut [Item], cbounds: &Aabb) {
     let e = cbounds.extent();
     let axis = if e.x >= e.y && e.x >= e.z {
         0
@@ -353,10 +360,10 @@ fn median_split(centroids: &[Vec3], range: &mut [u32], cbounds: &Aabb) {
         2
     };
     let mid = range.len() / 2;
-    range.select_nth_unstable_by(mid, |&a, &b| {
-        centroids[a as usize][axis]
-            .total_cmp(&centroids[b as usize][axis])
-            .then(a.cmp(&b))
+    range.select_nth_unstable_by(mid, |a, b| {
+        a.centroid[axis]
+            .total_cmp(&b.centroid[axis])
+            .then(a.index.cmp(&b.index))
     });
 }
 
