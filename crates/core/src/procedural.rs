@@ -85,8 +85,9 @@ fn sky(d: DVec3) -> DVec3 {
     // landmarks: 16 degrees wide, up to 14 degrees above the horizon, edges 0.2 degrees soft
     // (about a texel of a 2048-wide lat-long), so one sample per texel does not alias them
     let soft = 0.2f64.to_radians();
-    let inside =
-        |x: f64, lo: f64, hi: f64| smoothstep(lo - soft, lo, x) * (1.0 - smoothstep(hi, hi + soft, x));
+    let inside = |x: f64, lo: f64, hi: f64| {
+        smoothstep(lo - soft, lo, x) * (1.0 - smoothstep(hi, hi + soft, x))
+    };
     // every landmark's weight is 0 (exactly) outside its band of elevation, -0.7 to 14.2
     // degrees: directions clearly outside it skip the landmarks' arithmetic
     if d.y > (-0.8f64).to_radians().sin() && d.y < 14.3f64.to_radians().sin() {
@@ -206,7 +207,9 @@ impl Procedural {
         let (w, h) = Projection::LatLong.face_size(size);
         let u = |i: u32| (i as f64 + 0.5) / w as f64;
         let v = |j: u32| (j as f64 + 0.5) / h as f64;
-        let cols: Vec<(f64, f64)> = (0..w).map(|i| (2.0 * PI * (u(i) - 0.5)).sin_cos()).collect();
+        let cols: Vec<(f64, f64)> = (0..w)
+            .map(|i| (2.0 * PI * (u(i) - 0.5)).sin_cos())
+            .collect();
         let rows: Vec<(f64, f64, f64)> = (0..h)
             .map(|j| {
                 let (st, ct) = (PI * v(j)).sin_cos();
@@ -259,9 +262,10 @@ mod tests {
             });
             let (a, b) = (fast.levels()[0].texels(), general.levels()[0].texels());
             assert_eq!(a.len(), 128 * 64);
-            let same = a.iter().zip(b).all(|(x, y)| {
-                x.to_array().map(f32::to_bits) == y.to_array().map(f32::to_bits)
-            });
+            let same = a
+                .iter()
+                .zip(b)
+                .all(|(x, y)| x.to_array().map(f32::to_bits) == y.to_array().map(f32::to_bits));
             assert!(same, "{p}");
         }
     }

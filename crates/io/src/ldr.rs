@@ -419,7 +419,13 @@ fn decode(
 }
 
 /// Display bytes of `img`: `channels` 3 (RGB) or 4 (RGBA), 8-bit, or 16-bit native-endian.
-fn encode_bytes(img: ImageRef<'_>, factor: f32, tm: Tonemap, channels: usize, wide: bool) -> Vec<u8> {
+fn encode_bytes(
+    img: ImageRef<'_>,
+    factor: f32,
+    tm: Tonemap,
+    channels: usize,
+    wide: bool,
+) -> Vec<u8> {
     let w = img.width() as usize;
     let bytes_per = if wide { 2 } else { 1 };
     let mut out = vec![0u8; w * img.height() as usize * channels * bytes_per];

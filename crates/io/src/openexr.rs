@@ -408,7 +408,11 @@ fn read_from<R: Read + Seek>(
     // the pixels with the size of the layer actually read: (width, height, texels)
     type Pixels = (usize, usize, Vec<Vec4>);
     let create = |res: x::Vec2<usize>| -> Pixels {
-        (res.width(), res.height(), mirrorball_core::zeroed_texels(res.area()))
+        (
+            res.width(),
+            res.height(),
+            mirrorball_core::zeroed_texels(res.area()),
+        )
     };
     let (w, h, texels) = match channels {
         Channels::Rgb => {

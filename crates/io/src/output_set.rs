@@ -40,7 +40,8 @@ impl OutputSet {
     /// Stages `img` in the format `path`'s extension names (creating its folder).
     pub fn image(&mut self, img: &Image, path: &Path, opts: &WriteOptions) -> Result<(), IoError> {
         self.claim(path)?;
-        self.staged.push(stage_image(img.view(), path, opts, &|_| {})?);
+        self.staged
+            .push(stage_image(img.view(), path, opts, &|_| {})?);
         Ok(())
     }
 

@@ -80,7 +80,8 @@ impl Staged {
     /// Syncs the temporary file to disk (once).
     fn sync(&mut self) -> Result<(), IoError> {
         if let Some(file) = self.unsynced.take() {
-            file.sync_all().map_err(|e| IoError::write(&self.target, e))?;
+            file.sync_all()
+                .map_err(|e| IoError::write(&self.target, e))?;
         }
         Ok(())
     }

@@ -206,13 +206,11 @@ fn encode(
     match format {
         Format::Hdr => match hdr::write(img, factor, &tags, out) {
             Err(e) => Err(IoError::write(path, e)),
-            Ok(texels) if texels > 0 && !opts.allow_non_finite => {
-                Err(IoError::Unrepresentable {
-                    path: path.to_path_buf(),
-                    texels,
-                    largest: largest(format, opts).1,
-                })
-            }
+            Ok(texels) if texels > 0 && !opts.allow_non_finite => Err(IoError::Unrepresentable {
+                path: path.to_path_buf(),
+                texels,
+                largest: largest(format, opts).1,
+            }),
             Ok(_) => Ok(()),
         },
         Format::Exr => openexr::write(
@@ -420,7 +418,10 @@ pub fn write_env_with(
     };
     let format = format_from_path(p)?;
     let img = env_to_image(map, layout);
-    Staged::new(p, |out| encode(img.view(), format, &named, p, out, progress))?.commit()?;
+    Staged::new(p, |out| {
+        encode(img.view(), format, &named, p, out, progress)
+    })?
+    .commit()?;
     progress(1.0);
     Ok(vec![p.to_path_buf()])
 }

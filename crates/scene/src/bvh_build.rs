@@ -290,7 +290,13 @@ fn best_split(range: &[Item], cbounds: &Aabb) -> Option<(usize, usize, f32)> {
     // (Also skips a NaN extent.)
     let live = [0, 1, 2].map(|a| extent[a].partial_cmp(&0.0) == Some(std::cmp::Ordering::Greater));
     let lo = cbounds.min;
-    let scale = [0, 1, 2].map(|a| if live[a] { BINS as f32 / extent[a] } else { 0.0 });
+    let scale = [0, 1, 2].map(|a| {
+        if live[a] {
+            BINS as f32 / extent[a]
+        } else {
+            0.0
+        }
+    });
     let mut bins = [[EMPTY_BIN; BINS]; 3];
     for it in range {
         for axis in 0..3 {
@@ -466,7 +472,10 @@ mod tests {
         assert!(serial.nodes.len() > 5000);
         for parallel in [2, 64, 5000] {
             let split = build_with(&boxes, parallel);
-            assert_eq!(split.order, serial.order, "order, parallel below {parallel}");
+            assert_eq!(
+                split.order, serial.order,
+                "order, parallel below {parallel}"
+            );
             assert_eq!(
                 format!("{:?}", split.nodes),
                 format!("{:?}", serial.nodes),

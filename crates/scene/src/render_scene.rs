@@ -344,8 +344,10 @@ impl Scene {
         }
         // the geometry (its BVH) and the environment are made side by side; an error in the
         // geometry is reported first, as when they were made one after the other
-        let (assembled, environment) =
-            rayon::join(|| assemble(objects), || self.environment_for(o, &mut inputs));
+        let (assembled, environment) = rayon::join(
+            || assemble(objects),
+            || self.environment_for(o, &mut inputs),
+        );
         let (geometry, objects) = assembled?;
         let camera = self.camera_for(&geometry.bounds(), o)?;
         let (environment, warnings, spec) = environment?;
