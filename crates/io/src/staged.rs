@@ -156,8 +156,7 @@ pub(crate) fn commit_all(mut staged: Vec<Staged>) -> Result<(), IoError> {
             .collect();
         syncs
             .into_iter()
-            .map(|h| h.join().expect("a sync thread does not panic"))
-            .collect::<Result<(), IoError>>()
+            .try_for_each(|h| h.join().expect("a sync thread does not panic"))
     })?;
     for s in &staged {
         if let Ok(m) = fs::symlink_metadata(&s.target) {
