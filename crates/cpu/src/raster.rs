@@ -11,8 +11,9 @@
 //!
 //! The image is split into bands of rows; each band bins the triangles whose bounds overlap
 //! it and walks them in their order, so the result does not depend on the number of threads.
-//! Back faces are not culled yet: a closed mesh's back faces are rasterized and lose the
-//! depth test.
+//! The faces of a closed mesh that turn away from an eye outside it are culled, as a GPU culls
+//! back faces ([`mirrorball_scene::Closure`]): the ray caster would meet one of the mesh's
+//! fronts first, and a sample near where fronts meet backs is near a front's edge, so traced.
 
 use glam::{Vec2, Vec3};
 use mirrorball_scene::ray::intersect_triangle;
@@ -28,6 +29,26 @@ const DEPTH_TIE: f32 = 1e-4;
 
 /// Rows of a band.
 pub(crate) const BAND: u32 = 16;
+
+/// A triangle of a closed mesh is culled when the cosine between its normal and the view of
+/// it is past this: it faces clearly away (nearly edge-on triangles are rasterized as ever).
+const BACK: f32 = 1e-4;
+
+/// The sign that turns object `object`'s triangle normals outward when its back faces can be
+/// culled: its mesh is closed and the eye lies outside its bounds, so every ray from the eye
+/// meets one of its fronts before any face turned away. `None` otherwise.
+fn culling(scene: &RenderScene, object: u32, eye: Vec3) -> Option<f32> {
+    let sign = scene.closure(object).sign()?;
+    let mesh = scene.mesh(object);
+    let (lo, hi) = mesh
+        .positions
+        .iter()
+        .fold((Vec3::INFINITY, Vec3::NEG_INFINITY), |(lo, hi), &p| {
+            (lo.min(p), hi.max(p))
+        });
+    let inside = eye.cmpge(lo).all() && eye.cmple(hi).all();
+    (!inside).then_some(sign)
+}
 
 /// What the rasterizer knows of a sample.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -86,11 +107,19 @@ impl Projected {
         };
         for object in 0..scene.len() as u32 {
             let mesh = scene.mesh(object);
+            let cull = culling(scene, object, rays.origin);
             for (t, tri) in mesh.indices.iter().enumerate() {
                 let mut s = [Vec2::ZERO; 3];
                 let mut z = [0.0; 3];
                 for k in 0..3 {
                     (s[k], z[k]) = project(mesh.positions[tri[k] as usize])?;
+                }
+                if let Some(sign) = cull {
+                    let [a, b, c] = tri.map(|v| mesh.positions[v as usize]);
+                    let (n, q) = ((b - a).cross(c - a), a - rays.origin);
+                    if sign * n.dot(q) > BACK * n.length() * q.length() {
+                        continue;
+                    }
                 }
                 let lo = s[0].min(s[1]).min(s[2]) - Vec2::splat(MARGIN);
                 let hi = s[0].max(s[1]).max(s[2]) + Vec2::splat(MARGIN);
@@ -239,27 +268,15 @@ mod tests {
     use glam::Mat4;
     use mirrorball_scene::{primitives, Camera, Material};
 
-    /// A sphere over a plane seen at an angle, samples at stratified offsets: every sample's
-    /// hit is the BVH's, and most are decided without it.
-    #[test]
-    fn rasterized_hits_are_the_ray_casters() {
-        let floor = primitives::plane().transformed(
-            &(Mat4::from_translation(Vec3::new(0.0, -1.0, 0.0))
-                * Mat4::from_scale(Vec3::splat(3.0))),
-        );
+    /// Every sample's rasterized hit equals the BVH's; returns how many triangles were
+    /// rasterized, and the share of samples decided without the BVH.
+    fn check(
+        objects: Vec<(String, mirrorball_scene::Mesh, Material)>,
+        camera: Camera,
+    ) -> (usize, f64) {
         let mut scene = RenderScene::new(
-            vec![
-                ("ball".into(), primitives::sphere(48), Material::default()),
-                ("floor".into(), floor, Material::default()),
-            ],
-            Camera {
-                eye: Vec3::new(0.4, 1.1, 3.3),
-                target: Vec3::new(0.0, -0.2, 0.0),
-                up: Vec3::Y,
-                fov_y_deg: 45.0,
-                width: 97,
-                height: 61,
-            },
+            objects,
+            camera,
             mirrorball_core::Environment::new(
                 mirrorball_core::EnvMap::new(
                     mirrorball_core::Projection::LatLong,
@@ -276,7 +293,7 @@ mod tests {
         let p = Projected::new(&scene, &rays, cam.width, cam.height).expect("all in front");
         let spp = 4;
         let offset = |i, j, s| crate::sampler::pixel_offset(i, j, s, spp, 7);
-        let (mut sure, mut total, mut hits) = (0, 0, 0);
+        let (mut sure, mut total) = (0u32, 0u32);
         for band in 0..cam.height.div_ceil(BAND) {
             let seen = p.band(band, (cam.width, cam.height, spp), &offset);
             for (at, s) in seen.iter().enumerate() {
@@ -288,15 +305,64 @@ mod tests {
                 let ours = p.hit(&scene, &ray, *s);
                 assert_eq!(ours, scene.intersect(&ray, 0.0), "pixel ({i}, {j}): {s:?}");
                 sure += (*s != Seen::Unsure) as u32;
-                hits += ours.is_some() as u32;
                 total += 1;
             }
         }
         assert_eq!(total, cam.width * cam.height * spp);
-        assert!(hits > total / 3, "{hits} of {total} samples meet something");
-        assert!(
-            sure * 100 > total * 95,
-            "{sure} of {total} samples decided by the rasterizer"
+        (p.ids.len(), sure as f64 / total as f64)
+    }
+
+    fn camera(eye: Vec3, target: Vec3) -> Camera {
+        Camera {
+            eye,
+            target,
+            up: Vec3::Y,
+            fov_y_deg: 45.0,
+            width: 97,
+            height: 61,
+        }
+    }
+
+    /// A sphere over a plane seen at an angle, samples at stratified offsets: every sample's
+    /// hit is the BVH's, most are decided without it, and the sphere's far side is culled.
+    #[test]
+    fn rasterized_hits_are_the_ray_casters() {
+        let floor = primitives::plane().transformed(
+            &(Mat4::from_translation(Vec3::new(0.0, -1.0, 0.0))
+                * Mat4::from_scale(Vec3::splat(3.0))),
         );
+        let ball = primitives::sphere(48);
+        let balls = ball.indices.len();
+        let (drawn, sure) = check(
+            vec![
+                ("ball".into(), ball, Material::default()),
+                ("floor".into(), floor, Material::default()),
+            ],
+            camera(Vec3::new(0.4, 1.1, 3.3), Vec3::new(0.0, -0.2, 0.0)),
+        );
+        assert!(
+            sure > 0.95,
+            "{sure} of the samples decided by the rasterizer"
+        );
+        assert!(
+            drawn * 10 < balls * 6,
+            "{drawn} of the ball's {balls} triangles drawn"
+        );
+    }
+
+    /// A closed mesh turned inside out, seen from outside: the faces culled are the far
+    /// side's (their fronts face in, so toward the eye), and the hits are the BVH's.
+    #[test]
+    fn an_inverted_mesh_is_the_ray_casters() {
+        let mut inverted = primitives::sphere(24);
+        for t in &mut inverted.indices {
+            t.swap(1, 2);
+        }
+        let n = inverted.indices.len();
+        let (drawn, _) = check(
+            vec![("inverted".into(), inverted, Material::default())],
+            camera(Vec3::new(0.3, 0.8, 3.0), Vec3::ZERO),
+        );
+        assert!(drawn * 10 < n * 6, "{drawn} of {n} triangles drawn");
     }
 }

@@ -6,7 +6,7 @@
 //! texture coordinates `w0 uv0 + w1 uv1 + w2 uv2`, and the geometric normal
 //! `normalize((p1 - p0) x (p2 - p0))`, the side the triangle winds counter-clockwise around.
 
-use crate::{Aabb, Bvh, Hit, Mesh, Ray};
+use crate::{Aabb, Bvh, Closure, Hit, Mesh, Ray};
 use glam::{Vec2, Vec3};
 
 /// The surface at a hit.
@@ -82,14 +82,23 @@ pub struct SceneGeometry {
     pub meshes: Vec<Mesh>,
     /// The BVH over all their triangles.
     pub bvh: Bvh,
+    /// Whether each mesh is closed, and which way it faces ([`Mesh::closure`]).
+    pub closures: Vec<Closure>,
 }
 
 impl SceneGeometry {
-    /// Builds the BVH over `meshes` (already in world space).
+    /// Builds the BVH over `meshes` (already in world space), and finds which are closed.
     pub fn new(meshes: Vec<Mesh>) -> Self {
         let refs: Vec<&Mesh> = meshes.iter().collect();
-        let bvh = Bvh::from_meshes(&refs);
-        SceneGeometry { meshes, bvh }
+        let (bvh, closures) = rayon::join(
+            || Bvh::from_meshes(&refs),
+            || meshes.iter().map(Mesh::closure).collect(),
+        );
+        SceneGeometry {
+            meshes,
+            bvh,
+            closures,
+        }
     }
 
     /// The bounds of every triangle.

@@ -51,6 +51,7 @@ mod aabb;
 mod bvh;
 mod bvh_build;
 mod camera;
+mod closure;
 mod error;
 mod files;
 mod geometry;
@@ -80,6 +81,7 @@ pub use aabb::Aabb;
 pub use bvh::{Bvh, Triangle, MAX_TRIANGLES};
 pub use bvh_build::MAX_LEAF;
 pub use camera::{Camera, PrimaryRays};
+pub use closure::Closure;
 pub use error::SceneError;
 pub use geometry::{SceneGeometry, Surface};
 pub use load::{

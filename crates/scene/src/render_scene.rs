@@ -204,6 +204,12 @@ impl RenderScene {
         &self.geometry.meshes[k as usize]
     }
 
+    /// Whether object `k`'s mesh is closed, and which way it faces.
+    #[inline]
+    pub fn closure(&self, k: u32) -> crate::Closure {
+        self.geometry.closures[k as usize]
+    }
+
     /// Object `k`'s name.
     pub fn name(&self, k: u32) -> &str {
         &self.objects[k as usize].name
