@@ -246,12 +246,6 @@ impl<'a> ImageRef<'a> {
     }
 }
 
-impl<'a> From<&'a Image> for ImageRef<'a> {
-    fn from(img: &'a Image) -> Self {
-        img.view()
-    }
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;

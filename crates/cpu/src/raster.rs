@@ -17,7 +17,7 @@
 
 use glam::{Vec2, Vec3};
 use mirrorball_scene::ray::intersect_triangle;
-use mirrorball_scene::{Hit, PrimaryRays, Ray, RenderScene};
+use mirrorball_scene::{Aabb, Hit, PrimaryRays, Ray, RenderScene};
 
 /// How far inside a triangle's edges, in pixels, a sample must be for the rasterizer to be
 /// sure it is covered; the projection and the ray generation agree to about 1e-4 pixels.
@@ -39,15 +39,8 @@ const BACK: f32 = 1e-4;
 /// meets one of its fronts before any face turned away. `None` otherwise.
 fn culling(scene: &RenderScene, object: u32, eye: Vec3) -> Option<f32> {
     let sign = scene.closure(object).sign()?;
-    let mesh = scene.mesh(object);
-    let (lo, hi) = mesh
-        .positions
-        .iter()
-        .fold((Vec3::INFINITY, Vec3::NEG_INFINITY), |(lo, hi), &p| {
-            (lo.min(p), hi.max(p))
-        });
-    let inside = eye.cmpge(lo).all() && eye.cmple(hi).all();
-    (!inside).then_some(sign)
+    let bounds = Aabb::from_points(&scene.mesh(object).positions);
+    (!bounds.contains(eye)).then_some(sign)
 }
 
 /// What the rasterizer knows of a sample.

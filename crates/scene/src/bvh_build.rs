@@ -126,55 +126,56 @@ enum Decision {
     Split(Aabb, usize),
 }
 
+/// The bounds of the triangles of `range` and the bounds of their centroids.
+fn bounds_of(range: &[Item]) -> (Aabb, Aabb) {
+    let mut b = Aabb::EMPTY;
+    let mut c = Aabb::EMPTY;
+    for it in range {
+        b = b.union(&it.bounds);
+        c.grow(it.centroid);
+    }
+    (b, c)
+}
+
+/// Decides the node over `range` (at `depth`), partitioning `range` when it splits.
+fn decide(range: &mut [Item], depth: usize) -> Decision {
+    let (bounds, cbounds) = bounds_of(range);
+    let n = range.len();
+    if n == 1 {
+        return Decision::Leaf(bounds);
+    }
+    let mid = if depth >= MEDIAN_DEPTH {
+        None
+    } else {
+        match best_split(range, &cbounds) {
+            Some((axis, bin, cost)) => {
+                let leaf_cost = n as f32;
+                let split_cost = TRAVERSAL_COST + cost / bounds.area().max(f32::MIN_POSITIVE);
+                if n <= MAX_LEAF && leaf_cost <= split_cost {
+                    return Decision::Leaf(bounds);
+                }
+                let m = partition(range, &cbounds, axis, bin);
+                (m > 0 && m < n).then_some(m)
+            }
+            None => None,
+        }
+    };
+    match mid {
+        Some(m) => Decision::Split(bounds, m),
+        None if n <= MAX_LEAF => Decision::Leaf(bounds),
+        None => {
+            median_split(range, &cbounds);
+            Decision::Split(bounds, n / 2)
+        }
+    }
+}
+
+/// The build's one setting: subtrees over at least `parallel` triangles split across threads.
 struct Ctx {
     parallel: usize,
 }
 
 impl Ctx {
-    /// The bounds of the triangles of `range` and the bounds of their centroids.
-    fn bounds_of(&self, range: &[Item]) -> (Aabb, Aabb) {
-        let mut b = Aabb::EMPTY;
-        let mut c = Aabb::EMPTY;
-        for it in range {
-            b = b.union(&it.bounds);
-            c.grow(it.centroid);
-        }
-        (b, c)
-    }
-
-    /// Decides the node over `range` (at `depth`), partitioning `range` when it splits.
-    fn decide(&self, range: &mut [Item], depth: usize) -> Decision {
-        let (bounds, cbounds) = self.bounds_of(range);
-        let n = range.len();
-        if n == 1 {
-            return Decision::Leaf(bounds);
-        }
-        let mid = if depth >= MEDIAN_DEPTH {
-            None
-        } else {
-            match best_split(range, &cbounds) {
-                Some((axis, bin, cost)) => {
-                    let leaf_cost = n as f32;
-                    let split_cost = TRAVERSAL_COST + cost / bounds.area().max(f32::MIN_POSITIVE);
-                    if n <= MAX_LEAF && leaf_cost <= split_cost {
-                        return Decision::Leaf(bounds);
-                    }
-                    let m = partition(range, &cbounds, axis, bin);
-                    (m > 0 && m < n).then_some(m)
-                }
-                None => None,
-            }
-        };
-        match mid {
-            Some(m) => Decision::Split(bounds, m),
-            None if n <= MAX_LEAF => Decision::Leaf(bounds),
-            None => {
-                median_split(range, &cbounds);
-                Decision::Split(bounds, n / 2)
-            }
-        }
-    }
-
     /// The node over `range` (whose first triangle is at `at` in the whole order) and its
     /// descendants, laid out depth first; the indices of children count from the start of
     /// the returned descendants.
@@ -183,7 +184,7 @@ impl Ctx {
             return self.serial(range, at, depth);
         }
         let n = range.len();
-        let (bounds, mid) = match self.decide(range, depth) {
+        let (bounds, mid) = match decide(range, depth) {
             Decision::Leaf(bounds) => {
                 let leaf = BuildNode {
                     bounds,
@@ -225,7 +226,7 @@ impl Ctx {
         // (node, start, end, depth): nodes to fill in
         let mut work = vec![(0usize, 0usize, range.len(), depth)];
         while let Some((node, start, end, depth)) = work.pop() {
-            let mid = match self.decide(&mut range[start..end], depth) {
+            let mid = match decide(&mut range[start..end], depth) {
                 Decision::Leaf(bounds) => {
                     nodes[node] = BuildNode {
                         bounds,
@@ -235,9 +236,11 @@ impl Ctx {
                     continue;
                 }
                 Decision::Split(bounds, mid) => {
+                    // children counted from the start of the descendants, one place after
+                    // the node at 0
                     nodes[node] = BuildNode {
                         bounds,
-                        first: nodes.len() as u32,
+                        first: (nodes.len() - 1) as u32,
                         count: 0,
                     };
                     start + mid
@@ -250,29 +253,8 @@ impl Ctx {
             work.push((left + 1, mid, end, depth + 1));
             work.push((left, start, mid, depth + 1));
         }
-        // children counted from the start of the descendants, one place after the node
-        let below = nodes[1..]
-            .iter()
-            .map(|&n| {
-                if n.count == 0 {
-                    BuildNode {
-                        first: n.first - 1,
-                        ..n
-                    }
-                } else {
-                    n
-                }
-            })
-            .collect();
+        let below = nodes.split_off(1);
         let root = nodes[0];
-        let root = if root.count == 0 {
-            BuildNode {
-                first: root.first - 1,
-                ..root
-            }
-        } else {
-            root
-        };
         (root, below)
     }
 }

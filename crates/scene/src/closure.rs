@@ -45,9 +45,9 @@ impl Mesh {
     pub fn closure(&self) -> Closure {
         // one id per position, on a grid of a millionth of the mesh's size: the seam of a
         // sphere (u = 0 and u = 1) is the same points give or take rounding
-        let mut bounds = crate::Aabb::EMPTY;
-        self.positions.iter().for_each(|&p| bounds.grow(p));
-        let size = bounds.extent().max_element();
+        let size = crate::Aabb::from_points(&self.positions)
+            .extent()
+            .max_element();
         let cell = if size > 0.0 && size.is_finite() {
             size * WELD
         } else {
