@@ -3,7 +3,7 @@
 
 mod common;
 
-use common::{bad, bin, files_in};
+use common::{bad, bin, files_in, ok};
 use std::path::Path;
 
 /// Runs `mirrorball ARGS` in `dir` with `cache` as XDG_CACHE_HOME and `threads` threads.
@@ -240,12 +240,7 @@ fn the_gpu_reads_a_chain_file_as_the_cpu_does() {
     let tmp = tempfile::tempdir().unwrap();
     let d = tmp.path();
     let run = |args: &[&str]| {
-        let out = bin().args(args).current_dir(d).output().unwrap();
-        assert!(
-            out.status.success(),
-            "{args:?}: {}",
-            String::from_utf8_lossy(&out.stderr)
-        );
+        ok(args, d);
     };
     run(&[
         "prefilter",

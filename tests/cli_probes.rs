@@ -38,6 +38,24 @@ scale = 0.6
     )
 }
 
+/// A second ball, of the material model, blue, with `material`'s lines after its colour.
+fn blue_ball(material: &str) -> String {
+    format!(
+        "[[object]]\nname = \"blue\"\nmesh = \"sphere:64\"\ntranslate = [-0.4, 0.5, -1.4]\n\
+         scale = 0.45\n[object.material]\nblend = \"pbr\"\ncolor = [0.2, 0.35, 0.8]\n{material}"
+    )
+}
+
+/// The arguments of `render -q --scene SCENE --mapping cube`, then `extra`, writing `out`.
+fn cube_render<'a>(scene: &'a str, extra: &[&'a str], out: &'a str) -> Vec<&'a str> {
+    [
+        &["render", "-q", "--scene", scene, "--mapping", "cube"][..],
+        extra,
+        &["-o", out],
+    ]
+    .concat()
+}
+
 fn setup(d: &Path) {
     ok(
         &[
@@ -246,22 +264,14 @@ fn the_gpu_reads_the_probes_as_the_cpu_does() {
     setup(d);
     let probe = "position = [0, 1, 0]\nbox = { min = [-3, -1, -4], max = [3, 3, 4] }";
     std::fs::write(d.join("room.toml"), room(probe)).unwrap();
-    let base = [
-        "render",
-        "-q",
-        "--scene",
-        "room.toml",
-        "--mapping",
-        "cube",
-        "--probe-size",
-        "128",
-        // at 64 x 48 the silhouette's pixels, where the two rasterize differently, are most
-        // of the difference
-        "--size",
-        "128x96",
-    ];
+    // at 64 x 48 the silhouette's pixels, where the two rasterize differently, are most of
+    // the difference
+    let base = ["--probe-size", "128", "--size", "128x96"];
     let render = |out: &str, extra: &[&str]| {
-        ok(&[&base[..], extra, &["-o", out]].concat(), d);
+        ok(
+            &cube_render("room.toml", &[&base[..], extra].concat(), out),
+            d,
+        );
     };
     render("cpu.exr", &[]);
     render("gpu.exr", &["--gpu", "--msaa", "1"]);
@@ -295,26 +305,18 @@ fn the_gpu_lights_rough_objects_from_the_probes_as_the_cpu_does() {
     let probe = "position = [0, 1, 0]\nbox = { min = [-3, -1, -4], max = [3, 3, 4] }";
     let scene = room(probe).replace(
         "scale = 0.6\n",
-        "scale = 0.6\n[object.material]\nblend = \"pbr\"\nmetallic = 1.0\nroughness = 0.3\n\n\
-         [[object]]\nname = \"blue\"\nmesh = \"sphere:64\"\ntranslate = [-0.4, 0.5, -1.4]\n\
-         scale = 0.45\n[object.material]\nblend = \"pbr\"\ncolor = [0.2, 0.35, 0.8]\n\
-         roughness = 0.5\n",
+        &format!(
+            "scale = 0.6\n[object.material]\nblend = \"pbr\"\nmetallic = 1.0\nroughness = 0.3\n\n{}",
+            blue_ball("roughness = 0.5\n")
+        ),
     );
     std::fs::write(d.join("room.toml"), scene).unwrap();
-    let base = [
-        "render",
-        "-q",
-        "--scene",
-        "room.toml",
-        "--mapping",
-        "cube",
-        "--probe-size",
-        "64",
-        "--size",
-        "128x96",
-    ];
+    let base = ["--probe-size", "64", "--size", "128x96"];
     let render = |out: &str, extra: &[&str]| {
-        ok(&[&base[..], extra, &["-o", out]].concat(), d);
+        ok(
+            &cube_render("room.toml", &[&base[..], extra].concat(), out),
+            d,
+        );
     };
     let gpu = ["--gpu", "--msaa", "1"];
     render("cpu.exr", &[]);
@@ -351,11 +353,11 @@ fn probe_files_hold_the_chain_and_are_read_back() {
     let probe = |at: &str, file: &str| {
         format!("name = \"room\"\nposition = {at}\n{file}box = {{ min = [-3, -1, -4], max = [3, 3, 4] }}")
     };
-    let rough =
-        "[[object]]\nname = \"blue\"\nmesh = \"sphere:64\"\ntranslate = [-0.4, 0.5, -1.4]\n\
-                 scale = 0.45\n[object.material]\nblend = \"pbr\"\ncolor = [0.2, 0.35, 0.8]\n\
-                 metallic = 1.0\nroughness = 0.4\n\n[[probe]]";
-    let scene = |probe: String| room(&probe).replace("[[probe]]", rough);
+    let rough = format!(
+        "{}\n[[probe]]",
+        blue_ball("metallic = 1.0\nroughness = 0.4\n")
+    );
+    let scene = |probe: String| room(&probe).replace("[[probe]]", &rough);
     let write = |name: &str, text: String| std::fs::write(d.join(name), text).unwrap();
     write("traced.toml", scene(probe("[0, 1, 0]", "")));
     write("moved.toml", scene(probe("[2, 1, 2]", "")));
@@ -389,19 +391,7 @@ fn probe_files_hold_the_chain_and_are_read_back() {
         "{placing}"
     );
     let render = |scene: &str, out: &str| {
-        let args = [
-            "render",
-            "-q",
-            "--scene",
-            scene,
-            "--mapping",
-            "cube",
-            "--probe-size",
-            "64",
-            "-o",
-            out,
-        ];
-        ok(&args, d);
+        ok(&cube_render(scene, &["--probe-size", "64"], out), d);
     };
     render("traced.toml", "traced.exr");
     render("file.toml", "file.exr");
@@ -417,21 +407,8 @@ fn probe_files_hold_the_chain_and_are_read_back() {
         // the file's chain halves to 1 x 1, past the baked chain's 16 texels; at 64 x 48 the
         // silhouettes' pixels, where the two rasterize differently, are most of the difference
         let on = |extra: &[&str], out: &str| {
-            let args = [
-                "render",
-                "-q",
-                "--scene",
-                "file.toml",
-                "--mapping",
-                "cube",
-                "--probe-size",
-                "64",
-                "--size",
-                "128x96",
-                "-o",
-                out,
-            ];
-            ok(&[&args[..], extra].concat(), d);
+            let options = [&["--probe-size", "64", "--size", "128x96"][..], extra].concat();
+            ok(&cube_render("file.toml", &options, out), d);
         };
         on(&[], "cpu.exr");
         on(&["--gpu", "--msaa", "1"], "gpu.exr");
@@ -441,16 +418,7 @@ fn probe_files_hold_the_chain_and_are_read_back() {
     }
     // the probe's file is an input: never overwritten
     bad(
-        &[
-            "render",
-            "-q",
-            "--scene",
-            "file.toml",
-            "--mapping",
-            "cube",
-            "-o",
-            "p/room.ktx2",
-        ],
+        &cube_render("file.toml", &[], "p/room.ktx2"),
         d,
         "p/room.ktx2",
         "input",
@@ -467,21 +435,7 @@ fn probe_files_hold_the_chain_and_are_read_back() {
     ] {
         let text = scene(probe("[0, 1, 0]", &format!("file = \"{file}\"\n")));
         write("bad.toml", text);
-        bad(
-            &[
-                "render",
-                "-q",
-                "--scene",
-                "bad.toml",
-                "--mapping",
-                "cube",
-                "-o",
-                "x.png",
-            ],
-            d,
-            file,
-            what,
-        );
+        bad(&cube_render("bad.toml", &[], "x.png"), d, file, what);
         assert!(!d.join("x.png").exists());
     }
 }
