@@ -53,6 +53,11 @@ pub struct StoredHeaders {
 }
 
 impl StoredHeaders {
+    /// Where the first offset table starts.
+    pub fn tables_start(&self) -> u64 {
+        self.tables_start
+    }
+
     /// Where a single-part file's `chunkCount` attribute holds another number than the
     /// `count` its size and tiling give, that place and the right value. OpenEXR ignores the
     /// attribute in single-part files (exrenvmap copies it from its input, unchanged), while

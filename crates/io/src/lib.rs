@@ -45,6 +45,7 @@ pub mod dds;
 mod describe;
 mod error;
 mod exr_bounds;
+mod exr_scan;
 mod exr_zip;
 mod gpu_format;
 mod hdr;

@@ -18,6 +18,7 @@
 
 use crate::error::{IoError, UnknownName};
 use crate::exr_bounds;
+use crate::exr_scan::{self, ReadAt};
 use crate::metadata::Tags;
 use exr::meta::attribute::ChannelDescription;
 use exr::prelude::traits::{ReadChannels, ReadLayers, ReadSpecificChannel, WritableImage};
@@ -197,9 +198,21 @@ fn find<'a>(list: &'a [ChannelDescription], name: &str) -> Option<&'a ChannelDes
 pub fn read(bytes: &[u8], path: &Path, max_texels: u64) -> Result<Image, IoError> {
     read_from(
         |_| Ok(Cursor::new(bytes)),
-        bytes.len() as u64,
+        (bytes.len() as u64, Some(&bytes)),
         path,
         (max_texels, &|_| {}),
+    )
+}
+
+/// [`read`] through the `exr` crate alone: the reference the tests hold [`exr_scan`] to.
+#[cfg(test)]
+pub(crate) fn read_through_exr_crate(bytes: &[u8], path: &Path) -> Result<Image, IoError> {
+    let len = bytes.len() as u64;
+    read_from(
+        |_| Ok(Cursor::new(bytes)),
+        (len, None),
+        path,
+        (1 << 30, &|_| {}),
     )
 }
 
@@ -221,7 +234,11 @@ pub fn read_file(
         f.rewind().map_err(read_error)?;
         Ok(BufReader::with_capacity(buffer, f))
     };
-    read_from(open, len, path, (max_texels, progress))
+    #[cfg(unix)]
+    let at: Option<&dyn ReadAt> = Some(file);
+    #[cfg(not(unix))]
+    let at: Option<&dyn ReadAt> = None;
+    read_from(open, (len, at), path, (max_texels, progress))
 }
 
 /// The description of an EXR file (its header only): the layer mirrorball
@@ -355,10 +372,11 @@ fn check_header(
 }
 
 /// Reads an EXR file of `len` bytes, opening it through `open` (with a buffer of the size
-/// asked for) for each pass: the header, the checks of its blocks, the pixels.
+/// asked for) for each pass: the header, the checks of its blocks, the pixels. The pixels of
+/// the files [`exr_scan`] handles are read from `at` where there is one.
 fn read_from<R: Read + Seek>(
     open: impl Fn(usize) -> Result<R, IoError>,
-    len: u64,
+    (len, at): (u64, Option<&dyn ReadAt>),
     path: &Path,
     (max_texels, progress): (u64, crate::write::OnProgress),
 ) -> Result<Image, IoError> {
@@ -405,6 +423,11 @@ fn read_from<R: Read + Seek>(
     exr_bounds::check_blocks(open(4096)?, &meta, index, &stored, len, path)?;
     let size = header.layer_size;
     IoError::check_memory(path, size.width() as u64, size.height() as u64, 16, 0)?;
+    if let Some(src) = at.filter(|_| exr_scan::handles(&meta)) {
+        let place = (stored.tables_start(), len);
+        let grey = channels == Channels::Grey;
+        return exr_scan::read(src, header, place, grey, path, progress);
+    }
     // the pixels with the size of the layer actually read: (width, height, texels)
     type Pixels = (usize, usize, Vec<Vec4>);
     let create = |res: x::Vec2<usize>| -> Pixels {
