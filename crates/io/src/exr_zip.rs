@@ -8,11 +8,12 @@
 //! line is each channel's samples in turn, channels in name order (A, B, G, R), little-endian.
 //! ZIP codes a block as OpenEXR does: the bytes split into those at even and at odd places
 //! (the two halves one after the other), each byte replaced by its difference to the one
-//! before plus 128 (mod 256), then zlib; a block that would not shrink is stored as it is.
+//! before plus 128 (mod 256), then zlib (mirrorball's own encoder, [`crate::deflate`]); a block that would not shrink is stored as it is.
 //!
 //! Blocks are coded in parallel, each on its own, so the file is the same whatever the
 //! thread count.
 
+use crate::deflate;
 use crate::metadata::Tags;
 use half::f16;
 use mirrorball_core::ImageRef;
@@ -49,10 +50,6 @@ impl Coding {
     }
 }
 
-/// The zlib level: the fastest of the levels that code float environment maps within a few
-/// percent of the size of the slower ones.
-const LEVEL: u32 = 1;
-
 /// Writes `img` (colours times `factor`) as a scanline EXR file: R, G, B and, unless
 /// `opaque`, A; `f16` samples when `half`. `progress` hears the fraction of blocks coded.
 pub fn write(
@@ -74,12 +71,22 @@ pub fn write(
     let done = AtomicUsize::new(0);
     let blocks: Vec<Vec<u8>> = (0..count)
         .into_par_iter()
-        .map(|b| {
+        .map_init(Scratch::default, |scratch, b| {
             let rows = b * lines..((b + 1) * lines).min(h);
-            let raw = samples(img, factor, half, channels, rows);
             let coded = match coding {
-                Coding::None => raw,
-                _ => zip_block(raw),
+                Coding::None => samples(img, factor, half, channels, rows),
+                _ => {
+                    let t = split_samples(
+                        img,
+                        factor,
+                        half,
+                        channels,
+                        rows.clone(),
+                        &mut scratch.split,
+                    );
+                    zip_split(t, &mut scratch.predicted, &mut scratch.deflate)
+                        .unwrap_or_else(|| samples(img, factor, half, channels, rows))
+                }
             };
             let n = done.fetch_add(1, Ordering::Relaxed) + 1;
             if n.is_multiple_of(64) || n == count {
@@ -133,27 +140,81 @@ fn samples(
     raw
 }
 
-/// OpenEXR's ZIP coding of one block's bytes (see the module notes).
-fn zip_block(raw: Vec<u8>) -> Vec<u8> {
-    let n = raw.len();
-    let mut t = vec![0u8; n];
-    let half = n.div_ceil(2);
-    for (i, &b) in raw.iter().enumerate() {
-        t[if i % 2 == 0 { i / 2 } else { half + i / 2 }] = b;
+/// One thread's buffers, kept from block to block.
+#[derive(Default)]
+struct Scratch {
+    split: Vec<u8>,
+    predicted: Vec<u8>,
+    deflate: deflate::Scratch,
+}
+
+/// `buf`'s first `n` bytes, growing it when it is shorter.
+fn first(buf: &mut Vec<u8>, n: usize) -> &mut [u8] {
+    if buf.len() < n {
+        buf.resize(n, 0);
     }
-    let mut p = t.first().copied().unwrap_or(0);
-    for v in t.iter_mut().skip(1) {
-        let d = (*v as i32 - p as i32 + 128 + 256) as u8;
-        p = *v;
-        *v = d;
+    &mut buf[..n]
+}
+
+/// The bytes [`samples`] would give, already split as OpenEXR's ZIP codes them: those at even
+/// places, then those at odd places. A float sample's bytes 0 and 2 go to the first half, 1
+/// and 3 to the second; a half sample's byte 0 to the first, 1 to the second.
+fn split_samples<'s>(
+    img: ImageRef<'_>,
+    factor: f32,
+    half: bool,
+    channels: &[(&str, usize)],
+    rows: std::ops::Range<usize>,
+    split: &'s mut Vec<u8>,
+) -> &'s [u8] {
+    let w = img.width() as usize;
+    let texels = img.texels();
+    let size = if half { 2 } else { 4 };
+    let n = rows.len() * w * channels.len() * size;
+    let t = first(split, n);
+    let (even, odd) = t.split_at_mut(n / 2);
+    let per_row = w * size / 2;
+    let mut at = 0;
+    for y in rows {
+        let row = &texels[y * w..(y + 1) * w];
+        for &(_, c) in channels {
+            let scale = if c == 3 { 1.0 } else { factor };
+            let (e, o) = (&mut even[at..at + per_row], &mut odd[at..at + per_row]);
+            if half {
+                for ((t, e), o) in row.iter().zip(e).zip(o) {
+                    let [lo, hi] = f16::from_f32(t[c] * scale).to_le_bytes();
+                    *e = lo;
+                    *o = hi;
+                }
+            } else {
+                let pairs = e.chunks_exact_mut(2).zip(o.chunks_exact_mut(2));
+                for (t, (e, o)) in row.iter().zip(pairs) {
+                    let [b0, b1, b2, b3] = (t[c] * scale).to_le_bytes();
+                    e.copy_from_slice(&[b0, b2]);
+                    o.copy_from_slice(&[b1, b3]);
+                }
+            }
+            at += per_row;
+        }
     }
-    let mut z =
-        flate2::write::ZlibEncoder::new(Vec::with_capacity(n / 2), flate2::Compression::new(LEVEL));
-    let coded = z.write_all(&t).and_then(|()| z.finish());
-    match coded {
-        Ok(c) if c.len() < n => c,
-        _ => raw,
+    t
+}
+
+/// OpenEXR's ZIP coding of one block's split bytes `t` (see the module notes), or `None`
+/// when it would not shrink them.
+fn zip_split(t: &[u8], predicted: &mut Vec<u8>, scratch: &mut deflate::Scratch) -> Option<Vec<u8>> {
+    let n = t.len();
+    let d = first(predicted, n);
+    if let (Some(&t0), Some(d0)) = (t.first(), d.first_mut()) {
+        *d0 = t0;
     }
+    // each byte's difference to the one before, plus 128
+    for ((d, &a), &b) in d.iter_mut().skip(1).zip(t).zip(&t[1.min(n)..]) {
+        *d = b.wrapping_sub(a) ^ 0x80;
+    }
+    let mut coded = Vec::with_capacity(n / 2);
+    deflate::zlib(d, &mut coded, scratch);
+    (coded.len() < n).then_some(coded)
 }
 
 /// One attribute: name, type, size, value.
@@ -228,8 +289,59 @@ mod tests {
                 (x >> 56) as u8
             })
             .collect();
-        assert_eq!(zip_block(raw.clone()), raw);
+        let mut d = Vec::new();
+        assert_eq!(zip_split(&raw, &mut d, &mut Default::default()), None);
         let flat = vec![7u8; 4096];
-        assert!(zip_block(flat).len() < 100);
+        let coded = zip_split(&flat, &mut d, &mut Default::default()).expect("coded");
+        assert!(coded.len() < 100);
+    }
+
+    #[test]
+    fn split_samples_are_the_samples_split_and_predicted_as_openexr_does() {
+        use glam::Vec4;
+        let texels: Vec<Vec4> = (0..15)
+            .map(|k| {
+                let k = k as f32;
+                Vec4::new(k * 0.37 - 2.0, 1.0 / (k + 1.0), k * k * 10.5, 0.25 * k)
+            })
+            .collect();
+        let img = mirrorball_core::Image::from_texels(5, 3, texels).expect("5 x 3");
+        for half in [false, true] {
+            for channels in [
+                &[("B", 2), ("G", 1), ("R", 0)][..],
+                &[("A", 3), ("B", 2), ("G", 1), ("R", 0)],
+            ] {
+                let raw = samples(img.view(), 2.0, half, channels, 0..3);
+                let mut s = Scratch::default();
+                let t = split_samples(img.view(), 2.0, half, channels, 0..3, &mut s.split).to_vec();
+                let even = raw.iter().step_by(2);
+                let split: Vec<u8> = even.chain(raw.iter().skip(1).step_by(2)).copied().collect();
+                assert_eq!(t, split);
+                // repeated, so that it shrinks; inflated, it is OpenEXR's predictor's output
+                let t: Vec<u8> = t.iter().cycle().take(t.len() * 20).copied().collect();
+                let coded = zip_split(&t, &mut s.predicted, &mut s.deflate).expect("coded");
+                let mut inflated = Vec::new();
+                std::io::Read::read_to_end(
+                    &mut flate2::read::ZlibDecoder::new(&coded[..]),
+                    &mut inflated,
+                )
+                .expect("zlib");
+                let mut p = t[0];
+                let predicted: Vec<u8> = t
+                    .iter()
+                    .enumerate()
+                    .map(|(i, &v)| {
+                        let d = if i == 0 {
+                            v
+                        } else {
+                            (v as i32 - p as i32 + 384) as u8
+                        };
+                        p = v;
+                        d
+                    })
+                    .collect();
+                assert_eq!(inflated, predicted);
+            }
+        }
     }
 }

@@ -42,6 +42,7 @@
 #![deny(missing_docs)]
 
 pub mod dds;
+mod deflate;
 mod describe;
 mod error;
 mod exr_bounds;
