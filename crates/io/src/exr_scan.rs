@@ -171,7 +171,8 @@ pub(crate) fn read(
         alpha,
         offsets,
     };
-    let mut texels = mirrorball_core::zeroed_texels(width * height);
+    // zeroed pages from the kernel, untouched until each block's thread writes its rows
+    let mut texels: Vec<Vec4> = bytemuck::zeroed_vec(width * height);
     let done = AtomicUsize::new(0);
     let failed = texels
         .par_chunks_mut(width * lines)
