@@ -13,8 +13,9 @@ pub(crate) struct Staged {
     temp: PathBuf,
     target: PathBuf,
     committed: bool,
-    /// The temporary file while it still has to be synced to disk.
-    unsynced: Option<File>,
+    /// The sync of the temporary file to disk, under way on a thread of its own until it is
+    /// waited for.
+    unsynced: Option<std::thread::JoinHandle<io::Result<()>>>,
 }
 
 impl Drop for Staged {
@@ -36,8 +37,10 @@ impl Staged {
         Ok(staged)
     }
 
-    /// [`Staged::new`] without the sync, which [`Staged::commit`] or [`commit_all`] then does
-    /// (the files of a set synced side by side, while their encoding is over).
+    /// [`Staged::new`] without waiting for the sync, which [`Staged::commit`] or
+    /// [`commit_all`] then does: the file is synced on a thread of its own from the moment it
+    /// is written, so that the files of a set go to disk side by side while the others are
+    /// still being encoded.
     pub(crate) fn unsynced(
         target: &Path,
         fill: impl FnOnce(&mut BufWriter<File>) -> Result<(), IoError>,
@@ -73,14 +76,15 @@ impl Staged {
         let file = out
             .into_inner()
             .map_err(|e| IoError::write(target, e.into_error()))?;
-        staged.unsynced = Some(file);
+        staged.unsynced = Some(std::thread::spawn(move || file.sync_all()));
         Ok(staged)
     }
 
-    /// Syncs the temporary file to disk (once).
+    /// Waits for the temporary file's sync to disk (once).
     fn sync(&mut self) -> Result<(), IoError> {
-        if let Some(file) = self.unsynced.take() {
-            file.sync_all()
+        if let Some(sync) = self.unsynced.take() {
+            sync.join()
+                .expect("a sync thread does not panic")
                 .map_err(|e| IoError::write(&self.target, e))?;
         }
         Ok(())
@@ -147,17 +151,10 @@ fn remove_stale_temporaries(dir: &Path, name: &str) {
 /// aside first, and if a rename fails the new files already in place are removed and the old
 /// ones put back.
 pub(crate) fn commit_all(mut staged: Vec<Staged>) -> Result<(), IoError> {
-    // every file synced before any is renamed, side by side
-    std::thread::scope(|scope| {
-        let syncs: Vec<_> = staged
-            .iter_mut()
-            .filter(|s| s.unsynced.is_some())
-            .map(|s| scope.spawn(move || s.sync()))
-            .collect();
-        syncs
-            .into_iter()
-            .try_for_each(|h| h.join().expect("a sync thread does not panic"))
-    })?;
+    // every file synced before any is renamed (their syncs run side by side)
+    for s in &mut staged {
+        s.sync()?;
+    }
     for s in &staged {
         if let Ok(m) = fs::symlink_metadata(&s.target) {
             if !m.is_file() {
