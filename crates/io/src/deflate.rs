@@ -9,7 +9,8 @@
 //! - where matches stop coming, it looks at fewer places, one more byte skipped for every 8
 //!   places in a row that gave none, and back to every place at the next match;
 //! - the whole input is one block with Huffman codes of its own (deflate's "dynamic" block),
-//!   or a stored block where that would be shorter.
+//!   made from the exact counts of its lengths and distances and the counts of the literals
+//!   at one place in four, or a stored block where that would be shorter.
 //!
 //! Its output is in the order of its input and depends on nothing else, so a file is the same
 //! whatever the thread count. Every output is a valid zlib stream (checked against zlib-rs's
@@ -123,14 +124,11 @@ pub fn zlib(input: &[u8], out: &mut Vec<u8>, scratch: &mut Scratch) {
         bits += f as u64 * (dl[s] as u64 + DIST_EXTRA[s] as u64);
     }
     let stored = input.len() as u64 * 8 + 40 * (input.len() as u64 / 65535 + 1);
-    if bits >= stored {
-        store(input, out);
-    } else {
-        let start = out.len();
-        out.resize(start + (bits as usize).div_ceil(8) + 16, 0);
+    let start = out.len();
+    if bits < stored {
+        out.reserve((bits as usize).div_ceil(8) + 16);
         let mut w = BitWriter {
-            out: &mut out[start..],
-            pos: 0,
+            out: &mut *out,
             buf: 0,
             n: 0,
         };
@@ -165,8 +163,13 @@ pub fn zlib(input: &[u8], out: &mut Vec<u8>, scratch: &mut Scratch) {
         }
         let c = lc[256];
         w.put(c.0 as u64, c.1 as u32);
-        let end = w.finish();
-        out.truncate(start + end);
+        w.finish();
+    }
+    // the literals' frequencies were sampled, so the block can come out a little longer
+    // than its estimate: it is stored where it is no shorter than that
+    if bits >= stored || (out.len() - start) as u64 * 8 >= stored {
+        out.truncate(start);
+        store(input, out);
     }
     out.extend_from_slice(&simd_adler32::adler32(&input).to_be_bytes());
 }
@@ -261,21 +264,26 @@ fn find_matches<'s>(input: &[u8], scratch: &'s mut Scratch) -> &'s [Seq] {
     seqs
 }
 
-/// The frequencies of the literal/length and distance symbols (the end of block once).
+/// Literals counted: those at one place in this many.
+const SAMPLE: usize = 4;
+
+/// The frequencies of the literal/length and distance symbols (the end of block once). The
+/// lengths and distances are counted exactly; the literals at one place in [`SAMPLE`], scaled
+/// up, plus one of each byte, so that every byte has a code.
 fn count(input: &[u8], seqs: &[Seq], lit: &mut [u32; 286], dist: &mut [u32; 30]) {
     // four tables, so that runs of one byte do not wait on one counter
     let mut t = [[0u32; 256]; 4];
     for s in seqs {
-        let literals = &input[s.start as usize..(s.start + s.literals) as usize];
-        let mut q = literals.chunks_exact(4);
-        for c in &mut q {
-            t[0][c[0] as usize] += 1;
-            t[1][c[1] as usize] += 1;
-            t[2][c[2] as usize] += 1;
-            t[3][c[3] as usize] += 1;
-        }
-        for &b in q.remainder() {
-            t[0][b as usize] += 1;
+        // the literals at places that are multiples of SAMPLE
+        let (start, end) = (s.start as usize, (s.start + s.literals) as usize);
+        let first = start.next_multiple_of(SAMPLE);
+        if first < end {
+            let mut q = input[first..end].chunks(SAMPLE * 4);
+            for c in &mut q {
+                for (k, b) in c.iter().step_by(SAMPLE).enumerate() {
+                    t[k][*b as usize] += 1;
+                }
+            }
         }
         if s.len > 0 {
             lit[257 + LENGTH_CODE[s.len as usize] as usize] += 1;
@@ -283,7 +291,7 @@ fn count(input: &[u8], seqs: &[Seq], lit: &mut [u32; 286], dist: &mut [u32; 30])
         }
     }
     for (b, f) in lit.iter_mut().take(256).enumerate() {
-        *f = t[0][b] + t[1][b] + t[2][b] + t[3][b];
+        *f = (t[0][b] + t[1][b] + t[2][b] + t[3][b]) * SAMPLE as u32 + 1;
     }
     lit[256] = 1;
 }
@@ -490,10 +498,9 @@ impl Header {
     }
 }
 
-/// Bits written least significant first into a buffer sized beforehand.
+/// Bits written least significant first.
 struct BitWriter<'a> {
-    out: &'a mut [u8],
-    pos: usize,
+    out: &'a mut Vec<u8>,
     buf: u64,
     n: u32,
 }
@@ -523,21 +530,18 @@ impl BitWriter<'_> {
 
     #[inline]
     fn flush(&mut self) {
-        self.out[self.pos..self.pos + 4].copy_from_slice(&(self.buf as u32).to_le_bytes());
-        self.pos += 4;
+        self.out.extend_from_slice(&(self.buf as u32).to_le_bytes());
         self.buf >>= 32;
         self.n -= 32;
     }
 
-    /// Writes what is left, padded to a byte; the number of bytes written.
-    fn finish(mut self) -> usize {
+    /// Writes what is left, padded to a byte.
+    fn finish(mut self) {
         while self.n > 0 {
-            self.out[self.pos] = self.buf as u8;
-            self.pos += 1;
+            self.out.push(self.buf as u8);
             self.buf >>= 8;
             self.n = self.n.saturating_sub(8);
         }
-        self.pos
     }
 }
 
