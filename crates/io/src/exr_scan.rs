@@ -392,9 +392,13 @@ fn add_bytes(a: u64, b: u64) -> u64 {
 }
 
 /// Undoes OpenEXR's predictor: each byte after the first was its difference to the one before
-/// plus 128 (mod 256). The running sum is taken eight bytes at a time: three shifted adds
-/// within a word, then the sum of the words before it, carried as one byte.
+/// plus 128 (mod 256). The running sum is taken eight bytes at a time: within a word, the
+/// bytes at even and at odd places are spread into 16-bit lanes and summed lane by lane by
+/// one multiplication each (four bytes sum to at most 1,020, so no lane carries into the
+/// next); the sum of the words before is carried as one byte.
 pub(crate) fn unpredict(t: &mut [u8]) {
+    const LANES: u64 = 0x00ff_00ff_00ff_00ff;
+    const ONES: u64 = 0x0001_0001_0001_0001;
     let Some((&mut first, rest)) = t.split_first_mut() else {
         return;
     };
@@ -402,14 +406,14 @@ pub(crate) fn unpredict(t: &mut [u8]) {
     let mut words = rest.chunks_exact_mut(8);
     for c in &mut words {
         // d - 128 is d + 128, which is d with its top bit flipped
-        let mut v = u64::from_le_bytes((&*c).try_into().expect("8 bytes")) ^ 0x8080_8080_8080_8080;
-        v = add_bytes(v, v << 8);
-        v = add_bytes(v, v << 16);
-        v = add_bytes(v, v << 32);
-        // only the carried byte links one word to the next
-        let out = add_bytes(v, prev as u64 * 0x0101_0101_0101_0101);
+        let v = u64::from_le_bytes((&*c).try_into().expect("8 bytes")) ^ 0x8080_8080_8080_8080;
+        let (even, odd) = (v & LANES, (v >> 8) & LANES);
+        let (se, so) = (even.wrapping_mul(ONES), odd.wrapping_mul(ONES));
+        // byte 2k sums the even bytes to k and the odd ones before; byte 2k + 1 both to k
+        let sums = ((se + (so << 16)) & LANES) | (((se + so) & LANES) << 8);
+        let out = add_bytes(sums, prev as u64 * 0x0101_0101_0101_0101);
         c.copy_from_slice(&out.to_le_bytes());
-        prev = prev.wrapping_add((v >> 56) as u8);
+        prev = prev.wrapping_add((sums >> 56) as u8);
     }
     for v in words.into_remainder() {
         *v = prev.wrapping_add(*v ^ 0x80);

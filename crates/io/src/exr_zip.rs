@@ -187,8 +187,23 @@ fn split_samples<'s>(
                     *o = hi;
                 }
             } else {
-                let pairs = e.chunks_exact_mut(2).zip(o.chunks_exact_mut(2));
-                for (t, (e, o)) in row.iter().zip(pairs) {
+                // four samples at a time: their bytes 0 and 2 packed in one word, 1 and 3 in
+                // another
+                let (mut e8, mut o8) = (e.chunks_exact_mut(8), o.chunks_exact_mut(8));
+                let mut r4 = row.chunks_exact(4);
+                for ((r, e), o) in (&mut r4).zip(&mut e8).zip(&mut o8) {
+                    let (mut lo, mut hi) = (0u64, 0u64);
+                    for (k, t) in r.iter().enumerate() {
+                        let x = (t[c] * scale).to_bits() as u64;
+                        lo |= ((x & 0xff) | ((x >> 8) & 0xff00)) << (16 * k);
+                        hi |= (((x >> 8) & 0xff) | ((x >> 16) & 0xff00)) << (16 * k);
+                    }
+                    e.copy_from_slice(&lo.to_le_bytes());
+                    o.copy_from_slice(&hi.to_le_bytes());
+                }
+                let pairs = e8.into_remainder().chunks_exact_mut(2);
+                let pairs = pairs.zip(o8.into_remainder().chunks_exact_mut(2));
+                for (t, (e, o)) in r4.remainder().iter().zip(pairs) {
                     let [b0, b1, b2, b3] = (t[c] * scale).to_le_bytes();
                     e.copy_from_slice(&[b0, b2]);
                     o.copy_from_slice(&[b1, b3]);
