@@ -286,6 +286,9 @@ impl Layout<'_> {
                 )));
             }
             unpredict(inflated);
+            if self.split_samples(inflated, rows) {
+                return Ok(());
+            }
             let raw = first(&mut s.raw, expected);
             interleave(inflated, raw);
             raw
@@ -307,6 +310,35 @@ impl Layout<'_> {
             }
         }
         at[..3].iter().all(Option::is_some).then_some(at)
+    }
+
+    /// [`Layout::samples`] for float red, green, blue (and alpha) straight from a ZIP block's
+    /// bytes `t` as OpenEXR splits them (those at even places, then those at odd places), with
+    /// no pass to interleave them: a sample's bytes 0 and 2 are a pair in the first half, 1 and
+    /// 3 the same pair in the second. False, and nothing set, for other files.
+    fn split_samples(&self, t: &[u8], rows: &mut [Vec4]) -> bool {
+        let Some([Some(r), Some(g), Some(b), a]) = self.colours(false) else {
+            return false;
+        };
+        let w = self.width;
+        let (even, odd) = t.split_at(t.len() / 2);
+        // channel `at` (a place in the line, even) of line `l`: its pairs in both halves
+        let pairs = |l: usize, at: usize| {
+            let k = (l * self.line_bytes + at) / 2;
+            (&even[k..k + 2 * w], &odd[k..k + 2 * w])
+        };
+        let f = |(e, o): (&[u8], &[u8]), i: usize| {
+            f32::from_le_bytes([e[2 * i], o[2 * i], e[2 * i + 1], o[2 * i + 1]])
+        };
+        for (l, row) in rows.chunks_exact_mut(w).enumerate() {
+            let (r, g, b) = (pairs(l, r), pairs(l, g), pairs(l, b));
+            let a = a.map(|a| pairs(l, a));
+            for (i, t) in row.iter_mut().enumerate() {
+                let alpha = a.map_or(1.0, |a| f(a, i));
+                *t = Vec4::new(f(r, i), f(g, i), f(b, i), alpha);
+            }
+        }
+        true
     }
 
     /// Sets `rows` from the lines' samples in `raw`.
