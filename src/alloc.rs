@@ -27,11 +27,14 @@ const HUGE_MAX: usize = 64 << 20;
 #[cfg(all(target_os = "linux", target_env = "gnu"))]
 const TRIM: usize = 64 << 20;
 
-/// Sets glibc's threshold for serving allocations by `mmap` to 1 MiB and keeps it there
+/// Has the core's zeroed texel buffers come zeroed from the allocator. Sets glibc's
+/// threshold for serving allocations by `mmap` to 1 MiB and keeps it there
 /// (glibc otherwise raises it to the size of the last large block freed, then serves blocks
 /// that large from its heap and zeroes them by hand), and lets a heap keep up to [`TRIM`] of
 /// free memory. Called first thing in `main`.
 pub fn tune() {
+    // zeroed texel buffers straight from the allocator (calloc: fresh pages, no pass of zeros)
+    mirrorball_core::set_zeroed_texels(bytemuck::zeroed_vec::<glam::Vec4>);
     #[cfg(all(target_os = "linux", target_env = "gnu"))]
     // SAFETY: mallopt only sets a tunable of the allocator; called before any thread starts.
     unsafe {

@@ -7,11 +7,27 @@
 
 use glam::Vec4;
 
-/// `n` texels of zero, written by every thread: the first touch of a large buffer's pages
-/// (the kernel clearing each fresh page) is shared out instead of falling to one thread
-/// writing zeros before a parallel fill.
+/// Where [`zeroed_texels`] takes its buffers from, when a program has said
+/// ([`set_zeroed_texels`]).
+static ZEROED: std::sync::OnceLock<fn(usize) -> Vec<Vec4>> = std::sync::OnceLock::new();
+
+/// Makes [`zeroed_texels`] take its buffers from `source`, which must give `n` texels of zero:
+/// a program that can ask its allocator for zeroed memory (pages the kernel clears on first
+/// touch, by the thread that fills them) saves the pass of zeros. The first call wins.
+pub fn set_zeroed_texels(source: fn(usize) -> Vec<Vec4>) {
+    let _ = ZEROED.set(source);
+}
+
+/// `n` texels of zero: from the source [`set_zeroed_texels`] gave, or else written by every
+/// thread, so that the first touch of a large buffer's pages (the kernel clearing each fresh
+/// page) is shared out instead of falling to one thread writing zeros before a parallel fill.
 pub fn zeroed_texels(n: usize) -> Vec<Vec4> {
     use rayon::prelude::*;
+    if let Some(source) = ZEROED.get() {
+        let data = source(n);
+        debug_assert!(data.len() == n && data.iter().take(64).all(|t| *t == Vec4::ZERO));
+        return data;
+    }
     let mut data = Vec::with_capacity(n);
     data.par_extend(rayon::iter::repeat_n(Vec4::ZERO, n));
     data

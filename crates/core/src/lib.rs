@@ -57,7 +57,7 @@ mod stats;
 pub use convention::Convention;
 pub use environment::Environment;
 pub use envmap::{EnvMap, Hasher64, NotAMatcap, ShapeError};
-pub use image::{zeroed_texels, Image, ImageRef};
+pub use image::{set_zeroed_texels, zeroed_texels, Image, ImageRef};
 pub use limits::{check_map_size, map_texels, SizeError, DEFAULT_MAX_TEXELS};
 pub use memory::{MemoryError, DEFAULT_MAX_MEMORY};
 pub use procedural::{sun_direction, Procedural};
