@@ -303,6 +303,15 @@ fn openexr_reads_mirrorballs_zip_files_exactly() {
             "{threads} threads"
         );
     }
+    // larger blocks (16 lines of 512 texels), which the encoder codes with matches and
+    // Huffman codes of their own: OpenEXR decodes them to the samples mirrorball reads
+    decode(d, &["t1.exr".to_string()]);
+    let (beyond, worst) = against_openexr(d, "t1.exr");
+    assert_eq!(
+        (beyond, worst),
+        (0, 0.0),
+        "t1.exr: OpenEXR decodes other samples"
+    );
 }
 
 /// OpenEXR's own ZIP, ZIPS and uncompressed files, half and float, as oiiotool writes them,

@@ -612,6 +612,37 @@ mod tests {
     }
 
     #[test]
+    fn random_mixes_of_noise_runs_and_copies_inflate_back() {
+        let mut x = 0x1234_5678_9abc_def1u64;
+        let mut next = |m: usize| {
+            x ^= x << 13;
+            x ^= x >> 7;
+            x ^= x << 17;
+            (x >> 11) as usize % m
+        };
+        for _ in 0..40 {
+            let mut input: Vec<u8> = Vec::new();
+            let target = 1 + next(150_000);
+            while input.len() < target {
+                let len = 1 + next(700);
+                match next(3) {
+                    0 => input.extend(noise(len, 1 + next(1 << 30) as u64)),
+                    1 => input.extend(std::iter::repeat_n(next(256) as u8, len)),
+                    _ if !input.is_empty() => {
+                        // a copy from up to 40,000 bytes back, overlapping itself when near
+                        let from = input.len() - 1 - next(input.len().min(40_000));
+                        for k in 0..len {
+                            input.push(input[from + k]);
+                        }
+                    }
+                    _ => {}
+                }
+            }
+            round_trip(&input);
+        }
+    }
+
+    #[test]
     fn runs_shrink_and_noise_is_stored_at_its_size() {
         assert!(round_trip(&vec![0x80; 100_000]) < 1_000);
         let n = 100_000;
