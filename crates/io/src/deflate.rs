@@ -98,11 +98,17 @@ pub struct Scratch {
 pub fn zlib(input: &[u8], out: &mut Vec<u8>, scratch: &mut Scratch) {
     // CMF: deflate with a 32 KiB window; FLG: the fastest level, the check bits
     out.extend_from_slice(&[0x78, 0x01]);
-    if input.len() > MAX_INPUT {
+    let start = out.len();
+    if input.len() > MAX_INPUT || !dynamic_block(input, out, scratch) {
+        out.truncate(start);
         store(input, out);
-        out.extend_from_slice(&simd_adler32::adler32(&input).to_be_bytes());
-        return;
     }
+    out.extend_from_slice(&simd_adler32::adler32(&input).to_be_bytes());
+}
+
+/// Appends `input` as one block with codes of its own, or returns false (with some bytes
+/// appended) where a stored block would be no longer.
+fn dynamic_block(input: &[u8], out: &mut Vec<u8>, scratch: &mut Scratch) -> bool {
     let seqs = find_matches(input, scratch);
     let (mut lit, mut dist) = ([0u32; 286], [0u32; 30]);
     count(input, seqs, &mut lit, &mut dist);
@@ -124,54 +130,51 @@ pub fn zlib(input: &[u8], out: &mut Vec<u8>, scratch: &mut Scratch) {
         bits += f as u64 * (dl[s] as u64 + DIST_EXTRA[s] as u64);
     }
     let stored = input.len() as u64 * 8 + 40 * (input.len() as u64 / 65535 + 1);
-    let start = out.len();
-    if bits < stored {
-        out.reserve((bits as usize).div_ceil(8) + 16);
-        let mut w = BitWriter {
-            out: &mut *out,
-            buf: 0,
-            n: 0,
-        };
-        w.put(0b101, 3); // the last block, dynamic codes
-        header.write(&mut w);
-        let lc = codes(&ll);
-        let dc = codes(&dl);
-        for s in seqs {
-            let literals = &input[s.start as usize..(s.start + s.literals) as usize];
-            let mut pairs = literals.chunks_exact(2);
-            for p in &mut pairs {
-                let (a, b) = (lc[p[0] as usize], lc[p[1] as usize]);
-                w.put2(a, b);
-            }
-            for &b in pairs.remainder() {
-                let c = lc[b as usize];
-                w.put(c.0 as u64, c.1 as u32);
-            }
-            if s.len > 0 {
-                let code = LENGTH_CODE[s.len as usize] as usize;
-                let c = lc[257 + code];
-                let extra = (s.len - LENGTH_BASE[code]) as u64;
-                w.put(
-                    c.0 as u64 | extra << c.1,
-                    c.1 as u32 + LENGTH_EXTRA[code] as u32,
-                );
-                let d = dist_code(s.dist as usize);
-                let c = dc[d];
-                let extra = (s.dist - DIST_BASE[d]) as u64;
-                w.put(c.0 as u64 | extra << c.1, c.1 as u32 + DIST_EXTRA[d] as u32);
-            }
-        }
-        let c = lc[256];
-        w.put(c.0 as u64, c.1 as u32);
-        w.finish();
+    if bits >= stored {
+        return false;
     }
+    let start = out.len();
+    out.reserve((bits as usize).div_ceil(8) + 16);
+    let mut w = BitWriter {
+        out: &mut *out,
+        buf: 0,
+        n: 0,
+    };
+    w.put(0b101, 3); // the last block, dynamic codes
+    header.write(&mut w);
+    let lc = codes(&ll);
+    let dc = codes(&dl);
+    for s in seqs {
+        let literals = &input[s.start as usize..(s.start + s.literals) as usize];
+        let mut pairs = literals.chunks_exact(2);
+        for p in &mut pairs {
+            let (a, b) = (lc[p[0] as usize], lc[p[1] as usize]);
+            w.put2(a, b);
+        }
+        for &b in pairs.remainder() {
+            let c = lc[b as usize];
+            w.put(c.0 as u64, c.1 as u32);
+        }
+        if s.len > 0 {
+            let code = LENGTH_CODE[s.len as usize] as usize;
+            let c = lc[257 + code];
+            let extra = (s.len - LENGTH_BASE[code]) as u64;
+            w.put(
+                c.0 as u64 | extra << c.1,
+                c.1 as u32 + LENGTH_EXTRA[code] as u32,
+            );
+            let d = dist_code(s.dist as usize);
+            let c = dc[d];
+            let extra = (s.dist - DIST_BASE[d]) as u64;
+            w.put(c.0 as u64 | extra << c.1, c.1 as u32 + DIST_EXTRA[d] as u32);
+        }
+    }
+    let c = lc[256];
+    w.put(c.0 as u64, c.1 as u32);
+    w.finish();
     // the literals' frequencies were sampled, so the block can come out a little longer
     // than its estimate: it is stored where it is no shorter than that
-    if bits >= stored || (out.len() - start) as u64 * 8 >= stored {
-        out.truncate(start);
-        store(input, out);
-    }
-    out.extend_from_slice(&simd_adler32::adler32(&input).to_be_bytes());
+    ((out.len() - start) as u64) * 8 < stored
 }
 
 /// Stored blocks of at most 65,535 bytes.
@@ -455,17 +458,11 @@ impl Header {
                 .rposition(|&s| clen[s] > 0)
                 .map_or(0, |p| p + 1),
         );
-        let extra = |s: u8| match s {
-            16 => 2,
-            17 => 3,
-            18 => 7,
-            _ => 0,
-        };
         let bits = 14
             + 3 * hclen as u64
             + symbols
                 .iter()
-                .map(|&(s, _)| clen[s as usize] as u64 + extra(s))
+                .map(|&(s, _)| (clen[s as usize] as u32 + clen_extra(s)) as u64)
                 .sum::<u64>();
         Header {
             hlit,
@@ -487,14 +484,18 @@ impl Header {
         let c = codes(&self.clen);
         for &(s, e) in &self.symbols {
             let (code, l) = c[s as usize];
-            w.put(code as u64, l as u32);
-            match s {
-                16 => w.put(e as u64, 2),
-                17 => w.put(e as u64, 3),
-                18 => w.put(e as u64, 7),
-                _ => {}
-            }
+            w.put(code as u64 | (e as u64) << l, l as u32 + clen_extra(s));
         }
+    }
+}
+
+/// The extra bits after a code-length symbol: the repeat counts of 16, 17 and 18.
+fn clen_extra(s: u8) -> u32 {
+    match s {
+        16 => 2,
+        17 => 3,
+        18 => 7,
+        _ => 0,
     }
 }
 
@@ -566,15 +567,7 @@ mod tests {
     }
 
     fn noise(n: usize, seed: u64) -> Vec<u8> {
-        let mut x = seed;
-        (0..n)
-            .map(|_| {
-                x ^= x << 13;
-                x ^= x >> 7;
-                x ^= x << 17;
-                (x >> 32) as u8
-            })
-            .collect()
+        mirrorball_testkit::Rng::new(seed).bytes(n)
     }
 
     #[test]
@@ -613,13 +606,8 @@ mod tests {
 
     #[test]
     fn random_mixes_of_noise_runs_and_copies_inflate_back() {
-        let mut x = 0x1234_5678_9abc_def1u64;
-        let mut next = |m: usize| {
-            x ^= x << 13;
-            x ^= x >> 7;
-            x ^= x << 17;
-            (x >> 11) as usize % m
-        };
+        let mut rng = mirrorball_testkit::Rng::new(0x1234_5678_9abc_def1);
+        let mut next = |m: usize| (rng.next_u64() >> 11) as usize % m;
         for _ in 0..40 {
             let mut input: Vec<u8> = Vec::new();
             let target = 1 + next(150_000);

@@ -213,8 +213,8 @@ fn read_error(path: &Path, e: io::Error, early: impl FnOnce() -> IoError) -> IoE
     }
 }
 
-/// `buf`'s first `n` bytes, growing it when it is shorter.
-fn first(buf: &mut Vec<u8>, n: usize) -> &mut [u8] {
+/// `buf`'s first `n` bytes, growing it when it is shorter (a buffer kept from block to block).
+pub(crate) fn first(buf: &mut Vec<u8>, n: usize) -> &mut [u8] {
     if buf.len() < n {
         buf.resize(n, 0);
     }
@@ -349,37 +349,12 @@ impl Layout<'_> {
             .zip(rows.chunks_exact_mut(w));
         // the usual files: every texel set in one go from its three or four samples
         if let Some([Some(r), Some(g), Some(b), a]) = self.colours(false) {
-            let f =
-                |s: &[u8], i: usize| f32::from_le_bytes(s[4 * i..4 * i + 4].try_into().expect("4"));
-            for (line, row) in lines {
-                let (r, g, b) = (
-                    &line[r..r + 4 * w],
-                    &line[g..g + 4 * w],
-                    &line[b..b + 4 * w],
-                );
-                let a = a.map(|a| &line[a..a + 4 * w]);
-                for (i, t) in row.iter_mut().enumerate() {
-                    let alpha = a.map_or(1.0, |a| f(a, i));
-                    *t = Vec4::new(f(r, i), f(g, i), f(b, i), alpha);
-                }
-            }
-            return;
+            let f32 = |s: &[u8]| f32::from_le_bytes(s.try_into().expect("4 bytes"));
+            return colour_rows(lines, ([r, g, b], a), 4, f32);
         }
         if let Some([Some(r), Some(g), Some(b), a]) = self.colours(true) {
-            let f = |s: &[u8], i: usize| f16::from_le_bytes([s[2 * i], s[2 * i + 1]]).to_f32();
-            for (line, row) in lines {
-                let (r, g, b) = (
-                    &line[r..r + 2 * w],
-                    &line[g..g + 2 * w],
-                    &line[b..b + 2 * w],
-                );
-                let a = a.map(|a| &line[a..a + 2 * w]);
-                for (i, t) in row.iter_mut().enumerate() {
-                    let alpha = a.map_or(1.0, |a| f(a, i));
-                    *t = Vec4::new(f(r, i), f(g, i), f(b, i), alpha);
-                }
-            }
-            return;
+            let f16 = |s: &[u8]| f16::from_le_bytes([s[0], s[1]]).to_f32();
+            return colour_rows(lines, ([r, g, b], a), 2, f16);
         }
         for (line, row) in lines {
             if !self.alpha {
@@ -416,6 +391,26 @@ impl Layout<'_> {
     }
 }
 
+/// Sets each row from its line's red, green and blue samples (and alpha, 1 when there is none)
+/// of `size` bytes, starting at the places `at` in the line, read by `value`.
+#[inline(always)]
+fn colour_rows<'a>(
+    lines: impl Iterator<Item = (&'a [u8], &'a mut [Vec4])>,
+    ([r, g, b], a): ([usize; 3], Option<usize>),
+    size: usize,
+    value: impl Fn(&[u8]) -> f32,
+) {
+    for (line, row) in lines {
+        let channel = |at: usize| &line[at..at + size * row.len()];
+        let (r, g, b, a) = (channel(r), channel(g), channel(b), a.map(channel));
+        let f = |s: &[u8], i: usize| value(&s[size * i..size * (i + 1)]);
+        for (i, t) in row.iter_mut().enumerate() {
+            let alpha = a.map_or(1.0, |a| f(a, i));
+            *t = Vec4::new(f(r, i), f(g, i), f(b, i), alpha);
+        }
+    }
+}
+
 /// Adds the bytes of `a` and `b` lane by lane, each modulo 256.
 #[inline]
 fn add_bytes(a: u64, b: u64) -> u64 {
@@ -428,7 +423,7 @@ fn add_bytes(a: u64, b: u64) -> u64 {
 /// bytes at even and at odd places are spread into 16-bit lanes and summed lane by lane by
 /// one multiplication each (four bytes sum to at most 1,020, so no lane carries into the
 /// next); the sum of the words before is carried as one byte.
-pub(crate) fn unpredict(t: &mut [u8]) {
+fn unpredict(t: &mut [u8]) {
     const LANES: u64 = 0x00ff_00ff_00ff_00ff;
     const ONES: u64 = 0x0001_0001_0001_0001;
     let Some((&mut first, rest)) = t.split_first_mut() else {
@@ -473,16 +468,9 @@ mod tests {
 
     #[test]
     fn the_running_sum_is_the_predictors_inverse() {
-        let mut x = 0x2545_f491_4f6c_dd1du64;
+        let mut rng = mirrorball_testkit::Rng::new(0x2545_f491_4f6c_dd1d);
         for n in [0usize, 1, 2, 7, 8, 9, 17, 64, 1001] {
-            let bytes: Vec<u8> = (0..n)
-                .map(|_| {
-                    x ^= x << 13;
-                    x ^= x >> 7;
-                    x ^= x << 17;
-                    (x >> 40) as u8
-                })
-                .collect();
+            let bytes = rng.bytes(n);
             let mut naive = bytes.clone();
             for i in 1..n {
                 naive[i] = naive[i - 1].wrapping_add(naive[i]).wrapping_sub(128);

@@ -14,6 +14,7 @@
 //! thread count.
 
 use crate::deflate;
+use crate::exr_scan::first;
 use crate::metadata::Tags;
 use half::f16;
 use mirrorball_core::ImageRef;
@@ -146,14 +147,6 @@ struct Scratch {
     split: Vec<u8>,
     predicted: Vec<u8>,
     deflate: deflate::Scratch,
-}
-
-/// `buf`'s first `n` bytes, growing it when it is shorter.
-fn first(buf: &mut Vec<u8>, n: usize) -> &mut [u8] {
-    if buf.len() < n {
-        buf.resize(n, 0);
-    }
-    &mut buf[..n]
 }
 
 /// The bytes [`samples`] would give, already split as OpenEXR's ZIP codes them: those at even
@@ -294,16 +287,8 @@ mod tests {
 
     #[test]
     fn a_block_that_does_not_shrink_is_stored_as_it_is() {
-        // bytes with no pattern (xorshift) deflate to more than they were
-        let mut x = 0x9e37_79b9_7f4a_7c15u64;
-        let raw: Vec<u8> = (0..64)
-            .map(|_| {
-                x ^= x << 13;
-                x ^= x >> 7;
-                x ^= x << 17;
-                (x >> 56) as u8
-            })
-            .collect();
+        // bytes with no pattern deflate to more than they were
+        let raw = mirrorball_testkit::Rng::new(0x9e37_79b9_7f4a_7c15).bytes(64);
         let mut d = Vec::new();
         assert_eq!(zip_split(&raw, &mut d, &mut Default::default()), None);
         let flat = vec![7u8; 4096];
