@@ -4,7 +4,7 @@ use crate::common::{self, usage, EnvSource};
 use crate::progress::Progress;
 use anyhow::Result;
 use mirrorball_core::convention::{turn, Convention};
-use mirrorball_core::{mip_levels_needed, resample, Filter, ResampleOptions};
+use mirrorball_core::{mip_levels_needed, Filter, ResampleOptions, Resampler};
 use mirrorball_io::{ExrCompression, GpuFormat, Layout, Tonemap, WriteOptions};
 
 /// Arguments of `mirrorball convert`.
@@ -143,6 +143,25 @@ pub fn run(a: Args, quiet: bool) -> Result<()> {
         .unwrap_or_else(|| common::default_size(&source, to, a.max_texels));
     mirrorball_core::check_map_size("the output", to, size, a.max_texels)?;
     let user = common::orientation(a.rotate, a.mirror_x);
+    let wopts = WriteOptions {
+        exposure: a.exposure,
+        tonemap: a.tonemap,
+        exr_half: a.half,
+        exr_compression: a.compression,
+        png_16bit: a.png16,
+        gpu_format: a.format,
+        zstd: a.zstd,
+        convention: a.to_convention,
+        ..WriteOptions::default()
+    };
+    let report = |written: Vec<std::path::PathBuf>| {
+        lap("total", t0);
+        if !quiet {
+            for p in written {
+                eprintln!("wrote {}", p.display());
+            }
+        }
+    };
     let out = match source {
         EnvSource::Builtin(p) => {
             let orientation = turn((Convention::Mirrorball, to), &user, (a.to_convention, to));
@@ -155,27 +174,33 @@ pub fn run(a: Args, quiet: bool) -> Result<()> {
             // only the levels the resampling reads
             map.build_mips_to(mip_levels_needed(&map, to, size, a.filter));
             lap("mips", t1);
-            let rows = to.image_size(size).1 as u64;
-            let bar = Progress::new(rows, "converting", quiet);
             let opts = ResampleOptions {
                 filter: a.filter,
                 orientation,
             };
-            let out = resample(&map, to, size, &opts, &|n| bar.inc(n));
+            let resampler = Resampler::new(&map, to, size, &opts);
+            if !a.mips
+                && !a.to_convention.swaps_faces(to)
+                && mirrorball_io::writes_rows(&a.output, a.to, &wopts)
+            {
+                // each block of the file resampled as it is coded: no whole output in memory
+                let bar = Progress::new(1000, "converting", quiet);
+                let written =
+                    mirrorball_io::write_env_rows(&resampler, to, &a.output, a.to, &wopts, &|f| {
+                        bar.set_fraction(f)
+                    })?;
+                bar.finish();
+                lap("convert and write", t1);
+                report(written);
+                folders.keep();
+                return Ok(());
+            }
+            let rows = to.image_size(size).1 as u64;
+            let bar = Progress::new(rows, "converting", quiet);
+            let out = resampler.map(&|n| bar.inc(n));
             bar.finish();
             out
         }
-    };
-    let wopts = WriteOptions {
-        exposure: a.exposure,
-        tonemap: a.tonemap,
-        exr_half: a.half,
-        exr_compression: a.compression,
-        png_16bit: a.png16,
-        gpu_format: a.format,
-        zstd: a.zstd,
-        convention: a.to_convention,
-        ..WriteOptions::default()
     };
     let out = a.to_convention.stored_faces(out);
     let out = if a.mips { out.with_mips() } else { out };
@@ -186,12 +211,7 @@ pub fn run(a: Args, quiet: bool) -> Result<()> {
         mirrorball_io::write_env_with(&out, &a.output, a.to, &wopts, &|f| bar.set_fraction(f))?;
     bar.finish();
     lap("write", t2);
-    lap("total", t0);
-    if !quiet {
-        for p in written {
-            eprintln!("wrote {}", p.display());
-        }
-    }
+    report(written);
     folders.keep();
     Ok(())
 }

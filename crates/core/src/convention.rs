@@ -100,13 +100,18 @@ impl Convention {
         }
     }
 
+    /// Whether [`Convention::stored_faces`] changes a map of `projection`.
+    pub fn swaps_faces(self, projection: Projection) -> bool {
+        self == Convention::OpenExr && projection == Projection::Cube
+    }
+
     /// The faces of a cube map in this convention stored where mirrorball keeps them, or
     /// mirrorball's stored where this convention keeps them (the same exchange both ways):
     /// OpenEXR's +Z and -Z change places, any other map is returned as it is. Reading applies
     /// this to the file's faces before [`Convention::world_from_file`]'s turn; writing, to the
     /// resampled faces.
     pub fn stored_faces(self, map: EnvMap) -> EnvMap {
-        if self == Convention::OpenExr && map.projection() == Projection::Cube {
+        if self.swaps_faces(map.projection()) {
             map.with_faces_swapped(4, 5)
         } else {
             map

@@ -262,6 +262,53 @@ impl<'a> ImageRef<'a> {
     }
 }
 
+/// An image read a band of rows at a time: one stored ([`ImageRef`]) or one computed as it is
+/// read ([`crate::Resampler`]), so that a writer can encode an image band by band without all of
+/// it in memory.
+pub trait RowSource: Sync {
+    /// Width and height in texels.
+    fn size(&self) -> (u32, u32);
+
+    /// Rows `y0..y0 + n`, top row first: borrowed where the image is stored, else computed
+    /// into `scratch`. Panics when they do not fit.
+    fn rows<'s>(&'s self, y0: u32, n: u32, scratch: &'s mut Vec<Vec4>) -> &'s [Vec4];
+}
+
+impl RowSource for ImageRef<'_> {
+    fn size(&self) -> (u32, u32) {
+        (self.width, self.height)
+    }
+
+    fn rows<'s>(&'s self, y0: u32, n: u32, _: &'s mut Vec<Vec4>) -> &'s [Vec4] {
+        assert!(y0 + n <= self.height, "rows out of range");
+        let w = self.width as usize;
+        &self.data[y0 as usize * w..(y0 + n) as usize * w]
+    }
+}
+
+/// Rows `y0..y0 + height` of a [`RowSource`], as an image of their own (a cube face of a
+/// stacked map).
+#[derive(Clone, Copy)]
+pub struct RowBand<'a> {
+    /// The image the rows are taken from.
+    pub source: &'a dyn RowSource,
+    /// Its first row taken.
+    pub y0: u32,
+    /// How many rows are taken.
+    pub height: u32,
+}
+
+impl RowSource for RowBand<'_> {
+    fn size(&self) -> (u32, u32) {
+        (self.source.size().0, self.height)
+    }
+
+    fn rows<'s>(&'s self, y0: u32, n: u32, scratch: &'s mut Vec<Vec4>) -> &'s [Vec4] {
+        assert!(y0 + n <= self.height, "rows out of range");
+        self.source.rows(self.y0 + y0, n, scratch)
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -275,6 +322,22 @@ mod tests {
         assert_eq!(band.get(1, 2), img.get(1, 4));
         assert_eq!(band.row(0), img.row(2));
         assert_eq!(band.scaled(2.0).get(2, 0), Vec4::new(4.0, 4.0, 0.0, 1.0));
+    }
+
+    #[test]
+    fn a_band_of_a_row_source_is_those_rows() {
+        let img = Image::from_fn(3, 8, |i, j| Vec4::new(i as f32, j as f32, 0.0, 1.0));
+        let view = img.view();
+        let band = RowBand {
+            source: &view,
+            y0: 4,
+            height: 4,
+        };
+        assert_eq!(band.size(), (3, 4));
+        let mut scratch = Vec::new();
+        assert_eq!(band.rows(1, 2, &mut scratch), img.rows(5, 2).texels());
+        let past = std::panic::AssertUnwindSafe(|| band.rows(3, 2, &mut Vec::new()).len());
+        assert!(std::panic::catch_unwind(past).is_err());
     }
 
     #[test]

@@ -17,7 +17,7 @@
 //! `max(0, ceil(log2(L / 4)))` (clamped to the levels present) and `k = ceil(L / 2^level)`
 //! (between 2 and 4, or up to 16 when the source has too few levels).
 
-use crate::{EnvMap, Filter, Image, Orientation, Projection, TexCoord};
+use crate::{EnvMap, Filter, Image, Orientation, Projection, RowSource, TexCoord};
 use glam::{DVec3, Vec4};
 use rayon::prelude::*;
 
@@ -155,112 +155,192 @@ pub fn resample(
     opts: &ResampleOptions,
     progress: &(dyn Fn(u64) + Sync),
 ) -> EnvMap {
-    let from = src.projection();
-    let top = src.levels().len() - 1;
-    let orient = opts.orientation;
-    let identity = orient.is_identity();
-    let (ow, oh) = to.face_size(size);
-    let interpolate_only = opts.filter == Filter::Nearest
-        || max_footprint(src, to, ow, oh) <= std::f64::consts::SQRT_2;
-    let source_coord = |d: DVec3| -> Option<TexCoord> {
-        let s = if identity {
+    Resampler::new(src, to, size, opts).map(progress)
+}
+
+/// Rows of a band of [`Resampler::map`], and texels of the spans the lat-long fast path
+/// computes at a time.
+const BAND: usize = 8;
+const SPAN: usize = 64;
+
+/// [`resample`] as an image computed a band of rows at a time ([`RowSource`]): a writer can
+/// encode the output band by band as it is computed, with no whole output map in memory. Every
+/// texel is the one [`resample`] gives, whatever the bands asked for.
+pub struct Resampler<'a> {
+    src: &'a EnvMap,
+    to: Projection,
+    filter: Filter,
+    orient: Orientation,
+    identity: bool,
+    /// every output texel interpolates the source (no area integration)
+    interpolate_only: bool,
+    /// a bilinear lat-long source read by [`Resampler::span`]
+    fast: bool,
+    /// output image and face sizes
+    size: (u32, u32),
+    face: (u32, u32),
+    /// a lat-long output's per-row and per-column sines and cosines of its texel centres
+    rows: Vec<(f64, f64)>,
+    cols: Vec<(f64, f64)>,
+}
+
+impl<'a> Resampler<'a> {
+    /// The resampling of `src` into `to` at `size` with `opts` (see [`resample`]).
+    pub fn new(src: &'a EnvMap, to: Projection, size: u32, opts: &ResampleOptions) -> Self {
+        let from = src.projection();
+        let face = to.face_size(size);
+        let interpolate_only = opts.filter == Filter::Nearest
+            || max_footprint(src, to, face.0, face.1) <= std::f64::consts::SQRT_2;
+        let (ow, oh) = to.image_size(size);
+        let (rows, cols) = if to == Projection::LatLong {
+            (
+                (0..oh)
+                    .map(|j| (std::f64::consts::PI * (j as f64 + 0.5) / oh as f64).sin_cos())
+                    .collect(),
+                (0..ow)
+                    .map(|i| {
+                        (2.0 * std::f64::consts::PI * ((i as f64 + 0.5) / ow as f64 - 0.5))
+                            .sin_cos()
+                    })
+                    .collect(),
+            )
+        } else {
+            (Vec::new(), Vec::new())
+        };
+        Resampler {
+            src,
+            to,
+            filter: opts.filter,
+            orient: opts.orientation,
+            identity: opts.orientation.is_identity(),
+            interpolate_only,
+            fast: interpolate_only
+                && from == Projection::LatLong
+                && opts.filter == Filter::Bilinear,
+            size: (ow, oh),
+            face,
+            rows,
+            cols,
+        }
+    }
+
+    /// The projection resampled to.
+    pub fn projection(&self) -> Projection {
+        self.to
+    }
+
+    /// The whole output map, bands of rows in parallel; `progress` hears the rows finished.
+    pub fn map(&self, progress: &(dyn Fn(u64) + Sync)) -> EnvMap {
+        let (width, height) = self.size;
+        let n = width as usize;
+        let mut data = crate::image::zeroed_texels(n * height as usize);
+        data.par_chunks_mut(n * BAND)
+            .enumerate()
+            .for_each(|(band, out)| {
+                self.fill((band * BAND) as u32, out);
+                progress((out.len() / n) as u64);
+            });
+        let img = Image::from_texels(width, height, data).expect("size matches");
+        EnvMap::new(self.to, img).expect("shape matches the projection")
+    }
+
+    /// Rows `y0..` of the output image into `out` (whole rows), every texel written.
+    pub fn fill(&self, y0: u32, out: &mut [Vec4]) {
+        let n = self.size.0 as usize;
+        let rows = out.len() / n;
+        if self.fast {
+            // a span of columns at a time across the rows: the source texels a span reads stay
+            // in cache for the next row, even where rows sweep across the source (cube faces
+            // about the poles)
+            for i0 in (0..n).step_by(SPAN) {
+                let i1 = (i0 + SPAN).min(n);
+                for r in 0..rows {
+                    self.span(y0 + r as u32, i0, &mut out[r * n + i0..r * n + i1]);
+                }
+            }
+            return;
+        }
+        let (fw, fh) = self.face;
+        for (r, row) in out.chunks_exact_mut(n).enumerate() {
+            let y = y0 + r as u32;
+            let (face, j) = ((y / fh) as u8, y % fh);
+            for (i, t) in row.iter_mut().enumerate() {
+                *t = self.texel(face, i as u32, j, fw, fh);
+            }
+        }
+    }
+
+    /// The source coordinate of output direction `d`.
+    fn source_coord(&self, d: DVec3) -> Option<TexCoord> {
+        let s = if self.identity {
             d
         } else {
-            orient.source_dir(d).normalize()
+            self.orient.source_dir(d).normalize()
         };
-        from.unit_dir_to_coord_fast(s)
-    };
-    // a lat-long output's texel centres from per-row and per-column sines and cosines
-    let (ow, oh) = to.image_size(size);
-    type SinCos = Vec<(f64, f64)>;
-    let (rows, cols): (SinCos, SinCos) = if to == Projection::LatLong {
-        (
-            (0..oh)
-                .map(|j| (std::f64::consts::PI * (j as f64 + 0.5) / oh as f64).sin_cos())
-                .collect(),
-            (0..ow)
-                .map(|i| {
-                    (2.0 * std::f64::consts::PI * ((i as f64 + 0.5) / ow as f64 - 0.5)).sin_cos()
-                })
-                .collect(),
-        )
-    } else {
-        (Vec::new(), Vec::new())
-    };
-    let centre_dir = |c: TexCoord, i: u32, j: u32| -> Option<DVec3> {
-        if to == Projection::LatLong {
-            let (st, ct) = rows[j as usize];
-            let (sp, cp) = cols[i as usize];
+        self.src.projection().unit_dir_to_coord_fast(s)
+    }
+
+    /// The direction of the centre `c` of output texel `(i, j)`.
+    fn centre_dir(&self, c: TexCoord, i: u32, j: u32) -> Option<DVec3> {
+        if self.to == Projection::LatLong {
+            let (st, ct) = self.rows[j as usize];
+            let (sp, cp) = self.cols[i as usize];
             Some(DVec3::new(st * sp, ct, -st * cp))
         } else {
-            to.coord_to_dir(c)
+            self.to.coord_to_dir(c)
         }
-    };
-    if interpolate_only && from == Projection::LatLong && opts.filter == Filter::Bilinear {
-        return latlong_rows(src, to, size, &orient, &centre_dir, progress);
     }
-    fill_map(to, size, progress, |face, i, j, w, h| {
+
+    /// Output texel `(i, j)` of `face` (faces `w` x `h`): interpolated, or integrated over its
+    /// solid angle (see the module notes).
+    fn texel(&self, face: u8, i: u32, j: u32, w: u32, h: u32) -> Vec4 {
+        let (src, to) = (self.src, self.to);
         let centre = TexCoord::centre(face, i, j, w, h);
-        let Some(d) = centre_dir(centre, i, j) else {
+        let Some(d) = self.centre_dir(centre, i, j) else {
             return Vec4::ZERO;
         };
-        let Some(sc) = source_coord(d) else {
-            return src.sample_coord(TexCoord::new(1.0, 0.5), 0, opts.filter);
+        let Some(sc) = self.source_coord(d) else {
+            return src.sample_coord(TexCoord::new(1.0, 0.5), 0, self.filter);
         };
         let mut value;
-        let l = if interpolate_only {
+        let l = if self.interpolate_only {
             1.0
         } else {
             let out_sa = to.density(centre) / (w as f64 * h as f64);
             (out_sa / source_texel_solid_angle(src, sc)).sqrt()
         };
         if l <= std::f64::consts::SQRT_2 {
-            value = src.sample_coord(sc, 0, opts.filter);
+            value = src.sample_coord(sc, 0, self.filter);
         } else {
+            let top = src.levels().len() - 1;
             let level = ((l / 4.0).log2().ceil().max(0.0) as usize).min(top);
             let k = ((l / (1u64 << level) as f64).ceil() as u32).clamp(2, 16);
             let (sum, wsum) = integrate_texel(to, face, i, j, w, h, k, |d| {
-                source_coord(d).map(|c| src.sample_coord(c, level, Filter::Bilinear))
+                self.source_coord(d)
+                    .map(|c| src.sample_coord(c, level, Filter::Bilinear))
             });
             value = if wsum > 0.0 {
                 sum / wsum as f32
             } else {
-                src.sample_coord(sc, 0, opts.filter)
+                src.sample_coord(sc, 0, self.filter)
             };
         }
         if to.is_disc() {
             value.w = if value.w > 0.0 { value.w } else { 1.0 };
         }
         value
-    })
-}
+    }
 
-/// Rows of [`latlong_rows`]'s bands, and texels of its spans.
-const BAND: usize = 8;
-const SPAN: usize = 64;
-
-/// Interpolating a lat-long source, a span of a row at a time: the directions of the span's
-/// texel centres, then their lat-long coordinates in a loop the compiler can vectorise, then
-/// the bilinear taps. The result is the same texel for texel as the general path.
-fn latlong_rows(
-    src: &EnvMap,
-    to: Projection,
-    size: u32,
-    orient: &Orientation,
-    centre_dir: &(impl Fn(TexCoord, u32, u32) -> Option<DVec3> + Sync),
-    progress: &(dyn Fn(u64) + Sync),
-) -> EnvMap {
-    let identity = orient.is_identity();
-    let (width, height) = to.image_size(size);
-    let fh = to.face_size(size).1;
-    let n = width as usize;
-    // texels `i0..i0 + out.len()` of row `row`
-    let span = |row: u32, i0: usize, out: &mut [Vec4]| {
+    /// Texels `i0..i0 + out.len()` of output row `row` from a lat-long source, bilinear: the
+    /// directions of the span's texel centres, then their lat-long coordinates in a loop the
+    /// compiler can vectorise, then the taps. The same texels as [`Resampler::texel`].
+    fn span(&self, row: u32, i0: usize, out: &mut [Vec4]) {
+        let (to, width, fh) = (self.to, self.size.0, self.face.1);
         let (face, j) = ((row / fh) as u8, row % fh);
         let m = out.len();
         let (mut x, mut y, mut z) = ([0f32; SPAN], [0f32; SPAN], [0f32; SPAN]);
         let mut valid = [false; SPAN];
-        if to == Projection::Cube && identity {
+        if to == Projection::Cube && self.identity {
             // cube texel centres straight from the face table, in single precision
             let b = (2.0 * (j as f64 + 0.5) / fh as f64 - 1.0) as f32;
             for k in 0..m {
@@ -274,11 +354,11 @@ fn latlong_rows(
             for k in 0..m {
                 let i = (i0 + k) as u32;
                 let c = TexCoord::centre(face, i, j, width, fh);
-                if let Some(d) = centre_dir(c, i, j) {
-                    let s = if identity {
+                if let Some(d) = self.centre_dir(c, i, j) {
+                    let s = if self.identity {
                         d
                     } else {
-                        orient.source_dir(d).normalize()
+                        self.orient.source_dir(d).normalize()
                     };
                     (x[k], y[k], z[k], valid[k]) = (s.x as f32, s.y as f32, s.z as f32, true);
                 }
@@ -289,34 +369,33 @@ fn latlong_rows(
             (u[k], v[k]) = crate::latlong::dir_to_uv_f32(x[k], y[k], z[k]);
         }
         for k in 0..m {
-            if valid[k] {
-                let mut t = src.sample_latlong_uv(u[k], v[k]);
+            out[k] = if valid[k] {
+                let mut t = self.src.sample_latlong_uv(u[k], v[k]);
                 if to.is_disc() && t.w <= 0.0 {
                     t.w = 1.0;
                 }
-                out[k] = t;
-            }
+                t
+            } else {
+                Vec4::ZERO
+            };
         }
-    };
-    let mut data = crate::image::zeroed_texels(n * height as usize);
-    // bands of rows, a span of columns at a time across the band: the source texels a span
-    // reads stay in cache for the band's next row, even where rows sweep across the source
-    // (cube faces about the poles)
-    data.par_chunks_mut(n * BAND)
-        .enumerate()
-        .for_each(|(band, out)| {
-            let rows = out.len() / n;
-            for i0 in (0..n).step_by(SPAN) {
-                let i1 = (i0 + SPAN).min(n);
-                for r in 0..rows {
-                    let row = (band * BAND + r) as u32;
-                    span(row, i0, &mut out[r * n + i0..r * n + i1]);
-                }
-            }
-            progress(rows as u64);
-        });
-    let img = Image::from_texels(width, height, data).expect("size matches");
-    EnvMap::new(to, img).expect("shape matches the projection")
+    }
+}
+
+impl RowSource for Resampler<'_> {
+    fn size(&self) -> (u32, u32) {
+        self.size
+    }
+
+    fn rows<'s>(&'s self, y0: u32, n: u32, scratch: &'s mut Vec<Vec4>) -> &'s [Vec4] {
+        let len = n as usize * self.size.0 as usize;
+        if scratch.len() < len {
+            scratch.resize(len, Vec4::ZERO);
+        }
+        let out = &mut scratch[..len];
+        self.fill(y0, out);
+        out
+    }
 }
 
 #[cfg(test)]
@@ -346,6 +425,47 @@ mod tests {
                     }
                 }
             }
+        }
+    }
+
+    /// Bands of rows asked for in any order and size are the whole map's rows, bit for bit,
+    /// through both paths (the lat-long fast path and the general one, interpolating and
+    /// integrating) and a turned source.
+    #[test]
+    fn bands_of_a_resampler_are_its_map() {
+        let sky =
+            crate::Procedural::Sky.render(Projection::LatLong, 32, 1, &Orientation::default());
+        let turned = ResampleOptions {
+            orientation: Orientation::from_yaw_pitch_roll(20.0, 35.0, 0.0),
+            ..Default::default()
+        };
+        let cases = [
+            (Projection::Cube, 24, ResampleOptions::default()),
+            (Projection::Cube, 24, turned),
+            (Projection::Sphere, 40, ResampleOptions::default()),
+            (Projection::LatLong, 4, ResampleOptions::default()),
+            (Projection::Cube, 3, ResampleOptions::default()),
+        ];
+        for (to, size, opts) in cases {
+            let r = Resampler::new(&sky, to, size, &opts);
+            let whole = r.map(&|_| {});
+            let (w, h) = r.size();
+            let mut scratch = vec![Vec4::splat(7.0); 3];
+            let mut y = 0;
+            for n in [5, 1, 16, 3].into_iter().cycle() {
+                if y >= h {
+                    break;
+                }
+                let n = n.min(h - y);
+                let rows = r.rows(y, n, &mut scratch);
+                assert_eq!(
+                    rows,
+                    whole.base().rows(y, n).texels(),
+                    "{to} {size} rows {y}+{n}"
+                );
+                y += n;
+            }
+            assert_eq!(whole.base().width(), w);
         }
     }
 }

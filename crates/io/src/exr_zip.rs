@@ -16,11 +16,12 @@
 use crate::deflate;
 use crate::exr_scan::first;
 use crate::metadata::Tags;
+use crate::write::unrepresentable;
 use half::f16;
-use mirrorball_core::ImageRef;
+use mirrorball_core::RowSource;
 use rayon::prelude::*;
 use std::io::{self, Write};
-use std::sync::atomic::{AtomicUsize, Ordering};
+use std::sync::atomic::{AtomicU8, AtomicUsize, Ordering};
 
 /// How the blocks are coded.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -51,55 +52,65 @@ impl Coding {
     }
 }
 
-/// Writes `img` (colours times `factor`) as a scanline EXR file: R, G, B and, unless
-/// `opaque`, A; `f16` samples when `half`. `progress` hears the fraction of blocks coded.
+/// Why [`write`] wrote nothing.
+#[derive(Debug)]
+pub enum Refusal {
+    /// Writing failed.
+    Io(io::Error),
+    /// Some value is not finite or over the limit checked (see [`write`]).
+    Unrepresentable,
+}
+
+impl From<io::Error> for Refusal {
+    fn from(e: io::Error) -> Self {
+        Refusal::Io(e)
+    }
+}
+
+/// OpenEXR's compressions that [`write`] codes.
+pub fn coding(c: crate::ExrCompression) -> Option<Coding> {
+    match c {
+        crate::ExrCompression::None => Some(Coding::None),
+        crate::ExrCompression::Zips => Some(Coding::Zips),
+        crate::ExrCompression::Zip => Some(Coding::Zip),
+        _ => None,
+    }
+}
+
+/// Writes `img` (colours times `factor`) as a scanline EXR file: R, G, B and, unless every
+/// alpha is 1 within 1e-5 (resampling leaves alpha within rounding of 1 where the source was
+/// opaque), A; `f16` samples when `half`. With `check` (the largest value the file may hold,
+/// and whether alpha is held to it), nothing is written when a colour value times `factor`, or
+/// an alpha value, is not finite or is over it. `progress` hears the fraction of blocks coded.
+///
+/// Each block's texels are read once, while it is coded: the checks see them there, and an
+/// image computed as it is read ([`mirrorball_core::Resampler`]) is never held whole. The
+/// blocks are first coded without alpha; a block that finds an alpha other than 1 stops them,
+/// and they are coded again with it.
 pub fn write(
-    img: ImageRef<'_>,
+    img: &dyn RowSource,
     factor: f32,
-    (half, opaque, coding): (bool, bool, Coding),
+    (half, coding): (bool, Coding),
+    check: Option<(f32, bool)>,
     tags: &Tags,
     out: &mut impl Write,
     progress: crate::write::OnProgress,
-) -> io::Result<()> {
-    let (w, h) = (img.width() as usize, img.height() as usize);
-    let channels: &[(&str, usize)] = if opaque {
-        &[("B", 2), ("G", 1), ("R", 0)]
-    } else {
-        &[("A", 3), ("B", 2), ("G", 1), ("R", 0)]
+) -> Result<(), Refusal> {
+    let (w, h) = img.size();
+    let (w, h) = (w as usize, h as usize);
+    let code = |opaque| blocks(img, factor, (half, opaque, coding), check, progress);
+    let (opaque, blocks) = match code(true)? {
+        Some(without_alpha) => (true, without_alpha),
+        None => (
+            false,
+            code(false)?.expect("no alpha is checked when it is written"),
+        ),
     };
-    let lines = coding.lines();
-    let count = h.div_ceil(lines);
-    let done = AtomicUsize::new(0);
-    let blocks: Vec<Vec<u8>> = (0..count)
-        .into_par_iter()
-        .map_init(Scratch::default, |scratch, b| {
-            let rows = b * lines..((b + 1) * lines).min(h);
-            let coded = match coding {
-                Coding::None => samples(img, factor, half, channels, rows),
-                _ => {
-                    let t = split_samples(
-                        img,
-                        factor,
-                        half,
-                        channels,
-                        rows.clone(),
-                        &mut scratch.split,
-                    );
-                    zip_split(t, &mut scratch.predicted, &mut scratch.deflate)
-                        .unwrap_or_else(|| samples(img, factor, half, channels, rows))
-                }
-            };
-            let n = done.fetch_add(1, Ordering::Relaxed) + 1;
-            if n.is_multiple_of(64) || n == count {
-                progress(n as f64 / count as f64);
-            }
-            coded
-        })
-        .collect();
-    let header = header(w, h, half, channels, coding, tags);
+    let header = header(w, h, half, channels(opaque), coding, tags);
     out.write_all(&header)?;
     // the offset table, then each block at the place it names
-    let mut at = (header.len() + 8 * count) as u64;
+    let lines = coding.lines();
+    let mut at = (header.len() + 8 * blocks.len()) as u64;
     for block in &blocks {
         out.write_all(&at.to_le_bytes())?;
         at += 8 + block.len() as u64;
@@ -112,20 +123,88 @@ pub fn write(
     Ok(())
 }
 
-/// The samples of `rows`, line by line, each channel's row in turn, little-endian.
+/// The channels written, in name order, with their lane in a texel.
+fn channels(opaque: bool) -> &'static [(&'static str, usize)] {
+    if opaque {
+        &[("B", 2), ("G", 1), ("R", 0)]
+    } else {
+        &[("A", 3), ("B", 2), ("G", 1), ("R", 0)]
+    }
+}
+
+/// Every block of `img` coded, in order, or `None` when `opaque` and some alpha is not 1
+/// within 1e-5.
+fn blocks(
+    img: &dyn RowSource,
+    factor: f32,
+    (half, opaque, coding): (bool, bool, Coding),
+    check: Option<(f32, bool)>,
+    progress: crate::write::OnProgress,
+) -> Result<Option<Vec<Vec<u8>>>, Refusal> {
+    let (w, h) = img.size();
+    let (w, h) = (w as usize, h as usize);
+    let channels = channels(opaque);
+    let lines = coding.lines();
+    let count = h.div_ceil(lines);
+    let done = AtomicUsize::new(0);
+    // set by the first block that finds an alpha other than 1 (1) or a value over the limit
+    // (2): the blocks after it are not coded
+    const TRANSLUCENT: u8 = 1;
+    const OVER: u8 = 2;
+    let stop = AtomicU8::new(0);
+    let blocks: Vec<Vec<u8>> = (0..count)
+        .into_par_iter()
+        .map_init(Scratch::default, |scratch, b| {
+            if stop.load(Ordering::Relaxed) != 0 {
+                return Vec::new();
+            }
+            let rows = b * lines..((b + 1) * lines).min(h);
+            let texels = img.rows(rows.start as u32, rows.len() as u32, &mut scratch.texels);
+            let over = |c| texels.iter().any(|t| unrepresentable(t, factor, c));
+            if check.is_some_and(over) {
+                stop.fetch_max(OVER, Ordering::Relaxed);
+                return Vec::new();
+            }
+            if opaque && !texels.iter().all(|t| (t.w - 1.0).abs() <= 1e-5) {
+                stop.fetch_max(TRANSLUCENT, Ordering::Relaxed);
+                return Vec::new();
+            }
+            let coded = match coding {
+                Coding::None => samples(texels, w, factor, half, channels),
+                _ => {
+                    let t = split_samples(texels, w, factor, half, channels, &mut scratch.split);
+                    zip_split(t, &mut scratch.predicted, &mut scratch.deflate)
+                        .unwrap_or_else(|| samples(texels, w, factor, half, channels))
+                }
+            };
+            let n = done.fetch_add(1, Ordering::Relaxed) + 1;
+            if n.is_multiple_of(64) || n == count {
+                progress(n as f64 / count as f64);
+            }
+            coded
+        })
+        .collect();
+    match stop.into_inner() {
+        0 => Ok(Some(blocks)),
+        // the blocks not coded may hold a value over the limit: the coding with alpha checks
+        // every block
+        TRANSLUCENT => Ok(None),
+        _ => Err(Refusal::Unrepresentable),
+    }
+}
+
+/// The samples of `texels` (whole rows of `w`), line by line, each channel's row in turn,
+/// little-endian.
 fn samples(
-    img: ImageRef<'_>,
+    texels: &[glam::Vec4],
+    w: usize,
     factor: f32,
     half: bool,
     channels: &[(&str, usize)],
-    rows: std::ops::Range<usize>,
 ) -> Vec<u8> {
-    let w = img.width() as usize;
-    let texels = img.texels();
     let size = if half { 2 } else { 4 };
-    let mut raw = Vec::with_capacity(rows.len() * w * channels.len() * size);
-    for y in rows {
-        let row = &texels[y * w..(y + 1) * w];
+    let mut raw = Vec::with_capacity(texels.len() * channels.len() * size);
+    for row in texels.chunks_exact(w) {
         for &(_, c) in channels {
             let scale = if c == 3 { 1.0 } else { factor };
             for t in row {
@@ -144,6 +223,7 @@ fn samples(
 /// One thread's buffers, kept from block to block.
 #[derive(Default)]
 struct Scratch {
+    texels: Vec<glam::Vec4>,
     split: Vec<u8>,
     predicted: Vec<u8>,
     deflate: deflate::Scratch,
@@ -153,23 +233,20 @@ struct Scratch {
 /// places, then those at odd places. A float sample's bytes 0 and 2 go to the first half, 1
 /// and 3 to the second; a half sample's byte 0 to the first, 1 to the second.
 fn split_samples<'s>(
-    img: ImageRef<'_>,
+    texels: &[glam::Vec4],
+    w: usize,
     factor: f32,
     half: bool,
     channels: &[(&str, usize)],
-    rows: std::ops::Range<usize>,
     split: &'s mut Vec<u8>,
 ) -> &'s [u8] {
-    let w = img.width() as usize;
-    let texels = img.texels();
     let size = if half { 2 } else { 4 };
-    let n = rows.len() * w * channels.len() * size;
+    let n = texels.len() * channels.len() * size;
     let t = first(split, n);
     let (even, odd) = t.split_at_mut(n / 2);
     let per_row = w * size / 2;
     let mut at = 0;
-    for y in rows {
-        let row = &texels[y * w..(y + 1) * w];
+    for row in texels.chunks_exact(w) {
         for &(_, c) in channels {
             let scale = if c == 3 { 1.0 } else { factor };
             let (e, o) = (&mut even[at..at + per_row], &mut odd[at..at + per_row]);
@@ -311,9 +388,9 @@ mod tests {
                 &[("B", 2), ("G", 1), ("R", 0)][..],
                 &[("A", 3), ("B", 2), ("G", 1), ("R", 0)],
             ] {
-                let raw = samples(img.view(), 2.0, half, channels, 0..3);
+                let raw = samples(img.texels(), 5, 2.0, half, channels);
                 let mut s = Scratch::default();
-                let t = split_samples(img.view(), 2.0, half, channels, 0..3, &mut s.split).to_vec();
+                let t = split_samples(img.texels(), 5, 2.0, half, channels, &mut s.split).to_vec();
                 let even = raw.iter().step_by(2);
                 let split: Vec<u8> = even.chain(raw.iter().skip(1).step_by(2)).copied().collect();
                 assert_eq!(t, split);

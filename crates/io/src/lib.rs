@@ -63,6 +63,7 @@ mod rgbe;
 mod staged;
 mod tonemap;
 mod write;
+mod write_rows;
 
 pub use describe::{describe, ktx2_info, FileInfo};
 pub use error::{IoError, LayoutError, UnknownName};
@@ -80,3 +81,4 @@ pub use write::{
     check_output_not_files, check_output_not_input, format_from_path, make_output_folders,
     write_env, write_env_with, write_image, Format, MadeFolders, OnProgress, WriteOptions,
 };
+pub use write_rows::{write_env_rows, writes_rows};

@@ -489,34 +489,37 @@ fn read_from<R: Read + Seek>(
         .ok_or_else(|| IoError::corrupt(path, "the EXR layer's size does not match its header"))
 }
 
-/// Writes `img` as an RGBA EXR file, colours multiplied by `factor`, `f16` samples when
-/// `half`, with `tags` as attributes (and OpenEXR's `envmap` where [`Tags::exr_envmap`] says).
+/// What [`write`] refuses to write: with `Some((largest, its name, _))`, a file in which a
+/// colour value times the exposure, or an alpha value, would not be finite or would be over
+/// `largest` (see [`crate::write::check_representable`]).
+pub type Check = Option<(f32, &'static str, bool)>;
+
+/// Writes `img` as an EXR file, colours multiplied by `factor`, `f16` samples when `half`,
+/// with `tags` as attributes (and OpenEXR's `envmap` where [`Tags::exr_envmap`] says): RGB, or
+/// RGBA where some alpha is not 1 within 1e-5 (resampling leaves alpha within rounding of 1
+/// where the source was opaque).
 pub fn write(
     img: ImageRef<'_>,
     factor: f32,
     (half, compression): (bool, ExrCompression),
+    check: Check,
     tags: &Tags,
     path: &Path,
     (mut out, progress): (impl Write + Seek, crate::write::OnProgress),
 ) -> Result<(), IoError> {
-    let coding = match compression {
-        ExrCompression::None => Some(crate::exr_zip::Coding::None),
-        ExrCompression::Zips => Some(crate::exr_zip::Coding::Zips),
-        ExrCompression::Zip => Some(crate::exr_zip::Coding::Zip),
-        _ => None,
-    };
-    if let Some(coding) = coding {
-        // scanline ZIP, ZIPS and uncompressed files: mirrorball's own writer (exr_zip)
-        let opaque = is_opaque(img);
-        return crate::exr_zip::write(
-            img,
+    if let Some(coding) = crate::exr_zip::coding(compression) {
+        return write_rows(
+            &img,
             factor,
-            (half, opaque, coding),
+            (half, coding),
+            check,
             tags,
-            &mut out,
-            progress,
-        )
-        .map_err(|e| IoError::write(path, e));
+            path,
+            (&mut out, progress),
+        );
+    }
+    if let Some(limit) = check {
+        crate::write::check_representable(&img, factor, limit, path)?;
     }
     encode(img, factor, (half, compression), tags, out, progress).map_err(|e| match e {
         x::Error::Io(e) => IoError::write(path, e),
@@ -524,8 +527,37 @@ pub fn write(
     })
 }
 
-/// Whether every alpha of `img` is 1 within 1e-5 (resampling leaves alpha within rounding of
-/// 1 where the source was opaque): such maps are written without alpha.
+/// [`write`] for a scanline ZIP, ZIPS or uncompressed file (mirrorball's own writer,
+/// [`crate::exr_zip`]) of an image read a band of rows at a time, as each block is coded.
+#[allow(clippy::too_many_arguments)]
+pub fn write_rows(
+    img: &dyn mirrorball_core::RowSource,
+    factor: f32,
+    (half, coding): (bool, crate::exr_zip::Coding),
+    check: Check,
+    tags: &Tags,
+    path: &Path,
+    (out, progress): (&mut impl Write, crate::write::OnProgress),
+) -> Result<(), IoError> {
+    use crate::exr_zip::Refusal;
+    let limit = check.map(|(limit, _, alpha)| (limit, alpha));
+    match crate::exr_zip::write(img, factor, (half, coding), limit, tags, out, progress) {
+        Ok(()) => Ok(()),
+        Err(Refusal::Io(e)) => Err(IoError::write(path, e)),
+        Err(Refusal::Unrepresentable) => {
+            // (only a checked write is refused) the texels counted for the message
+            let (limit, name, alpha) = check.unwrap_or((f32::MAX, "32-bit float", true));
+            let texels = crate::write::count_unrepresentable(img, factor, (limit, alpha));
+            Err(IoError::Unrepresentable {
+                path: path.to_path_buf(),
+                texels: texels.max(1),
+                largest: name,
+            })
+        }
+    }
+}
+
+/// Whether every alpha of `img` is 1 within 1e-5: such maps are written without alpha.
 fn is_opaque(img: ImageRef<'_>) -> bool {
     img.texels().iter().all(|t| (t.w - 1.0).abs() <= 1e-5)
 }

@@ -20,7 +20,7 @@ use crate::read::{expand_faces, FACE_PLACEHOLDER};
 pub(crate) use crate::staged::{commit_all, Staged};
 use crate::tonemap::{exposure_factor, Tonemap};
 use crate::{hdr, ktx2, ldr};
-use mirrorball_core::{Convention, EnvMap, Image, ImageRef, Projection};
+use mirrorball_core::{Convention, EnvMap, Image, ImageRef, Projection, RowSource};
 use rayon::prelude::*;
 use std::fs::{self, File};
 use std::io::{BufWriter, Write};
@@ -120,7 +120,7 @@ pub(crate) fn checked_texture_bytes(
             ..WriteOptions::default()
         };
         for img in tex.levels.iter().flatten() {
-            check_representable(img.view(), 1.0, largest(format, &opts), path)?;
+            check_representable(&img.view(), 1.0, largest(format, &opts), path)?;
         }
     }
     texture_bytes(tex, format, path)
@@ -199,9 +199,11 @@ fn encode(
         layout: opts.layout,
         convention: Some(opts.convention),
     };
-    // (a Radiance HDR file holds any finite colour: its writer counts the others as it goes)
-    if (format == Format::Exr || format.is_texture()) && !opts.allow_non_finite {
-        check_representable(img, factor, largest(format, opts), path)?;
+    // (a Radiance HDR file holds any finite colour: its writer counts the others as it goes;
+    // the EXR writer checks its blocks as it codes them)
+    let check = (!opts.allow_non_finite).then(|| largest(format, opts));
+    if let (true, Some(limit)) = (format.is_texture(), check) {
+        check_representable(&img, factor, limit, path)?;
     }
     match format {
         Format::Hdr => match hdr::write(img, factor, &tags, out) {
@@ -217,6 +219,7 @@ fn encode(
             img,
             factor,
             (opts.exr_half, opts.exr_compression),
+            check,
             &tags,
             path,
             (&mut *out, progress),
@@ -281,22 +284,12 @@ pub(crate) fn largest(format: Format, opts: &WriteOptions) -> (f32, &'static str
 /// largest value the format holds (`(largest, its name, alpha kept)`). Such a file would hold
 /// infinities or clamped values that mirrorball itself refuses or misreads.
 pub(crate) fn check_representable(
-    img: ImageRef<'_>,
+    img: &dyn RowSource,
     factor: f32,
     (limit, name, alpha): (f32, &'static str, bool),
     path: &Path,
 ) -> Result<(), IoError> {
-    let over = |x: f32| !x.is_finite() || x.abs() > limit;
-    // colour is scaled by the exposure; alpha is written as it is
-    let bad = |t: &glam::Vec4| {
-        let c = t.truncate() * factor;
-        over(c.x) || over(c.y) || over(c.z) || (alpha && over(t.w))
-    };
-    let count = img
-        .texels()
-        .par_chunks(1 << 16)
-        .map(|c| c.iter().filter(|t| bad(t)).count() as u64)
-        .sum::<u64>();
+    let count = count_unrepresentable(img, factor, (limit, alpha));
     if count > 0 {
         return Err(IoError::Unrepresentable {
             path: path.to_path_buf(),
@@ -305,6 +298,36 @@ pub(crate) fn check_representable(
         });
     }
     Ok(())
+}
+
+/// How many texels of `img` [`check_representable`] refuses, bands of rows in parallel.
+pub(crate) fn count_unrepresentable(
+    img: &dyn RowSource,
+    factor: f32,
+    (limit, alpha): (f32, bool),
+) -> u64 {
+    let (w, h) = img.size();
+    let band = ((1u32 << 16) / w.max(1)).max(1);
+    (0..h.div_ceil(band))
+        .into_par_iter()
+        .map_init(Vec::new, |scratch, b| {
+            let y0 = b * band;
+            let rows = img.rows(y0, band.min(h - y0), scratch);
+            let bad = rows
+                .iter()
+                .filter(|t| unrepresentable(t, factor, (limit, alpha)));
+            bad.count() as u64
+        })
+        .sum()
+}
+
+/// Whether texel `t` has a colour value times `factor`, or (where the format keeps alpha) an
+/// alpha value, that is not finite or is over `limit`; alpha is written as it is.
+#[inline]
+pub(crate) fn unrepresentable(t: &glam::Vec4, factor: f32, (limit, alpha): (f32, bool)) -> bool {
+    let over = |x: f32| !x.is_finite() || x.abs() > limit;
+    let c = t.truncate() * factor;
+    over(c.x) || over(c.y) || over(c.z) || (alpha && over(t.w))
 }
 
 pub(crate) fn stage_image(

@@ -1,0 +1,124 @@
+//! Writing an environment map that is computed as it is read ([`RowSource`], such as
+//! [`mirrorball_core::Resampler`]): each EXR block's rows are computed while the block is
+//! coded, so the map is never held whole, and its texels are read once, from the cache, by
+//! the checks and the coding together. The files are those [`crate::write_env_with`] writes of
+//! the whole map, byte for byte.
+
+use crate::error::{IoError, LayoutError};
+use crate::exr_zip::{self, Coding};
+use crate::layout::Layout;
+use crate::read::expand_faces;
+use crate::tonemap::exposure_factor;
+use crate::write::{commit_all, format_from_path, largest, Format, OnProgress, Staged};
+use crate::WriteOptions;
+use mirrorball_core::{Projection, RowBand, RowSource};
+use rayon::prelude::*;
+use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicU32, Ordering};
+
+/// Whether [`write_env_rows`] writes `layout` at `path` with `opts`: EXR files with ZIP, ZIPS
+/// or no compression, in a layout stored as the map itself (six faces, a vertical strip, a
+/// lat-long, a disc or an octahedral map; not a cross or a horizontal strip).
+pub fn writes_rows(path: &str, layout: Layout, opts: &WriteOptions) -> bool {
+    let file = match layout {
+        Layout::Faces => match expand_faces(path) {
+            Some(paths) => paths[0].clone(),
+            None => return false,
+        },
+        Layout::HStrip | Layout::HCross | Layout::VCross => return false,
+        _ => PathBuf::from(path),
+    };
+    format_from_path(&file).is_ok_and(|f| f == Format::Exr)
+        && exr_zip::coding(opts.exr_compression).is_some()
+        && !(layout != Layout::Faces && crate::read::has_faces(path))
+}
+
+/// [`crate::write_env_with`] for a map of `projection` computed a band of rows at a time, in
+/// a layout and format that [`writes_rows`] accepts (others are refused): level 0 only, the
+/// faces of a cube stacked top to bottom as a map holds them.
+pub fn write_env_rows(
+    map: &dyn RowSource,
+    projection: Projection,
+    path: &str,
+    layout: Layout,
+    opts: &WriteOptions,
+    progress: OnProgress,
+) -> Result<Vec<PathBuf>, IoError> {
+    let p = Path::new(path);
+    if projection != layout.projection() {
+        return Err(IoError::Layout {
+            path: p.to_path_buf(),
+            source: LayoutError::Projection { layout, projection },
+        });
+    }
+    let Some(coding) =
+        exr_zip::coding(opts.exr_compression).filter(|_| writes_rows(path, layout, opts))
+    else {
+        return Err(IoError::usage(
+            p,
+            "is not an EXR file with ZIP, ZIPS or no compression in a layout written as it is computed",
+        ));
+    };
+    if layout == Layout::Faces {
+        let paths = expand_faces(path).expect("writes_rows checked the pattern");
+        let n = map.size().0;
+        // the faces side by side: the whole is the mean of their fractions
+        let done: [AtomicU32; 6] = Default::default();
+        let staged: Vec<Staged> = paths
+            .par_iter()
+            .enumerate()
+            .map(|(k, fp)| {
+                let face = |f: f64| {
+                    done[k].store((f.clamp(0.0, 1.0) * 1e6) as u32, Ordering::Relaxed);
+                    let sum: u64 = done.iter().map(|d| d.load(Ordering::Relaxed) as u64).sum();
+                    progress(sum as f64 / 6e6);
+                };
+                let rows = RowBand {
+                    source: map,
+                    y0: k as u32 * n,
+                    height: n,
+                };
+                let staged = stage(&rows, fp, coding, opts, &face)?;
+                face(1.0);
+                Ok(staged)
+            })
+            .collect::<Result<_, IoError>>()?;
+        commit_all(staged)?;
+        return Ok(paths.to_vec());
+    }
+    let named = WriteOptions {
+        layout: Some(layout),
+        ..*opts
+    };
+    stage(map, p, coding, &named, progress)?.commit()?;
+    progress(1.0);
+    Ok(vec![p.to_path_buf()])
+}
+
+/// `img` staged as the EXR file `path` (see [`crate::openexr::write_rows`]).
+fn stage(
+    img: &dyn RowSource,
+    path: &Path,
+    coding: Coding,
+    opts: &WriteOptions,
+    progress: OnProgress,
+) -> Result<Staged, IoError> {
+    let tags = crate::metadata::Tags {
+        layout: opts.layout,
+        convention: Some(opts.convention),
+    };
+    let check = (!opts.allow_non_finite).then(|| largest(Format::Exr, opts));
+    let factor = exposure_factor(opts.exposure);
+    Staged::unsynced(path, |out| {
+        crate::openexr::write_rows(
+            img,
+            factor,
+            (opts.exr_half, coding),
+            check,
+            &tags,
+            path,
+            (&mut *out, progress),
+        )?;
+        std::io::Write::flush(out).map_err(|e| IoError::write(path, e))
+    })
+}
