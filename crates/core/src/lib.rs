@@ -5,7 +5,8 @@
 //! - [`Image`] and [`EnvMap`]: linear-light RGBA texels and mip chains.
 //! - sampling ([`Filter`]): nearest, bilinear and trilinear, seamless across every edge;
 //! - [`resample()`]: any projection to any other at any size, area-integrating when shrinking,
-//!   with rotation and mirroring;
+//!   with rotation and mirroring; [`Resampler`] gives the same texels a band of rows at a time
+//!   ([`RowSource`]), for a writer that codes the output as it is computed;
 //! - [`Environment`]: a map placed in the world (its orientation), looked up in world
 //!   directions, with the sphere map of a view and the world-space cube and lat-long maps made
 //!   from it;
