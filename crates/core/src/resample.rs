@@ -248,6 +248,10 @@ impl<'a> Resampler<'a> {
     pub fn fill(&self, y0: u32, out: &mut [Vec4]) {
         let n = self.size.0 as usize;
         let rows = out.len() / n;
+        assert!(
+            out.len() == rows * n && y0 as usize + rows <= self.size.1 as usize,
+            "whole rows of the image"
+        );
         if self.fast {
             // a span of columns at a time across the rows: the source texels a span reads stay
             // in cache for the next row, even where rows sweep across the source (cube faces
@@ -333,7 +337,8 @@ impl<'a> Resampler<'a> {
 
     /// Texels `i0..i0 + out.len()` of output row `row` from a lat-long source, bilinear: the
     /// directions of the span's texel centres, then their lat-long coordinates in a loop the
-    /// compiler can vectorise, then the taps. The same texels as [`Resampler::texel`].
+    /// compiler can vectorise, then the taps. The texels of [`Resampler::texel`] within the
+    /// rounding of single-precision coordinates (within 1e-6 of the exact ones).
     fn span(&self, row: u32, i0: usize, out: &mut [Vec4]) {
         let (to, width, fh) = (self.to, self.size.0, self.face.1);
         let (face, j) = ((row / fh) as u8, row % fh);
@@ -388,6 +393,7 @@ impl RowSource for Resampler<'_> {
     }
 
     fn rows<'s>(&'s self, y0: u32, n: u32, scratch: &'s mut Vec<Vec4>) -> &'s [Vec4] {
+        assert!(y0 + n <= self.size.1, "rows out of range");
         let len = n as usize * self.size.0 as usize;
         if scratch.len() < len {
             scratch.resize(len, Vec4::ZERO);
@@ -467,5 +473,41 @@ mod tests {
             }
             assert_eq!(whole.base().width(), w);
         }
+    }
+
+    /// The lat-long fast path ([`Resampler::span`]) against the general path
+    /// ([`Resampler::texel`]), texel by texel, relative to the value (at least 1): cube faces
+    /// from the face table in single precision, turned, lat-long and disc outputs.
+    #[test]
+    fn the_fast_path_is_the_general_path() {
+        let sky =
+            crate::Procedural::Sky.render(Projection::LatLong, 64, 1, &Orientation::default());
+        let turned = ResampleOptions {
+            orientation: Orientation::from_yaw_pitch_roll(20.0, 35.0, 0.0),
+            ..Default::default()
+        };
+        let mut worst = 0f32;
+        for (to, size, opts) in [
+            (Projection::Cube, 40, ResampleOptions::default()),
+            (Projection::Cube, 40, turned),
+            (Projection::LatLong, 96, ResampleOptions::default()),
+            (Projection::Sphere, 96, ResampleOptions::default()),
+        ] {
+            let r = Resampler::new(&sky, to, size, &opts);
+            assert!(r.fast, "{to} {size} takes the fast path");
+            let (w, h) = r.size();
+            let (fw, fh) = r.face;
+            for y in 0..h {
+                let mut row = vec![Vec4::ZERO; w as usize];
+                r.span(y, 0, &mut row[..SPAN.min(w as usize)]);
+                for (i, t) in row.iter().enumerate().take(SPAN) {
+                    let g = r.texel((y / fh) as u8, i as u32, y % fh, fw, fh);
+                    let scale = g.abs().max_element().max(1.0);
+                    worst = worst.max((*t - g).abs().max_element() / scale);
+                }
+            }
+        }
+        // 6.1e-6 when written
+        assert!(worst < 2e-5, "{worst}");
     }
 }

@@ -83,10 +83,11 @@ pub fn coding(c: crate::ExrCompression) -> Option<Coding> {
 /// and whether alpha is held to it), nothing is written when a colour value times `factor`, or
 /// an alpha value, is not finite or is over it. `progress` hears the fraction of blocks coded.
 ///
-/// Each block's texels are read once, while it is coded: the checks see them there, and an
-/// image computed as it is read ([`mirrorball_core::Resampler`]) is never held whole. The
-/// blocks are first coded without alpha; a block that finds an alpha other than 1 stops them,
-/// and they are coded again with it.
+/// Each block's texels are read while it is coded: the checks see them there, and an image
+/// computed as it is read ([`mirrorball_core::Resampler`]) is never held whole. The blocks are
+/// first coded without alpha; a block that finds an alpha other than 1 stops them, and they
+/// are all coded again with it (a map whose alpha differs from 1 only in its last rows costs
+/// about two codings).
 pub fn write(
     img: &dyn RowSource,
     factor: f32,

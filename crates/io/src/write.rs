@@ -421,6 +421,9 @@ pub fn write_env_with(
                 face(1.0);
                 Ok(staged)
             })
+            .collect::<Vec<Result<_, IoError>>>()
+            // the first face's error, whichever thread met its own first
+            .into_iter()
             .collect::<Result<_, IoError>>()?;
         commit_all(staged)?;
         return Ok(paths.to_vec());

@@ -1,8 +1,10 @@
 //! Writing an environment map that is computed as it is read ([`RowSource`], such as
 //! [`mirrorball_core::Resampler`]): each EXR block's rows are computed while the block is
-//! coded, so the map is never held whole, and its texels are read once, from the cache, by
-//! the checks and the coding together. The files are those [`crate::write_env_with`] writes of
-//! the whole map, byte for byte.
+//! coded, so the map is never held whole, and the checks and the coding read them from the
+//! cache. The files are those [`crate::write_env_with`] writes of the whole map, byte for
+//! byte. A map with alpha other than 1 is computed again where the first coding, without
+//! alpha, stopped (see [`crate::exr_zip`]), and a refused one once more for the count of
+//! its texels.
 
 use crate::error::{IoError, LayoutError};
 use crate::exr_zip::{self, Coding};
@@ -35,7 +37,9 @@ pub fn writes_rows(path: &str, layout: Layout, opts: &WriteOptions) -> bool {
 
 /// [`crate::write_env_with`] for a map of `projection` computed a band of rows at a time, in
 /// a layout and format that [`writes_rows`] accepts (others are refused): level 0 only, the
-/// faces of a cube stacked top to bottom as a map holds them.
+/// faces of a cube stacked top to bottom as a map holds them, each written where the map
+/// has it (a convention that stores faces elsewhere, `Convention::swaps_faces`, needs the
+/// faces moved first: the caller writes such a map whole).
 pub fn write_env_rows(
     map: &dyn RowSource,
     projection: Projection,
@@ -82,6 +86,9 @@ pub fn write_env_rows(
                 face(1.0);
                 Ok(staged)
             })
+            .collect::<Vec<Result<_, IoError>>>()
+            // the first face's error, whichever thread met its own first
+            .into_iter()
             .collect::<Result<_, IoError>>()?;
         commit_all(staged)?;
         return Ok(paths.to_vec());

@@ -165,3 +165,61 @@ fn other_formats_and_layouts_are_refused_without_a_file() {
     assert!(matches!(e, Err(IoError::Layout { .. })), "{e:?}");
     assert!(common::dir_entries(d).is_empty());
 }
+
+/// An 8 x 40 image (three ZIP blocks of 16 lines) of opaque grey, with `edit` applied.
+fn blocks_image(edit: impl Fn(&mut mirrorball_core::Image)) -> mirrorball_core::Image {
+    let mut img = mirrorball_core::Image::new(8, 40, glam::Vec4::new(0.5, 0.25, 2.0, 1.0));
+    edit(&mut img);
+    img
+}
+
+#[test]
+fn alpha_found_in_the_last_block_is_written() {
+    let dir = tempfile::tempdir().unwrap();
+    let img = blocks_image(|img| img.set(3, 39, glam::Vec4::new(1.0, 1.0, 1.0, 0.5)));
+    let p = dir.path().join("late.exr");
+    mirrorball_io::write_image(&img, &p, &WriteOptions::default()).unwrap();
+    assert_eq!(mirrorball_io::read_image(&p, 1 << 20).unwrap(), img);
+    // NaN alpha, allowed: kept, so alpha is written
+    let nan = blocks_image(|img| img.set(0, 20, glam::Vec4::new(1.0, 1.0, 1.0, f32::NAN)));
+    let allowed = WriteOptions {
+        allow_non_finite: true,
+        ..Default::default()
+    };
+    mirrorball_io::write_image(&nan, &p, &allowed).unwrap();
+    let back = mirrorball_io::read_image(&p, 1 << 20).unwrap();
+    assert!(back.get(0, 20).w.is_nan());
+    assert_eq!(back.get(1, 20), nan.get(1, 20));
+}
+
+#[test]
+fn a_value_over_the_limit_is_counted_whichever_coding_meets_it() {
+    let dir = tempfile::tempdir().unwrap();
+    let half = WriteOptions {
+        exr_half: true,
+        ..Default::default()
+    };
+    let bright = glam::Vec4::new(1.0e6, 1.0, 1.0, 1.0);
+    // alpha in the first block stops the coding without alpha; the value over the limit in
+    // the last block is found by the coding with alpha
+    let cases = [
+        blocks_image(|img| {
+            img.set(0, 0, glam::Vec4::new(1.0, 1.0, 1.0, 0.5));
+            img.set(7, 39, bright);
+            img.set(6, 39, bright);
+        }),
+        blocks_image(|img| {
+            img.set(7, 39, bright);
+            img.set(2, 2, bright);
+        }),
+    ];
+    for img in cases {
+        let p = dir.path().join("over.exr");
+        let e = mirrorball_io::write_image(&img, &p, &half);
+        assert!(
+            matches!(e, Err(IoError::Unrepresentable { texels: 2, .. })),
+            "{e:?}"
+        );
+        assert!(common::dir_entries(dir.path()).is_empty());
+    }
+}
