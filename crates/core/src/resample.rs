@@ -373,9 +373,18 @@ impl<'a> Resampler<'a> {
         for k in 0..m {
             (u[k], v[k]) = crate::latlong::dir_to_uv_f32(x[k], y[k], z[k]);
         }
+        // every texel's taps, then the reads: many reads under way at once
+        let mut taps = [None; SPAN];
+        for k in 0..m {
+            taps[k] = self.src.latlong_taps(u[k], v[k]);
+        }
+        let texels = self.src.base().texels();
         for k in 0..m {
             out[k] = if valid[k] {
-                let mut t = self.src.sample_latlong_uv(u[k], v[k]);
+                let mut t = match &taps[k] {
+                    Some(taps) => taps.blend(texels),
+                    None => self.src.sample_latlong_uv(u[k], v[k]),
+                };
                 if to.is_disc() && t.w <= 0.0 {
                     t.w = 1.0;
                 }

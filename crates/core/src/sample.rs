@@ -67,6 +67,27 @@ pub(crate) fn fast_floor(x: f64) -> f64 {
     }
 }
 
+/// The four texels a bilinear read of a lat-long map's level 0 blends, and the weights
+/// ([`EnvMap::latlong_taps`]).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct LatLongTaps {
+    /// Indices into the level's texels: top left, top right, bottom left, bottom right.
+    at: [usize; 4],
+    ax: f32,
+    ay: f32,
+}
+
+impl LatLongTaps {
+    /// The blend of the taps in `texels` (level 0 of the map they were found in).
+    #[inline]
+    pub fn blend(&self, texels: &[Vec4]) -> Vec4 {
+        let [a, b, c, d] = self.at.map(|k| texels[k]);
+        let top = a + (b - a) * self.ax;
+        let bottom = c + (d - c) * self.ax;
+        top + (bottom - top) * self.ay
+    }
+}
+
 impl EnvMap {
     /// The texel `(i, j)` of `face` at `level`, where `i` and `j` may lie one texel (or more)
     /// outside the face: the tap is wrapped as the projection continues on the sphere. `None`
@@ -138,6 +159,18 @@ impl EnvMap {
     /// [`EnvMap::sample_bilinear`], read directly away from the rows next to the poles.
     #[inline]
     pub fn sample_latlong_uv(&self, u: f32, v: f32) -> Vec4 {
+        match self.latlong_taps(u, v) {
+            Some(taps) => taps.blend(self.levels()[0].texels()),
+            None => self.sample_bilinear(TexCoord::new(u as f64, v as f64), 0),
+        }
+    }
+
+    /// Where [`EnvMap::sample_latlong_uv`] reads level 0 of a lat-long map at `(u, v)`, or
+    /// `None` next to the poles (where it reads through [`EnvMap::sample_bilinear`]): the
+    /// taps found first, then read ([`LatLongTaps::blend`]), so that a loop over many samples
+    /// can have many reads under way at once.
+    #[inline]
+    pub fn latlong_taps(&self, u: f32, v: f32) -> Option<LatLongTaps> {
         debug_assert_eq!(self.projection(), Projection::LatLong);
         let img = &self.levels()[0];
         let (sw, sh) = (img.width() as i64, img.height() as i64);
@@ -147,9 +180,8 @@ impl EnvMap {
         let (x0, y0) = (fast_floor(fx), fast_floor(fy));
         let (i0, j0) = (x0 as i64, y0 as i64);
         if j0 < 0 || j0 + 1 >= sh {
-            return self.sample_bilinear(c, 0);
+            return None;
         }
-        let texels = img.texels();
         let (ax, ay) = ((fx - x0) as f32, (fy - y0) as f32);
         // u is in [0, 1], so i0 is in [-1, sw - 1]: the wrap without a division
         let (c0, c1) = if (0..sw - 1).contains(&i0) {
@@ -158,10 +190,16 @@ impl EnvMap {
             (i0.rem_euclid(sw) as usize, (i0 + 1).rem_euclid(sw) as usize)
         };
         let r0 = j0 as usize * sw as usize;
-        let r1 = r0 + sw as usize;
-        let top = texels[r0 + c0] + (texels[r0 + c1] - texels[r0 + c0]) * ax;
-        let bottom = texels[r1 + c0] + (texels[r1 + c1] - texels[r1 + c0]) * ax;
-        top + (bottom - top) * ay
+        Some(LatLongTaps {
+            at: [
+                r0 + c0,
+                r0 + c1,
+                r0 + sw as usize + c0,
+                r0 + sw as usize + c1,
+            ],
+            ax,
+            ay,
+        })
     }
 
     /// Level 0 of a lat-long map in the unit direction `d`, bilinear, computed in single
