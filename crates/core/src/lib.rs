@@ -65,5 +65,5 @@ pub use procedural::{sun_direction, Procedural};
 pub use projection::{Projection, TexCoord, UnknownProjection};
 pub use resample::{mip_levels_needed, resample, ResampleOptions, Resampler};
 pub use rotation::Orientation;
-pub use sample::{Filter, LatLongTaps};
+pub use sample::{BilinearTaps, Filter};
 pub use stats::ImageStats;

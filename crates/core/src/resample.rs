@@ -319,10 +319,7 @@ impl<'a> Resampler<'a> {
             let top = src.levels().len() - 1;
             let level = ((l / 4.0).log2().ceil().max(0.0) as usize).min(top);
             let k = ((l / (1u64 << level) as f64).ceil() as u32).clamp(2, 16);
-            let (sum, wsum) = integrate_texel(to, face, i, j, w, h, k, |d| {
-                self.source_coord(d)
-                    .map(|c| src.sample_coord(c, level, Filter::Bilinear))
-            });
+            let (sum, wsum) = self.integrate((face, i, j), (w, h), k, level);
             value = if wsum > 0.0 {
                 sum / wsum as f32
             } else {
@@ -333,6 +330,43 @@ impl<'a> Resampler<'a> {
             value.w = if value.w > 0.0 { value.w } else { 1.0 };
         }
         value
+    }
+
+    /// [`integrate_texel`] of output texel `(i, j)` of `face` (faces `w` x `h`) over `k` x
+    /// `k` cells reading the source's `level` bilinear, the same sums: a row of cells at a
+    /// time, their taps found first and read after, so that many reads are under way at once.
+    fn integrate(
+        &self,
+        (face, i, j): (u8, u32, u32),
+        (w, h): (u32, u32),
+        k: u32,
+        level: usize,
+    ) -> (Vec4, f64) {
+        const ROW: usize = 16;
+        let (src, to) = (self.src, self.to);
+        let texels = src.levels()[level].texels();
+        let mut sum = Vec4::ZERO;
+        let mut wsum = 0.0f64;
+        for b in 0..k {
+            // the row's cells: their source coordinates, weights and taps
+            let mut cells = [None; ROW];
+            for (a, cell) in cells.iter_mut().enumerate().take(k as usize) {
+                let c = TexCoord::sub(face, i, j, a as u32, b, k, w, h);
+                *cell = to
+                    .coord_to_dir(c)
+                    .and_then(|d| self.source_coord(d))
+                    .map(|sc| (sc, src.bilinear_taps(sc, level), to.density(c).max(1e-12)));
+            }
+            for &(sc, taps, wgt) in cells.iter().take(k as usize).flatten() {
+                let value = match taps {
+                    Some(taps) => taps.blend(texels),
+                    None => src.sample_bilinear(sc, level),
+                };
+                sum += value * wgt as f32;
+                wsum += wgt;
+            }
+        }
+        (sum, wsum)
     }
 
     /// Texels `i0..i0 + out.len()` of output row `row` from a lat-long source, bilinear: the

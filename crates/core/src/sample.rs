@@ -67,18 +67,18 @@ pub(crate) fn fast_floor(x: f64) -> f64 {
     }
 }
 
-/// The four texels a bilinear read of a lat-long map's level 0 blends, and the weights
-/// ([`EnvMap::latlong_taps`]).
+/// The four texels a bilinear read blends, as indices into its level's texels, and the
+/// weights ([`EnvMap::latlong_taps`], [`EnvMap::bilinear_taps`]).
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
-pub struct LatLongTaps {
+pub struct BilinearTaps {
     /// Indices into the level's texels: top left, top right, bottom left, bottom right.
     at: [usize; 4],
     ax: f32,
     ay: f32,
 }
 
-impl LatLongTaps {
-    /// The blend of the taps in `texels` (level 0 of the map they were found in).
+impl BilinearTaps {
+    /// The blend of the taps in `texels` (the texels of the level they were found in).
     #[inline]
     pub fn blend(&self, texels: &[Vec4]) -> Vec4 {
         let [a, b, c, d] = self.at.map(|k| texels[k]);
@@ -167,10 +167,10 @@ impl EnvMap {
 
     /// Where [`EnvMap::sample_latlong_uv`] reads level 0 of a lat-long map at `(u, v)`, or
     /// `None` next to the poles (where it reads through [`EnvMap::sample_bilinear`]): the
-    /// taps found first, then read ([`LatLongTaps::blend`]), so that a loop over many samples
+    /// taps found first, then read ([`BilinearTaps::blend`]), so that a loop over many samples
     /// can have many reads under way at once.
     #[inline]
-    pub fn latlong_taps(&self, u: f32, v: f32) -> Option<LatLongTaps> {
+    pub fn latlong_taps(&self, u: f32, v: f32) -> Option<BilinearTaps> {
         debug_assert_eq!(self.projection(), Projection::LatLong);
         let img = &self.levels()[0];
         let (sw, sh) = (img.width() as i64, img.height() as i64);
@@ -190,7 +190,7 @@ impl EnvMap {
             (i0.rem_euclid(sw) as usize, (i0 + 1).rem_euclid(sw) as usize)
         };
         let r0 = j0 as usize * sw as usize;
-        Some(LatLongTaps {
+        Some(BilinearTaps {
             at: [
                 r0 + c0,
                 r0 + c1,
@@ -242,8 +242,42 @@ impl EnvMap {
         }
     }
 
+    /// The taps of [`EnvMap::sample_bilinear`] at `c` and `level` where all four lie inside
+    /// the face (and the map is not a disc), read without wrapping; `None` elsewhere. Found
+    /// for many samples first and read after ([`BilinearTaps::blend`]), many reads are under
+    /// way at once.
+    #[inline]
+    pub fn bilinear_taps(&self, c: TexCoord, level: usize) -> Option<BilinearTaps> {
+        let (w, h) = self.face_size(level);
+        let x = c.u * w as f64 - 0.5;
+        let y = c.v * h as f64 - 0.5;
+        let x0 = fast_floor(x);
+        let y0 = fast_floor(y);
+        let (i0, j0) = (x0 as i64, y0 as i64);
+        let inside = i0 >= 0 && j0 >= 0 && i0 + 1 < w as i64 && j0 + 1 < h as i64;
+        if !inside || self.projection().is_disc() {
+            return None;
+        }
+        let row0 = if self.projection() == Projection::Cube {
+            (c.face as usize * h as usize + j0 as usize) * w as usize
+        } else {
+            j0 as usize * w as usize
+        };
+        let k = row0 + i0 as usize;
+        let w = w as usize;
+        Some(BilinearTaps {
+            at: [k, k + 1, k + w, k + w + 1],
+            ax: (x - x0) as f32,
+            ay: (y - y0) as f32,
+        })
+    }
+
     /// Bilinear interpolation at coordinate `c` of `level`, wrapping per projection.
     pub fn sample_bilinear(&self, c: TexCoord, level: usize) -> Vec4 {
+        if let Some(taps) = self.bilinear_taps(c, level) {
+            // every tap inside the face: the four texels read directly
+            return taps.blend(self.levels()[level].texels());
+        }
         let (w, h) = self.face_size(level);
         let x = c.u * w as f64 - 0.5;
         let y = c.v * h as f64 - 0.5;
@@ -252,27 +286,6 @@ impl EnvMap {
         let fx = (x - x0) as f32;
         let fy = (y - y0) as f32;
         let (i0, j0) = (x0 as i64, y0 as i64);
-        if i0 >= 0
-            && j0 >= 0
-            && i0 + 1 < w as i64
-            && j0 + 1 < h as i64
-            && !self.projection().is_disc()
-        {
-            // every tap inside the face: read the four texels directly
-            let img = &self.levels()[level];
-            let row0 = if self.projection() == Projection::Cube {
-                (c.face as usize * h as usize + j0 as usize) * w as usize
-            } else {
-                j0 as usize * w as usize
-            };
-            let t = img.texels();
-            let k = row0 + i0 as usize;
-            let (a, b) = (t[k], t[k + 1]);
-            let (c0, d) = (t[k + w as usize], t[k + w as usize + 1]);
-            let top = a + (b - a) * fx;
-            let bottom = c0 + (d - c0) * fx;
-            return top + (bottom - top) * fy;
-        }
         let taps = [
             (i0, j0, (1.0 - fx) * (1.0 - fy)),
             (i0 + 1, j0, fx * (1.0 - fy)),
