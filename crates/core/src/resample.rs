@@ -477,17 +477,25 @@ mod tests {
         }
     }
 
+    /// The built-in sky as a lat-long of `size` rows.
+    fn sky(size: u32) -> EnvMap {
+        crate::Procedural::Sky.render(Projection::LatLong, size, 1, &Orientation::default())
+    }
+
+    /// Options that turn the environment off every axis.
+    fn turned() -> ResampleOptions {
+        ResampleOptions {
+            orientation: Orientation::from_yaw_pitch_roll(20.0, 35.0, 0.0),
+            ..Default::default()
+        }
+    }
+
     /// Bands of rows asked for in any order and size are the whole map's rows, bit for bit,
     /// through both paths (the lat-long fast path and the general one, interpolating and
     /// integrating) and a turned source.
     #[test]
     fn bands_of_a_resampler_are_its_map() {
-        let sky =
-            crate::Procedural::Sky.render(Projection::LatLong, 32, 1, &Orientation::default());
-        let turned = ResampleOptions {
-            orientation: Orientation::from_yaw_pitch_roll(20.0, 35.0, 0.0),
-            ..Default::default()
-        };
+        let (sky, turned) = (sky(32), turned());
         let cases = [
             (Projection::Cube, 24, ResampleOptions::default()),
             (Projection::Cube, 24, turned),
@@ -523,12 +531,7 @@ mod tests {
     /// from the face table in single precision, turned, lat-long and disc outputs.
     #[test]
     fn the_fast_path_is_the_general_path() {
-        let sky =
-            crate::Procedural::Sky.render(Projection::LatLong, 64, 1, &Orientation::default());
-        let turned = ResampleOptions {
-            orientation: Orientation::from_yaw_pitch_roll(20.0, 35.0, 0.0),
-            ..Default::default()
-        };
+        let (sky, turned) = (sky(64), turned());
         let mut worst = 0f32;
         for (to, size, opts) in [
             (Projection::Cube, 40, ResampleOptions::default()),

@@ -195,10 +195,7 @@ fn encode(
     progress: OnProgress,
 ) -> Result<(), IoError> {
     let factor = exposure_factor(opts.exposure);
-    let tags = crate::metadata::Tags {
-        layout: opts.layout,
-        convention: Some(opts.convention),
-    };
+    let tags = tags(opts);
     // (a Radiance HDR file holds any finite colour: its writer counts the others as it goes;
     // the EXR writer checks its blocks as it codes them)
     let check = (!opts.allow_non_finite).then(|| largest(format, opts));
@@ -406,26 +403,9 @@ pub fn write_env_with(
             )
         })?;
         format_from_path(&paths[0])?;
-        // the faces are written side by side: the whole is the mean of their fractions
-        let done: [AtomicU32; 6] = Default::default();
-        let staged: Vec<Staged> = paths
-            .par_iter()
-            .enumerate()
-            .map(|(k, fp)| {
-                let face = |f: f64| {
-                    done[k].store((f.clamp(0.0, 1.0) * 1e6) as u32, Ordering::Relaxed);
-                    let sum: u64 = done.iter().map(|d| d.load(Ordering::Relaxed) as u64).sum();
-                    progress(sum as f64 / 6e6);
-                };
-                let staged = stage_image(map.face_view(0, k as u8), fp, opts, &face)?;
-                face(1.0);
-                Ok(staged)
-            })
-            .collect::<Vec<Result<_, IoError>>>()
-            // the first face's error, whichever thread met its own first
-            .into_iter()
-            .collect::<Result<_, IoError>>()?;
-        commit_all(staged)?;
+        write_faces(&paths, progress, |k, fp, face| {
+            stage_image(map.face_view(0, k as u8), fp, opts, face)
+        })?;
         return Ok(paths.to_vec());
     }
     if crate::read::has_faces(path) {
@@ -450,6 +430,42 @@ pub fn write_env_with(
     .commit()?;
     progress(1.0);
     Ok(vec![p.to_path_buf()])
+}
+
+/// The six faces at `paths`, each staged by `stage(k, path, its progress)`, side by side,
+/// then committed all or none. `progress` hears the mean of the faces' fractions; an error is
+/// the first failing face's, whichever thread met its own first.
+pub(crate) fn write_faces(
+    paths: &[PathBuf; 6],
+    progress: OnProgress,
+    stage: impl Fn(usize, &Path, OnProgress) -> Result<Staged, IoError> + Sync,
+) -> Result<(), IoError> {
+    let done: [AtomicU32; 6] = Default::default();
+    let staged: Vec<Staged> = paths
+        .par_iter()
+        .enumerate()
+        .map(|(k, fp)| {
+            let face = |f: f64| {
+                done[k].store((f.clamp(0.0, 1.0) * 1e6) as u32, Ordering::Relaxed);
+                let sum: u64 = done.iter().map(|d| d.load(Ordering::Relaxed) as u64).sum();
+                progress(sum as f64 / 6e6);
+            };
+            let staged = stage(k, fp, &face)?;
+            face(1.0);
+            Ok(staged)
+        })
+        .collect::<Vec<Result<_, IoError>>>()
+        .into_iter()
+        .collect::<Result<_, IoError>>()?;
+    commit_all(staged)
+}
+
+/// The metadata a file written with `opts` carries.
+pub(crate) fn tags(opts: &WriteOptions) -> crate::metadata::Tags {
+    crate::metadata::Tags {
+        layout: opts.layout,
+        convention: Some(opts.convention),
+    }
 }
 
 /// `path` made absolute with `.` and `..` resolved lexically.

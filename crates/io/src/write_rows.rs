@@ -11,12 +11,10 @@ use crate::exr_zip::{self, Coding};
 use crate::layout::Layout;
 use crate::read::expand_faces;
 use crate::tonemap::exposure_factor;
-use crate::write::{commit_all, format_from_path, largest, Format, OnProgress, Staged};
+use crate::write::{format_from_path, largest, tags, write_faces, Format, OnProgress, Staged};
 use crate::WriteOptions;
 use mirrorball_core::{Projection, RowBand, RowSource};
-use rayon::prelude::*;
 use std::path::{Path, PathBuf};
-use std::sync::atomic::{AtomicU32, Ordering};
 
 /// Whether [`write_env_rows`] writes `layout` at `path` with `opts`: EXR files with ZIP, ZIPS
 /// or no compression, in a layout stored as the map itself (six faces, a vertical strip, a
@@ -32,7 +30,7 @@ pub fn writes_rows(path: &str, layout: Layout, opts: &WriteOptions) -> bool {
     };
     format_from_path(&file).is_ok_and(|f| f == Format::Exr)
         && exr_zip::coding(opts.exr_compression).is_some()
-        && !(layout != Layout::Faces && crate::read::has_faces(path))
+        && (layout == Layout::Faces || !crate::read::has_faces(path))
 }
 
 /// [`crate::write_env_with`] for a map of `projection` computed a band of rows at a time, in
@@ -66,31 +64,14 @@ pub fn write_env_rows(
     if layout == Layout::Faces {
         let paths = expand_faces(path).expect("writes_rows checked the pattern");
         let n = map.size().0;
-        // the faces side by side: the whole is the mean of their fractions
-        let done: [AtomicU32; 6] = Default::default();
-        let staged: Vec<Staged> = paths
-            .par_iter()
-            .enumerate()
-            .map(|(k, fp)| {
-                let face = |f: f64| {
-                    done[k].store((f.clamp(0.0, 1.0) * 1e6) as u32, Ordering::Relaxed);
-                    let sum: u64 = done.iter().map(|d| d.load(Ordering::Relaxed) as u64).sum();
-                    progress(sum as f64 / 6e6);
-                };
-                let rows = RowBand {
-                    source: map,
-                    y0: k as u32 * n,
-                    height: n,
-                };
-                let staged = stage(&rows, fp, coding, opts, &face)?;
-                face(1.0);
-                Ok(staged)
-            })
-            .collect::<Vec<Result<_, IoError>>>()
-            // the first face's error, whichever thread met its own first
-            .into_iter()
-            .collect::<Result<_, IoError>>()?;
-        commit_all(staged)?;
+        write_faces(&paths, progress, |k, fp, face| {
+            let rows = RowBand {
+                source: map,
+                y0: k as u32 * n,
+                height: n,
+            };
+            stage(&rows, fp, coding, opts, face)
+        })?;
         return Ok(paths.to_vec());
     }
     let named = WriteOptions {
@@ -110,10 +91,7 @@ fn stage(
     opts: &WriteOptions,
     progress: OnProgress,
 ) -> Result<Staged, IoError> {
-    let tags = crate::metadata::Tags {
-        layout: opts.layout,
-        convention: Some(opts.convention),
-    };
+    let tags = tags(opts);
     let check = (!opts.allow_non_finite).then(|| largest(Format::Exr, opts));
     let factor = exposure_factor(opts.exposure);
     Staged::unsynced(path, |out| {
